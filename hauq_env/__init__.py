@@ -1,0 +1,43 @@
+"""hauq: a Gymnasium benchmark for the water-to-air take-off of a hybrid
+aerial-underwater quadrotor.
+
+``import hauq_env`` registers ``HAUQTakeoff-v0`` (single env and native vector
+env)::
+
+    import gymnasium as gym
+    import hauq_env
+
+    env = gym.make("HAUQTakeoff-v0", scenario="paper")
+    envs = gym.make_vec("HAUQTakeoff-v0", num_envs=64, vectorization_mode="vector_entry_point")
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
+from hauq_env.scenarios import SCENARIOS, ScenarioConfig, make_scenario
+
+__all__ = [
+    "ENV_ID",
+    "MAX_EPISODE_STEPS",
+    "RewardParams",
+    "SimParams",
+    "TerminationParams",
+    "VehicleParams",
+    "ScenarioConfig",
+    "SCENARIOS",
+    "make_scenario",
+]
+
+__version__ = "0.1.0"
+
+ENV_ID = "HAUQTakeoff-v0"
+#: 5 s at the default 100 Hz control rate.
+MAX_EPISODE_STEPS = 500
+
+if ENV_ID not in registry:
+    register(
+        id=ENV_ID,
+        entry_point="hauq_env.env:HAUQTakeoffEnv",
+        vector_entry_point="hauq_env.env:HAUQTakeoffVectorEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

@@ -1,0 +1,145 @@
+"""The batched take-off simulation shared by the single and the vector env.
+
+:class:`TakeoffSimulation` owns the batched state, time and episode draws and
+steps them with :mod:`hauq_env.dynamics` and :mod:`hauq_env.task`. It is not a
+gym class: the envs wrap it (``n_envs = 1`` for the single env) and pass their
+own ``np_random`` to every call that draws, so no generator is ever cached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hauq_env import dynamics, task
+from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
+from hauq_env.scenarios import ScenarioConfig, sample_episodes
+
+__all__ = ["TakeoffSimulation", "StepResult", "check_action"]
+
+
+def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
+    """Validate an action batch and clip it to ``[-1, 1]``.
+
+    Args:
+        action: ``(n_envs, 4)`` (vector env) or ``(4,)`` (``n_envs=None``).
+        n_envs: Expected batch size, or ``None`` for a single action.
+
+    Returns:
+        ``(n, 4)`` float64 actions clipped to ``[-1, 1]``.
+
+    Raises:
+        ValueError: wrong shape, or NaN/inf entries.
+    """
+    a = np.asarray(action, dtype=np.float64)
+    expected = (4,) if n_envs is None else (n_envs, 4)
+    if a.shape != expected:
+        raise ValueError(f"action has shape {a.shape}; expected {expected} (values in [-1, 1])")
+    if not np.isfinite(a).all():
+        raise ValueError(f"action={action!r} contains NaN or inf; allowed range [-1, 1]")
+    return np.clip(a, -1.0, 1.0).reshape(-1, 4)
+
+
+@dataclass
+class StepResult:
+    """Outputs of one batched step (arrays over envs)."""
+
+    obs: np.ndarray
+    reward: np.ndarray
+    terminated: np.ndarray
+    terms: np.ndarray
+    code: np.ndarray
+    euler: np.ndarray
+    forces: np.ndarray
+    disturbance: np.ndarray
+
+
+class TakeoffSimulation:
+    """Batched simulation of ``n_envs`` independent take-offs.
+
+    Args:
+        n_envs: Batch size.
+        scenario: The per-episode distribution.
+        vehicle: Nominal vehicle parameters.
+        sim: Time stepping.
+        reward: Reward weights.
+        termination: Crash limits.
+    """
+
+    def __init__(
+        self,
+        n_envs: int,
+        scenario: ScenarioConfig,
+        vehicle: VehicleParams,
+        sim: SimParams,
+        reward: RewardParams,
+        termination: TerminationParams,
+    ) -> None:
+        scenario.check_vehicle(vehicle)
+        self.n_envs = n_envs
+        self.scenario = scenario
+        self.vehicle = vehicle
+        self.sim = sim
+        self.reward_params = reward
+        self.termination = termination
+        self._reward_w = reward.as_array()
+        self._limits = task.termination_params_array(
+            termination.max_tilt, termination.xy_bound, termination.z_max, termination.z_min
+        )
+        self._n_sub = sim.n_substeps
+        self._h = sim.control_dt / self._n_sub
+        self.state = np.zeros((n_envs, dynamics.STATE_DIM))
+        self.state[:, dynamics.QUAT.start] = 1.0
+        self.time = np.zeros(n_envs)
+        self.theta = np.zeros((n_envs, dynamics.PARAM_DIM))
+        self.target = np.zeros((n_envs, 3))
+        self.prev_action = np.zeros((n_envs, 4))
+        self.record: dict[str, np.ndarray] = {}
+
+    def reset(self, rng: np.random.Generator, mask: np.ndarray | None = None) -> np.ndarray:
+        """Draw new episodes for the envs in ``mask`` (all if ``None``).
+
+        Returns:
+            ``(n_envs, OBS_DIM)`` float32 observations of all envs.
+        """
+        idx = np.arange(self.n_envs) if mask is None else np.flatnonzero(mask)
+        if idx.size:
+            draw = sample_episodes(self.scenario, self.vehicle, rng, idx.size)
+            self.state[idx] = draw.state
+            self.theta[idx] = draw.theta
+            self.target[idx] = draw.target
+            self.time[idx] = 0.0
+            self.prev_action[idx] = 0.0
+            if not self.record:
+                self.record = {k: np.zeros(self.n_envs) for k in draw.record}
+            for k, v in draw.record.items():
+                self.record[k][idx] = v
+        return task.observe(self.state, self.target, self.prev_action)
+
+    def forces_from_action(self, action: np.ndarray) -> np.ndarray:
+        """Affine map of clipped actions ``[-1, 1]`` to rotor forces ``[0, F_max]`` [N]."""
+        return (action + 1.0) * (0.5 * self.vehicle.max_rotor_force)
+
+    def step(self, action: np.ndarray, noise: np.ndarray) -> StepResult:
+        """Advance all envs by one control period.
+
+        Args:
+            action: ``(n_envs, 4)`` actions, already validated and clipped.
+            noise: ``(n_envs, NOISE_DIM)`` standard normal draws for this step.
+        """
+        forces = self.forces_from_action(action)
+        dist = dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)
+        new = dynamics.integrate(self.time, self.state, forces, self.theta, noise, self._h,
+                                 self._n_sub)
+        obs, reward, terms, code, euler = task.evaluate(
+            new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits
+        )
+        self.state = new
+        self.time = self.time + self.sim.control_dt
+        self.prev_action = action
+        return StepResult(obs, reward, code != 0, terms, code, euler, forces, dist)
+
+    def water_mass(self) -> np.ndarray:
+        """Water aboard now, ``(n_envs,)`` [kg]."""
+        return dynamics.water_mass(self.time, self.theta)

@@ -1,0 +1,356 @@
+"""The paper's uncertain take-off model: state derivative and RK4 integration.
+
+Pure functions over batched arrays (leading axis ``n_envs``); no gym import.
+They are compiled with numba (one compiled kernel serves the single env, the
+vector env and the tests; ``NUMBA_DISABLE_JIT=1`` runs the same code as plain
+Python).
+
+Conventions (paper-notes section 1): world z up, gravity ``-g e3``, thrust
+``+T R e3``, body rates in the body frame, attitude as a unit quaternion
+``(w, x, y, z)`` renormalised after every RK4 sub-step.
+
+Model, the paper's eq. (3)/(12) rewritten z-up, with the scenario terms of
+eq. (69)-(73)::
+
+    m(t)     = M + m0 b^t                                   water drains, eq. (69)
+    m(t) p'' = T R e3 - m(t) g e3 + A_P + R Delta_1
+    A_P      = A_v p' + a_w [sin, cos, cos](w_w t + phi_w) + sigma_f n_f     eq. (70)
+    J_t(t) w' = -w x J_t w + (L + L_Delta(t)) F + B_w + Delta_2
+    J_t(t)   = J + j0 b^t 1 1^T                             eq. (69)
+    L_Delta  = e0 b^t [[1, 1, -1, -1], [1, 1, -1, -1], [0, 0, 0, 0]]     eq. (69)
+    B_w      = J R_Theta^-1 (D Theta' + sigma_r n_r),  Theta' = R_Theta w    eq. (70)
+    Delta_1  = a_g d_f sin(w_g t + phi_g),  Delta_2 = a_t d_t cos(w_g t + phi_g)   eq. (73)
+
+``n_f, n_r`` are standard normal draws supplied by the caller (from the env's
+``np_random``), held constant over a control step: their effect does not
+depend on the physics sub-step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hauq_env.mixer import wrench_into
+from hauq_env.rotations import quat_derivative_into, rotmat_into
+
+__all__ = [
+    "STATE_DIM",
+    "POS",
+    "VEL",
+    "QUAT",
+    "RATE",
+    "PARAM_DIM",
+    "PARAM_SLICES",
+    "NOISE_DIM",
+    "DIST_DIM",
+    "state_derivative",
+    "rk4_step",
+    "integrate",
+    "lumped_disturbance",
+    "water_mass",
+]
+
+# --- state layout ------------------------------------------------------------
+_POS, _VEL, _QUAT, _RATE = 0, 3, 6, 10
+STATE_DIM = 13
+#: Named state slices: position [m] and velocity [m/s] in the world frame,
+#: quaternion body->world, body rates [rad/s] in the body frame.
+POS = slice(_POS, _POS + 3)
+VEL = slice(_VEL, _VEL + 3)
+QUAT = slice(_QUAT, _QUAT + 4)
+RATE = slice(_RATE, _RATE + 3)
+
+# --- per-env model parameter vector --------------------------------------------
+# Column offsets of ``theta`` (shape (n, PARAM_DIM)); names and sizes in PARAM_SLICES.
+_M, _G, _ARM, _YAWC, _J = 0, 1, 2, 3, 4  # J: 9 entries, row-major
+_W0, _B, _JD0, _LD0 = 13, 14, 15, 16
+_AV = 17  # 9 entries, row-major, [N/(m/s)]
+_DW = 26  # 3 entries, [1/s]
+_WAVE_A, _WAVE_W, _WAVE_P = 29, 30, 31
+_GF_A, _GF_D, _GT_A, _GT_D, _G_W, _G_P = 32, 33, 36, 37, 40, 41
+_SIG_F, _SIG_R = 42, 43
+PARAM_DIM = 44
+
+#: Name -> slice of the model parameter vector ``theta``.
+PARAM_SLICES: dict[str, slice] = {
+    "dry_mass": slice(_M, _M + 1),  # M [kg]
+    "gravity": slice(_G, _G + 1),  # g [m/s^2]
+    "arm_length": slice(_ARM, _ARM + 1),  # l [m]
+    "yaw_coefficient": slice(_YAWC, _YAWC + 1),  # C [m]
+    "inertia": slice(_J, _J + 9),  # J [kg m^2]
+    "water_mass0": slice(_W0, _W0 + 1),  # m0 [kg]
+    "drain_base": slice(_B, _B + 1),  # b [-], water mass m0 b^t
+    "inertia_delta0": slice(_JD0, _JD0 + 1),  # j0 [kg m^2]
+    "arm_delta0": slice(_LD0, _LD0 + 1),  # e0 [m]
+    "velocity_coupling": slice(_AV, _AV + 9),  # A_v [N s/m]
+    "rate_coupling": slice(_DW, _DW + 3),  # D [1/s]
+    "wave_amplitude": slice(_WAVE_A, _WAVE_A + 1),  # a_w [N]
+    "wave_frequency": slice(_WAVE_W, _WAVE_W + 1),  # w_w [rad/s]
+    "wave_phase": slice(_WAVE_P, _WAVE_P + 1),  # phi_w [rad]
+    "gust_force_amplitude": slice(_GF_A, _GF_A + 1),  # a_g [N]
+    "gust_force_direction": slice(_GF_D, _GF_D + 3),  # d_f [-], body frame
+    "gust_torque_amplitude": slice(_GT_A, _GT_A + 1),  # a_t [N m]
+    "gust_torque_direction": slice(_GT_D, _GT_D + 3),  # d_t [-], body frame
+    "gust_frequency": slice(_G_W, _G_W + 1),  # w_g [rad/s]
+    "gust_phase": slice(_G_P, _G_P + 1),  # phi_g [rad]
+    "force_noise_std": slice(_SIG_F, _SIG_F + 1),  # sigma_f [N]
+    "rate_noise_std": slice(_SIG_R, _SIG_R + 1),  # sigma_r [rad/s^2]
+}
+
+#: Standard normal draws per env and control step: 3 force, 3 rate noise.
+NOISE_DIM = 6
+#: Lumped disturbance: world force [N] (3), body torque [N m] (3).
+DIST_DIM = 6
+
+# Minimum |cos(pitch)| used in the Euler-rate map of B_w (gimbal-lock guard).
+_COS_PITCH_MIN = 1e-6
+
+
+@njit(cache=True)
+def _disturbance_into(
+    t: float,
+    x: np.ndarray,
+    forces: np.ndarray,
+    th: np.ndarray,
+    nz: np.ndarray,
+    r: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Unknown terms of one env: ``out[:3]`` = A_P + R Delta_1 (world, N),
+    ``out[3:]`` = B_w + Delta_2 + L_Delta F (body, N m). ``r`` is R(q)."""
+    decay = th[_B] ** t
+    vx, vy, vz = x[_VEL], x[_VEL + 1], x[_VEL + 2]
+    # A_P: velocity coupling + wave term + held noise (world frame).
+    wave = th[_WAVE_A] * math.sin(th[_WAVE_W] * t + th[_WAVE_P])
+    wave_c = th[_WAVE_A] * math.cos(th[_WAVE_W] * t + th[_WAVE_P])
+    gs = th[_GF_A] * math.sin(th[_G_W] * t + th[_G_P])
+    gc = th[_GT_A] * math.cos(th[_G_W] * t + th[_G_P])
+    d1x, d1y, d1z = gs * th[_GF_D], gs * th[_GF_D + 1], gs * th[_GF_D + 2]
+    for k in range(3):
+        a = th[_AV + 3 * k] * vx + th[_AV + 3 * k + 1] * vy + th[_AV + 3 * k + 2] * vz
+        a += wave if k == 0 else wave_c
+        a += th[_SIG_F] * nz[k]
+        out[k] = a + r[k, 0] * d1x + r[k, 1] * d1y + r[k, 2] * d1z
+    # B_w = J R_Theta^-1 (D Theta' + sigma_r n_r), Theta' = R_Theta w (ZYX Euler rates).
+    sth = -r[2, 0]
+    cth = math.sqrt(r[2, 1] * r[2, 1] + r[2, 2] * r[2, 2])
+    cth = max(cth, _COS_PITCH_MIN)
+    sph, cph = r[2, 1] / cth, r[2, 2] / cth
+    tth = sth / cth
+    wx, wy, wz = x[_RATE], x[_RATE + 1], x[_RATE + 2]
+    e0 = wx + sph * tth * wy + cph * tth * wz
+    e1 = cph * wy - sph * wz
+    e2 = (sph * wy + cph * wz) / cth
+    u0 = th[_DW] * e0 + th[_SIG_R] * nz[3]
+    u1 = th[_DW + 1] * e1 + th[_SIG_R] * nz[4]
+    u2 = th[_DW + 2] * e2 + th[_SIG_R] * nz[5]
+    # R_Theta^-1 maps Euler rates to body rates.
+    b0 = u0 - sth * u2
+    b1 = cph * u1 + sph * cth * u2
+    b2 = -sph * u1 + cph * cth * u2
+    # L_Delta F, eq. (69): both rows use the pattern [1, 1, -1, -1].
+    ld = th[_LD0] * decay * (forces[0] + forces[1] - forces[2] - forces[3])
+    out[3] = th[_J] * b0 + th[_J + 1] * b1 + th[_J + 2] * b2 + ld + gc * th[_GT_D]
+    out[4] = th[_J + 3] * b0 + th[_J + 4] * b1 + th[_J + 5] * b2 + ld + gc * th[_GT_D + 1]
+    out[5] = th[_J + 6] * b0 + th[_J + 7] * b1 + th[_J + 8] * b2 + gc * th[_GT_D + 2]
+
+
+@njit(cache=True)
+def _derivative_into(
+    t: float,
+    x: np.ndarray,
+    forces: np.ndarray,
+    th: np.ndarray,
+    nz: np.ndarray,
+    r: np.ndarray,
+    wr: np.ndarray,
+    dist: np.ndarray,
+    dx: np.ndarray,
+) -> None:
+    """State derivative of one env into ``dx`` (13,); ``r, wr, dist`` are scratch."""
+    rotmat_into(x[_QUAT:_QUAT + 4], r)
+    _disturbance_into(t, x, forces, th, nz, r, dist)
+    wrench_into(forces, th[_ARM], th[_YAWC], wr)
+    decay = th[_B] ** t
+    mass = th[_M] + th[_W0] * decay
+    thrust = wr[0]
+    for k in range(3):
+        dx[_POS + k] = x[_VEL + k]
+        dx[_VEL + k] = (thrust * r[k, 2] + dist[k]) / mass
+    dx[_VEL + 2] -= th[_G]
+    quat_derivative_into(x[_QUAT:_QUAT + 4], x[_RATE:_RATE + 3], dx[_QUAT:_QUAT + 4])
+    # Total inertia J + j0 b^t 1 1^T and gyroscopic term.
+    jd = th[_JD0] * decay
+    a00, a01, a02 = th[_J] + jd, th[_J + 1] + jd, th[_J + 2] + jd
+    a10, a11, a12 = th[_J + 3] + jd, th[_J + 4] + jd, th[_J + 5] + jd
+    a20, a21, a22 = th[_J + 6] + jd, th[_J + 7] + jd, th[_J + 8] + jd
+    wx, wy, wz = x[_RATE], x[_RATE + 1], x[_RATE + 2]
+    hx = a00 * wx + a01 * wy + a02 * wz
+    hy = a10 * wx + a11 * wy + a12 * wz
+    hz = a20 * wx + a21 * wy + a22 * wz
+    t0 = wr[1] + dist[3] - (wy * hz - wz * hy)
+    t1 = wr[2] + dist[4] - (wz * hx - wx * hz)
+    t2 = wr[3] + dist[5] - (wx * hy - wy * hx)
+    # Solve J_t w' = tau by cofactors (J_t is symmetric positive definite).
+    c00 = a11 * a22 - a12 * a21
+    c01 = a02 * a21 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a20
+    c12 = a02 * a10 - a00 * a12
+    c22 = a00 * a11 - a01 * a10
+    det = a00 * c00 + a01 * (a12 * a20 - a10 * a22) + a02 * (a10 * a21 - a11 * a20)
+    inv_det = 1.0 / det
+    c10 = a12 * a20 - a10 * a22
+    c20 = a10 * a21 - a11 * a20
+    c21 = a01 * a20 - a00 * a21
+    dx[_RATE] = (c00 * t0 + c01 * t1 + c02 * t2) * inv_det
+    dx[_RATE + 1] = (c10 * t0 + c11 * t1 + c12 * t2) * inv_det
+    dx[_RATE + 2] = (c20 * t0 + c21 * t1 + c22 * t2) * inv_det
+
+
+@njit(cache=True)
+def _rk4_into(
+    t: float,
+    x: np.ndarray,
+    forces: np.ndarray,
+    th: np.ndarray,
+    nz: np.ndarray,
+    h: float,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    k3: np.ndarray,
+    k4: np.ndarray,
+    tmp: np.ndarray,
+    r: np.ndarray,
+    wr: np.ndarray,
+    dist: np.ndarray,
+) -> None:
+    """One classical RK4 step of one env in place, quaternion renormalised."""
+    n = x.shape[0]
+    _derivative_into(t, x, forces, th, nz, r, wr, dist, k1)
+    for j in range(n):
+        tmp[j] = x[j] + 0.5 * h * k1[j]
+    _derivative_into(t + 0.5 * h, tmp, forces, th, nz, r, wr, dist, k2)
+    for j in range(n):
+        tmp[j] = x[j] + 0.5 * h * k2[j]
+    _derivative_into(t + 0.5 * h, tmp, forces, th, nz, r, wr, dist, k3)
+    for j in range(n):
+        tmp[j] = x[j] + h * k3[j]
+    _derivative_into(t + h, tmp, forces, th, nz, r, wr, dist, k4)
+    for j in range(n):
+        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    qn = 0.0
+    for j in range(_QUAT, _QUAT + 4):
+        qn += x[j] * x[j]
+    qn = math.sqrt(qn)
+    if qn > 0.0:
+        for j in range(_QUAT, _QUAT + 4):
+            x[j] /= qn
+
+
+@njit(cache=True)
+def state_derivative(
+    t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
+) -> np.ndarray:
+    """Time derivative of the state.
+
+    Args:
+        t: ``(n,)`` time since the episode start [s].
+        x: ``(n, STATE_DIM)`` states.
+        forces: ``(n, 4)`` rotor forces, already within limits [N].
+        theta: ``(n, PARAM_DIM)`` model parameters (see ``PARAM_SLICES``).
+        noise: ``(n, NOISE_DIM)`` standard normal draws held over the step.
+
+    Returns:
+        ``(n, STATE_DIM)`` derivatives.
+    """
+    n = x.shape[0]
+    dx = np.empty_like(x)
+    r = np.empty((3, 3))
+    wr = np.empty(4)
+    dist = np.empty(DIST_DIM)
+    for i in range(n):
+        _derivative_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, dist, dx[i])
+    return dx
+
+
+@njit(cache=True)
+def lumped_disturbance(
+    t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
+) -> np.ndarray:
+    """The unknown terms of the model at ``(t, x)``, as they enter the dynamics.
+
+    Args: as :func:`state_derivative`.
+
+    Returns:
+        ``(n, 6)``: ``A_P + R Delta_1`` (world frame, N) and
+        ``B_w + Delta_2 + L_Delta F`` (body frame, N m).
+    """
+    n = x.shape[0]
+    out = np.empty((n, DIST_DIM))
+    r = np.empty((3, 3))
+    for i in range(n):
+        rotmat_into(x[i, _QUAT:_QUAT + 4], r)
+        _disturbance_into(t[i], x[i], forces[i], theta[i], noise[i], r, out[i])
+    return out
+
+
+@njit(cache=True)
+def rk4_step(
+    t: np.ndarray,
+    x: np.ndarray,
+    forces: np.ndarray,
+    theta: np.ndarray,
+    noise: np.ndarray,
+    h: float,
+) -> np.ndarray:
+    """One RK4 step of size ``h`` [s] with the inputs held; returns new states."""
+    return integrate(t, x, forces, theta, noise, h, 1)
+
+
+@njit(cache=True)
+def integrate(
+    t: np.ndarray,
+    x: np.ndarray,
+    forces: np.ndarray,
+    theta: np.ndarray,
+    noise: np.ndarray,
+    h: float,
+    n_steps: int,
+) -> np.ndarray:
+    """``n_steps`` RK4 sub-steps of size ``h`` with forces and noise held (ZOH).
+
+    Args:
+        t: ``(n,)`` start times [s].
+        x: ``(n, STATE_DIM)`` start states (not modified).
+        forces: ``(n, 4)`` rotor forces [N].
+        theta: ``(n, PARAM_DIM)`` model parameters.
+        noise: ``(n, NOISE_DIM)`` standard normal draws.
+        h: sub-step [s].
+        n_steps: number of sub-steps.
+
+    Returns:
+        ``(n, STATE_DIM)`` states at ``t + n_steps h``.
+    """
+    n, d = x.shape
+    out = x.copy()
+    k1, k2, k3, k4, tmp = np.empty(d), np.empty(d), np.empty(d), np.empty(d), np.empty(d)
+    r = np.empty((3, 3))
+    wr = np.empty(4)
+    dist = np.empty(DIST_DIM)
+    for i in range(n):
+        xi = out[i]
+        for s in range(n_steps):
+            _rk4_into(
+                t[i] + s * h, xi, forces[i], theta[i], noise[i], h,
+                k1, k2, k3, k4, tmp, r, wr, dist,
+            )
+    return out
+
+
+def water_mass(t: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Water aboard, ``m0 b^t`` [kg], shape ``(n,)``."""
+    return theta[:, _W0] * theta[:, _B] ** t

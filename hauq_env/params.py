@@ -1,0 +1,244 @@
+"""Frozen, validated parameter sets (SI units) for the HAUQ take-off simulation.
+
+Every dataclass here checks its fields in ``__post_init__`` and raises a
+``ValueError`` that names the field, the value and the allowed range. The
+scenario distributions (what is drawn per episode) live in
+:mod:`hauq_env.scenarios`; this module holds what is fixed for an env's life.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "VehicleParams",
+    "SimParams",
+    "TerminationParams",
+    "RewardParams",
+    "check_range",
+    "check_finite",
+]
+
+
+def check_range(
+    name: str,
+    value: float,
+    low: float = -math.inf,
+    high: float = math.inf,
+    *,
+    low_inclusive: bool = True,
+    high_inclusive: bool = True,
+) -> None:
+    """Raise ``ValueError`` unless ``low <= value <= high`` (bounds as flagged).
+
+    Args:
+        name: Parameter name used in the message.
+        value: The value to check (a NaN always fails).
+        low: Lower bound.
+        high: Upper bound.
+        low_inclusive: Whether ``value == low`` is allowed.
+        high_inclusive: Whether ``value == high`` is allowed.
+
+    Raises:
+        ValueError: naming the parameter, the value and the allowed range.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r} is not a number") from None
+    ok_low = v >= low if low_inclusive else v > low
+    ok_high = v <= high if high_inclusive else v < high
+    if not (ok_low and ok_high):  # NaN fails both
+        lb = "[" if low_inclusive else "("
+        hb = "]" if high_inclusive else ")"
+        raise ValueError(
+            f"{name}={value!r} is outside the allowed range {lb}{low:g}, {high:g}{hb}"
+        )
+
+
+def check_finite(name: str, values: tuple[float, ...] | np.ndarray, size: int) -> None:
+    """Raise ``ValueError`` unless ``values`` holds ``size`` finite numbers."""
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (size,):
+        raise ValueError(f"{name}={values!r} must have {size} entries, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}={values!r} must be finite (allowed range (-inf, inf))")
+
+
+_PAPER_INERTIA = ((0.325, 0.0, 0.0), (0.0, 0.285, 0.0), (0.0, 0.0, 0.181))
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """The vehicle's nominal parameters: what a controller may know.
+
+    Defaults are the paper's Section 3, eq. (67)-(68), with a rotor limit that
+    gives a thrust-to-weight ratio of 2 with the maximum water mass aboard.
+
+    Attributes:
+        dry_mass: M, mass without water [kg].
+        max_water_mass: M_Delta^max, the most water the hull can hold [kg].
+        arm_length: l, rotor distance from the body axes (X layout, rotors at
+            (+-l, +-l)) [m].
+        yaw_coefficient: C, yaw torque per newton of rotor force [m].
+        inertia: J, dry inertia about the centre of mass, body frame [kg m^2]
+            (3 x 3, symmetric positive definite).
+        max_rotor_force: F_max, upper limit of each rotor force [N]; the lower
+            limit is 0.
+        gravity: g [m/s^2].
+    """
+
+    dry_mass: float = 7.0
+    max_water_mass: float = 2.0
+    arm_length: float = 0.5
+    yaw_coefficient: float = 1.0
+    inertia: tuple[tuple[float, float, float], ...] = _PAPER_INERTIA
+    max_rotor_force: float = 2.0 * (7.0 + 2.0) * 9.8 / 4.0
+    gravity: float = 9.8
+
+    def __post_init__(self) -> None:
+        check_range("dry_mass", self.dry_mass, 0.0, low_inclusive=False)
+        check_range("max_water_mass", self.max_water_mass, 0.0)
+        check_range("arm_length", self.arm_length, 0.0, low_inclusive=False)
+        check_range("yaw_coefficient", self.yaw_coefficient, 0.0, low_inclusive=False)
+        check_range("gravity", self.gravity, 0.0, low_inclusive=False)
+        j = np.asarray(self.inertia, dtype=float)
+        if j.shape != (3, 3) or not np.all(np.isfinite(j)):
+            raise ValueError(f"inertia={self.inertia!r} must be a finite 3 x 3 matrix")
+        if not np.allclose(j, j.T, rtol=0.0, atol=1e-12):
+            raise ValueError(f"inertia={self.inertia!r} must be symmetric")
+        eig_min = float(np.linalg.eigvalsh(j).min())
+        if eig_min <= 0.0:
+            raise ValueError(
+                f"inertia={self.inertia!r} must be positive definite "
+                f"(smallest eigenvalue {eig_min:g}, allowed range (0, inf))"
+            )
+        hover = self.hover_force_full
+        check_range("max_rotor_force", self.max_rotor_force, hover, low_inclusive=False)
+
+    @property
+    def hover_force_full(self) -> float:
+        """Per-rotor force that holds the vehicle with the maximum water aboard [N]."""
+        return (self.dry_mass + self.max_water_mass) * self.gravity / 4.0
+
+    @property
+    def inertia_matrix(self) -> np.ndarray:
+        """J as a ``(3, 3)`` float array [kg m^2]."""
+        return np.asarray(self.inertia, dtype=float)
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """Time stepping.
+
+    Attributes:
+        control_dt: Control period: one env step, with the rotor forces held
+            (zero-order hold) [s]. Default 0.01 (100 Hz).
+        physics_dt: RK4 sub-step [s]; must divide ``control_dt``. Default
+            0.001 (1 kHz).
+    """
+
+    control_dt: float = 0.01
+    physics_dt: float = 0.001
+
+    def __post_init__(self) -> None:
+        check_range("control_dt", self.control_dt, 0.0, 1.0, low_inclusive=False)
+        check_range("physics_dt", self.physics_dt, 0.0, self.control_dt, low_inclusive=False)
+        ratio = self.control_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise ValueError(
+                f"physics_dt={self.physics_dt!r} must divide control_dt={self.control_dt!r} "
+                f"into a whole number of sub-steps (ratio {ratio:g})"
+            )
+
+    @property
+    def n_substeps(self) -> int:
+        """Number of RK4 sub-steps per control step."""
+        return round(self.control_dt / self.physics_dt)
+
+
+@dataclass(frozen=True)
+class TerminationParams:
+    """Crash conditions: any of them ends an episode as ``terminated``.
+
+    Attributes:
+        max_tilt: Largest angle between body z and world z [rad].
+        xy_bound: Largest |x| or |y| of the centre of mass [m].
+        z_max: Highest allowed z [m].
+        z_min: Lowest allowed z ("sunk too deep") [m].
+    """
+
+    max_tilt: float = 1.0
+    xy_bound: float = 3.0
+    z_max: float = 4.0
+    z_min: float = -2.0
+
+    def __post_init__(self) -> None:
+        check_range("max_tilt", self.max_tilt, 0.0, math.pi, low_inclusive=False)
+        check_range("xy_bound", self.xy_bound, 0.0, low_inclusive=False)
+        check_range("z_max", self.z_max, -math.inf, math.inf, high_inclusive=False)
+        check_range("z_min", self.z_min, -math.inf, self.z_max, high_inclusive=False)
+
+
+@dataclass(frozen=True)
+class RewardParams:
+    """Weights of the dense per-step reward (see the env docstring's Rewards).
+
+    Attributes:
+        position: Weight of ``exp(-position_scale * d)`` (d: distance to target).
+        position_scale: [1/m].
+        precision: Weight of ``exp(-precision_scale * d)``.
+        precision_scale: [1/m].
+        alive: Bonus per step not crashed.
+        tilt: Weight of ``min(tilt / max_tilt, 1)`` (subtracted).
+        rate: Weight of ``min(|omega|^2 / rate_scale^2, 1)`` (subtracted).
+        rate_scale: [rad/s].
+        action_change: Weight of ``|a - a_prev|^2 / 16`` (subtracted; at most 1).
+        crash: Paid once on the step that terminates (subtracted).
+    """
+
+    position: float = 1.0
+    position_scale: float = 2.5
+    precision: float = 0.5
+    precision_scale: float = 20.0
+    alive: float = 0.2
+    tilt: float = 0.1
+    rate: float = 0.1
+    rate_scale: float = 5.0
+    action_change: float = 0.1
+    crash: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("position", "precision", "alive", "tilt", "rate", "action_change", "crash"):
+            check_range(name, getattr(self, name), 0.0, 1e6)
+        for name in ("position_scale", "precision_scale", "rate_scale"):
+            check_range(name, getattr(self, name), 0.0, 1e6, low_inclusive=False)
+
+    def as_array(self) -> np.ndarray:
+        """Weights in the order the task kernel reads them, ``(10,)`` float64."""
+        return np.array(
+            [
+                self.position,
+                self.position_scale,
+                self.precision,
+                self.precision_scale,
+                self.alive,
+                self.tilt,
+                self.rate,
+                self.rate_scale,
+                self.action_change,
+                self.crash,
+            ],
+            dtype=np.float64,
+        )
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """(lowest, highest) reward one step can give."""
+        high = self.position + self.precision + self.alive
+        low = -(self.tilt + self.rate + self.action_change + self.crash)
+        return low, high
+
