@@ -16,7 +16,11 @@ from hauq_env import dynamics, task
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
 from hauq_env.scenarios import ScenarioConfig, sample_episodes
 
-__all__ = ["TakeoffSimulation", "StepResult", "check_action"]
+__all__ = ["TakeoffSimulation", "StepResult", "check_action", "PARALLEL_MIN_ENVS"]
+
+#: Batches at least this large integrate on numba's thread pool (set its size with
+#: the ``NUMBA_NUM_THREADS`` environment variable).
+PARALLEL_MIN_ENVS = 32
 
 
 def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
@@ -89,6 +93,10 @@ class TakeoffSimulation:
         )
         self._n_sub = sim.n_substeps
         self._h = sim.control_dt / self._n_sub
+        # Same code either way (bit-for-bit equal); threads pay off for large batches.
+        self._integrate = (
+            dynamics.integrate_parallel if n_envs >= PARALLEL_MIN_ENVS else dynamics.integrate
+        )
         self.state = np.zeros((n_envs, dynamics.STATE_DIM))
         self.state[:, dynamics.QUAT.start] = 1.0
         self.time = np.zeros(n_envs)
@@ -130,8 +138,8 @@ class TakeoffSimulation:
         """
         forces = self.forces_from_action(action)
         dist = dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)
-        new = dynamics.integrate(self.time, self.state, forces, self.theta, noise, self._h,
-                                 self._n_sub)
+        new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
+                              self._n_sub)
         obs, reward, terms, code, euler = task.evaluate(
             new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits
         )

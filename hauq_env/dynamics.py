@@ -29,10 +29,12 @@ depend on the physics sub-step.
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
+from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS
 from hauq_env.mixer import wrench_into
 from hauq_env.rotations import quat_derivative_into, rotmat_into
 
@@ -49,6 +51,8 @@ __all__ = [
     "state_derivative",
     "rk4_step",
     "integrate",
+    "integrate_parallel",
+    "set_drain_base",
     "lumped_disturbance",
     "water_mass",
 ]
@@ -72,7 +76,8 @@ _DW = 26  # 3 entries, [1/s]
 _WAVE_A, _WAVE_W, _WAVE_P = 29, 30, 31
 _GF_A, _GF_D, _GT_A, _GT_D, _G_W, _G_P = 32, 33, 36, 37, 40, 41
 _SIG_F, _SIG_R = 42, 43
-PARAM_DIM = 44
+_LOGB = 44  # log(b), derived from drain_base
+PARAM_DIM = 45
 
 #: Name -> slice of the model parameter vector ``theta``.
 PARAM_SLICES: dict[str, slice] = {
@@ -98,6 +103,7 @@ PARAM_SLICES: dict[str, slice] = {
     "gust_phase": slice(_G_P, _G_P + 1),  # phi_g [rad]
     "force_noise_std": slice(_SIG_F, _SIG_F + 1),  # sigma_f [N]
     "rate_noise_std": slice(_SIG_R, _SIG_R + 1),  # sigma_r [rad/s^2]
+    "log_drain_base": slice(_LOGB, _LOGB + 1),  # ln b, kept consistent by set_drain_base
 }
 
 #: Standard normal draws per env and control step: 3 force, 3 rate noise.
@@ -109,9 +115,10 @@ DIST_DIM = 6
 _COS_PITCH_MIN = 1e-6
 
 
-@njit(cache=True)
+@njit(**INLINE_OPTIONS)
 def _disturbance_into(
     t: float,
+    decay: float,
     x: np.ndarray,
     forces: np.ndarray,
     th: np.ndarray,
@@ -120,14 +127,16 @@ def _disturbance_into(
     out: np.ndarray,
 ) -> None:
     """Unknown terms of one env: ``out[:3]`` = A_P + R Delta_1 (world, N),
-    ``out[3:]`` = B_w + Delta_2 + L_Delta F (body, N m). ``r`` is R(q)."""
-    decay = th[_B] ** t
+    ``out[3:]`` = B_w + Delta_2 + L_Delta F (body, N m). ``r`` is R(q); ``decay`` is
+    b^t."""
     vx, vy, vz = x[_VEL], x[_VEL + 1], x[_VEL + 2]
     # A_P: velocity coupling + wave term + held noise (world frame).
-    wave = th[_WAVE_A] * math.sin(th[_WAVE_W] * t + th[_WAVE_P])
-    wave_c = th[_WAVE_A] * math.cos(th[_WAVE_W] * t + th[_WAVE_P])
-    gs = th[_GF_A] * math.sin(th[_G_W] * t + th[_G_P])
-    gc = th[_GT_A] * math.cos(th[_G_W] * t + th[_G_P])
+    arg_w = th[_WAVE_W] * t + th[_WAVE_P]
+    arg_g = th[_G_W] * t + th[_G_P]
+    wave = th[_WAVE_A] * math.sin(arg_w)
+    wave_c = th[_WAVE_A] * math.cos(arg_w)
+    gs = th[_GF_A] * math.sin(arg_g)
+    gc = th[_GT_A] * math.cos(arg_g)
     d1x, d1y, d1z = gs * th[_GF_D], gs * th[_GF_D + 1], gs * th[_GF_D + 2]
     for k in range(3):
         a = th[_AV + 3 * k] * vx + th[_AV + 3 * k + 1] * vy + th[_AV + 3 * k + 2] * vz
@@ -137,13 +146,13 @@ def _disturbance_into(
     # B_w = J R_Theta^-1 (D Theta' + sigma_r n_r), Theta' = R_Theta w (ZYX Euler rates).
     sth = -r[2, 0]
     cth = math.sqrt(r[2, 1] * r[2, 1] + r[2, 2] * r[2, 2])
-    cth = max(cth, _COS_PITCH_MIN)
-    sph, cph = r[2, 1] / cth, r[2, 2] / cth
-    tth = sth / cth
+    inv_cth = 1.0 / max(cth, _COS_PITCH_MIN)
+    sph, cph = r[2, 1] * inv_cth, r[2, 2] * inv_cth
+    tth = sth * inv_cth
     wx, wy, wz = x[_RATE], x[_RATE + 1], x[_RATE + 2]
     e0 = wx + sph * tth * wy + cph * tth * wz
     e1 = cph * wy - sph * wz
-    e2 = (sph * wy + cph * wz) / cth
+    e2 = (sph * wy + cph * wz) * inv_cth
     u0 = th[_DW] * e0 + th[_SIG_R] * nz[3]
     u1 = th[_DW + 1] * e1 + th[_SIG_R] * nz[4]
     u2 = th[_DW + 2] * e2 + th[_SIG_R] * nz[5]
@@ -158,7 +167,7 @@ def _disturbance_into(
     out[5] = th[_J + 6] * b0 + th[_J + 7] * b1 + th[_J + 8] * b2 + gc * th[_GT_D + 2]
 
 
-@njit(cache=True)
+@njit(**INLINE_OPTIONS)
 def _derivative_into(
     t: float,
     x: np.ndarray,
@@ -172,14 +181,14 @@ def _derivative_into(
 ) -> None:
     """State derivative of one env into ``dx`` (13,); ``r, wr, dist`` are scratch."""
     rotmat_into(x[_QUAT:_QUAT + 4], r)
-    _disturbance_into(t, x, forces, th, nz, r, dist)
+    decay = math.exp(th[_LOGB] * t)
+    _disturbance_into(t, decay, x, forces, th, nz, r, dist)
     wrench_into(forces, th[_ARM], th[_YAWC], wr)
-    decay = th[_B] ** t
-    mass = th[_M] + th[_W0] * decay
+    inv_mass = 1.0 / (th[_M] + th[_W0] * decay)
     thrust = wr[0]
     for k in range(3):
         dx[_POS + k] = x[_VEL + k]
-        dx[_VEL + k] = (thrust * r[k, 2] + dist[k]) / mass
+        dx[_VEL + k] = (thrust * r[k, 2] + dist[k]) * inv_mass
     dx[_VEL + 2] -= th[_G]
     quat_derivative_into(x[_QUAT:_QUAT + 4], x[_RATE:_RATE + 3], dx[_QUAT:_QUAT + 4])
     # Total inertia J + j0 b^t 1 1^T and gyroscopic term.
@@ -211,7 +220,7 @@ def _derivative_into(
     dx[_RATE + 2] = (c20 * t0 + c21 * t1 + c22 * t2) * inv_det
 
 
-@njit(cache=True)
+@njit(**INLINE_OPTIONS)
 def _rk4_into(
     t: float,
     x: np.ndarray,
@@ -251,7 +260,7 @@ def _rk4_into(
             x[j] /= qn
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def state_derivative(
     t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
 ) -> np.ndarray:
@@ -277,7 +286,7 @@ def state_derivative(
     return dx
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def lumped_disturbance(
     t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
 ) -> np.ndarray:
@@ -294,11 +303,11 @@ def lumped_disturbance(
     r = np.empty((3, 3))
     for i in range(n):
         rotmat_into(x[i, _QUAT:_QUAT + 4], r)
-        _disturbance_into(t[i], x[i], forces[i], theta[i], noise[i], r, out[i])
+        decay = math.exp(theta[i, _LOGB] * t[i])
+        _disturbance_into(t[i], decay, x[i], forces[i], theta[i], noise[i], r, out[i])
     return out
 
 
-@njit(cache=True)
 def rk4_step(
     t: np.ndarray,
     x: np.ndarray,
@@ -311,8 +320,7 @@ def rk4_step(
     return integrate(t, x, forces, theta, noise, h, 1)
 
 
-@njit(cache=True)
-def integrate(
+def _integrate(
     t: np.ndarray,
     x: np.ndarray,
     forces: np.ndarray,
@@ -337,20 +345,44 @@ def integrate(
     """
     n, d = x.shape
     out = x.copy()
-    k1, k2, k3, k4, tmp = np.empty(d), np.empty(d), np.empty(d), np.empty(d), np.empty(d)
-    r = np.empty((3, 3))
-    wr = np.empty(4)
-    dist = np.empty(DIST_DIM)
-    for i in range(n):
-        xi = out[i]
+    stages = np.empty((n, 5, d))
+    r = np.empty((n, 3, 3))
+    wr = np.empty((n, 4))
+    dist = np.empty((n, DIST_DIM))
+    for i in prange(n):
+        st = stages[i]
         for s in range(n_steps):
             _rk4_into(
-                t[i] + s * h, xi, forces[i], theta[i], noise[i], h,
-                k1, k2, k3, k4, tmp, r, wr, dist,
+                t[i] + s * h, out[i], forces[i], theta[i], noise[i], h,
+                st[0], st[1], st[2], st[3], st[4], r[i], wr[i], dist[i],
             )
     return out
 
 
+def _renamed(func, name: str):
+    """A copy of ``func`` under another name, so numba caches each compilation apart."""
+    f = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__,
+                           func.__closure__)
+    f.__qualname__ = name
+    f.__doc__ = func.__doc__
+    return f
+
+
+#: Serial kernel (the reference; used for small batches and in tests).
+integrate = njit(**JIT_OPTIONS)(_renamed(_integrate, "integrate"))
+#: The same code compiled with numba's ``parallel=True`` over envs: bit-for-bit the
+#: same results (envs are independent), faster for large batches.
+integrate_parallel = njit(parallel=True, **JIT_OPTIONS)(
+    _renamed(_integrate, "integrate_parallel")
+)
+
+
+def set_drain_base(theta: np.ndarray, drain_base: np.ndarray | float) -> None:
+    """Write the drainage base b (and its logarithm) into ``theta`` in place."""
+    theta[:, _B] = drain_base
+    theta[:, _LOGB] = np.log(theta[:, _B])
+
+
 def water_mass(t: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """Water aboard, ``m0 b^t`` [kg], shape ``(n,)``."""
-    return theta[:, _W0] * theta[:, _B] ** t
+    return theta[:, _W0] * np.exp(theta[:, _LOGB] * t)

@@ -21,13 +21,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hauq_env._jit import JIT_OPTIONS
+
 __all__ = ["wrench_into", "mixer_matrix", "allocate", "ROTOR_POSITIONS"]
 
 #: Rotor positions in units of the arm length, body frame (x, y), shape (4, 2).
 ROTOR_POSITIONS = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]])
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def wrench_into(forces: np.ndarray, arm: float, yaw_coeff: float, out: np.ndarray) -> None:
     """Collective thrust and body torques of four rotor forces.
 

@@ -12,6 +12,8 @@ import math
 import numpy as np
 from numba import njit
 
+from hauq_env._jit import JIT_OPTIONS
+
 __all__ = [
     "quat_to_rotmat",
     "quat_from_euler",
@@ -21,7 +23,7 @@ __all__ = [
 ]
 
 
-@njit(cache=True, fastmath=False)
+@njit(**JIT_OPTIONS)
 def rotmat_into(q: np.ndarray, out: np.ndarray) -> None:
     """Rotation matrix of the unit quaternion ``q`` (4,) into ``out`` (3, 3)."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -36,7 +38,7 @@ def rotmat_into(q: np.ndarray, out: np.ndarray) -> None:
     out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def quat_derivative_into(q: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     """``q_dot = 0.5 q (x) (0, omega)`` with body rates ``w`` (3,) [rad/s]."""
     qw, qx, qy, qz = q[0], q[1], q[2], q[3]
@@ -46,7 +48,7 @@ def quat_derivative_into(q: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     out[3] = 0.5 * (qw * w[2] + qx * w[1] - qy * w[0])
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def _quat_to_rotmat_batch(q: np.ndarray) -> np.ndarray:
     n = q.shape[0]
     out = np.empty((n, 3, 3))
@@ -91,7 +93,7 @@ def quat_from_euler(euler: np.ndarray) -> np.ndarray:
     )
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def euler_from_quat_into(q: np.ndarray, out: np.ndarray) -> None:
     """ZYX Euler angles (roll, pitch, yaw) [rad] of ``q`` (4,) into ``out`` (3,)."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -102,7 +104,7 @@ def euler_from_quat_into(q: np.ndarray, out: np.ndarray) -> None:
     out[2] = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def _euler_batch(q: np.ndarray) -> np.ndarray:
     n = q.shape[0]
     out = np.empty((n, 3))

@@ -26,7 +26,16 @@ from typing import Any, Union
 
 import numpy as np
 
-from hauq_env.dynamics import PARAM_DIM, PARAM_SLICES, POS, QUAT, RATE, STATE_DIM, VEL
+from hauq_env.dynamics import (
+    PARAM_DIM,
+    PARAM_SLICES,
+    POS,
+    QUAT,
+    RATE,
+    STATE_DIM,
+    VEL,
+    set_drain_base,
+)
 from hauq_env.params import VehicleParams, check_finite, check_range
 from hauq_env.rotations import quat_from_euler
 
@@ -403,7 +412,7 @@ def sample_episodes(
     theta[:, PARAM_SLICES["inertia"]] = vehicle.inertia_matrix.ravel()
     w0 = values["water_mass0"]
     put("water_mass0", w0)
-    put("drain_base", values["drain_base"])
+    set_drain_base(theta, values["drain_base"])
     put("inertia_delta0", values["inertia_delta_per_kg"] * w0)
     put("arm_delta0", values["arm_delta_per_kg"] * w0)
     theta[:, PARAM_SLICES["velocity_coupling"]] = (

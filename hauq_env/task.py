@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
+from hauq_env._jit import JIT_OPTIONS
 from hauq_env.dynamics import _POS, _QUAT, _RATE, _VEL, STATE_DIM
 from hauq_env.rotations import euler_from_quat_into, rotmat_into
 
@@ -50,7 +51,7 @@ def termination_params_array(max_tilt: float, xy_bound: float, z_max: float, z_m
     return np.array([max_tilt, xy_bound, z_max, z_min], dtype=np.float64)
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def _observe_into(
     x: np.ndarray, target: np.ndarray, action: np.ndarray, r: np.ndarray, obs: np.ndarray
 ) -> None:
@@ -65,7 +66,7 @@ def _observe_into(
         obs[OBS_PREV_ACTION.start + k] = action[k]
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def evaluate(
     x_new: np.ndarray,
     x_old: np.ndarray,
@@ -148,7 +149,7 @@ def evaluate(
     return obs, reward, terms, code, euler
 
 
-@njit(cache=True)
+@njit(**JIT_OPTIONS)
 def observe(x: np.ndarray, target: np.ndarray, prev_action: np.ndarray) -> np.ndarray:
     """Observation of states ``x`` (n, STATE_DIM) at reset, ``(n, OBS_DIM)`` float32."""
     n = x.shape[0]
