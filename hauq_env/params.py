@@ -36,7 +36,7 @@ def check_range(
 
     Args:
         name: Parameter name used in the message.
-        value: The value to check (a NaN always fails).
+        value: The value to check (NaN and inf always fail).
         low: Lower bound.
         high: Upper bound.
         low_inclusive: Whether ``value == low`` is allowed.
@@ -49,11 +49,13 @@ def check_range(
         v = float(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name}={value!r} is not a number") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name}={value!r} must be finite")
     ok_low = v >= low if low_inclusive else v > low
     ok_high = v <= high if high_inclusive else v < high
     if not (ok_low and ok_high):  # NaN fails both
-        lb = "[" if low_inclusive else "("
-        hb = "]" if high_inclusive else ")"
+        lb = "[" if low_inclusive and math.isfinite(low) else "("
+        hb = "]" if high_inclusive and math.isfinite(high) else ")"
         raise ValueError(
             f"{name}={value!r} is outside the allowed range {lb}{low:g}, {high:g}{hb}"
         )

@@ -49,6 +49,7 @@ __all__ = [
     "SCENARIOS",
     "make_scenario",
     "sample_episodes",
+    "overrides_from_record",
     "PAPER_VELOCITY_COUPLING",
 ]
 
@@ -393,8 +394,7 @@ def sample_episodes(
         v = _draw(getattr(config, f.name), rng, n, vec)
         values[f.name] = v
         if vec:
-            sfx = ("_roll", "_pitch", "_yaw") if f.name == "start_attitude" else ("_x", "_y", "_z")
-            for k, s in enumerate(sfx):
+            for k, s in enumerate(_vector_suffixes(f.name)):
                 rec[f.name + s] = v[:, k].copy()
         else:
             rec[f.name] = v.copy()
@@ -436,3 +436,25 @@ def sample_episodes(
     state[:, VEL] = 0.0
     state[:, RATE] = 0.0
     return EpisodeDraw(theta=theta, state=state, target=values["target"], record=rec)
+
+
+def overrides_from_record(record: dict[str, float]) -> dict[str, Any]:
+    """Keyword overrides that fix every field to the values of one episode's record.
+
+    ``make_scenario(name, **overrides_from_record(info["scenario_params"]))``
+    replays that episode's draw (its noise still follows the seed).
+    """
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(ScenarioConfig):
+        if f.name == "name":
+            continue
+        if f.name in _VECTOR_FIELDS:
+            sfx = _vector_suffixes(f.name)
+            out[f.name] = tuple(float(record[f.name + s]) for s in sfx)
+        else:
+            out[f.name] = float(record[f.name])
+    return out
+
+
+def _vector_suffixes(name: str) -> tuple[str, str, str]:
+    return ("_roll", "_pitch", "_yaw") if name == "start_attitude" else ("_x", "_y", "_z")

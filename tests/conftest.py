@@ -1,0 +1,37 @@
+"""Shared helpers for the test suite."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import hauq_env  # noqa: F401  (registers HAUQTakeoff-v0)
+from hauq_env import dynamics
+from hauq_env.params import VehicleParams
+from hauq_env.scenarios import make_scenario, sample_episodes
+
+SCENARIO_NAMES = sorted(hauq_env.SCENARIOS)
+
+
+def draw_theta(scenario: str = "paper", n: int = 1, seed: int = 0, **overrides) -> tuple:
+    """(theta, state, target) for ``n`` episodes of a scenario."""
+    draw = sample_episodes(
+        make_scenario(scenario, **overrides), VehicleParams(), np.random.default_rng(seed), n
+    )
+    return draw.theta, draw.state, draw.target
+
+
+QUIET = {
+    "force_noise_std": 0.0,
+    "rate_noise_std": 0.0,
+}
+
+
+@pytest.fixture
+def quiet_paper_theta():
+    """Paper scenario with its noise off: a deterministic model for reference checks."""
+    return draw_theta("paper", **QUIET)
+
+
+def zero_noise(n: int = 1) -> np.ndarray:
+    return np.zeros((n, dynamics.NOISE_DIM))
