@@ -14,7 +14,7 @@ import numpy as np
 
 from hauq_env import dynamics, task
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
-from hauq_env.scenarios import ScenarioConfig, sample_episodes
+from hauq_env.scenarios import ScenarioConfig, UniformVector, sample_episodes
 
 __all__ = ["TakeoffSimulation", "StepResult", "check_action", "PARALLEL_MIN_ENVS"]
 
@@ -43,6 +43,20 @@ def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
     if not np.isfinite(a).all():
         raise ValueError(f"action={action!r} contains NaN or inf; allowed range [-1, 1]")
     return np.clip(a, -1.0, 1.0).reshape(-1, 4)
+
+
+def _check_inside(scenario: ScenarioConfig, termination: TerminationParams) -> None:
+    """Raise ``ValueError`` if a start or target could lie outside the allowed box."""
+    for name in ("start_position", "target"):
+        value = getattr(scenario, name)
+        corners = (value.low, value.high) if isinstance(value, UniformVector) else (value,)
+        for c in corners:
+            if not termination.contains(np.asarray(c)):
+                t = termination
+                raise ValueError(
+                    f"{name}={value!r} must lie inside the termination box |x|, |y| < "
+                    f"{t.xy_bound:g}, {t.z_min:g} < z < {t.z_max:g}"
+                )
 
 
 @dataclass
@@ -88,9 +102,8 @@ class TakeoffSimulation:
         self.reward_params = reward
         self.termination = termination
         self._reward_w = reward.as_array()
-        self._limits = task.termination_params_array(
-            termination.max_tilt, termination.xy_bound, termination.z_max, termination.z_min
-        )
+        self._limits = termination.as_array()
+        _check_inside(scenario, termination)
         self._n_sub = sim.n_substeps
         self._h = sim.control_dt / self._n_sub
         # Same code either way (bit-for-bit equal); threads pay off for large batches.

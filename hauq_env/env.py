@@ -55,13 +55,21 @@ def make_simulation(
     )
 
 
-def _spaces() -> tuple[spaces.Box, spaces.Box]:
+def _spaces(term: TerminationParams) -> tuple[spaces.Box, spaces.Box]:
+    """Action and observation spaces.
+
+    Observation bounds are twice the termination limits (position error: twice the
+    box span), so that even a crash step's observation lies inside the space.
+    """
     act = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
-    low = np.full(task.OBS_DIM, -np.inf, dtype=np.float32)
-    high = np.full(task.OBS_DIM, np.inf, dtype=np.float32)
-    low[task.OBS_ROTMAT], high[task.OBS_ROTMAT] = -1.0, 1.0
-    low[task.OBS_PREV_ACTION], high[task.OBS_PREV_ACTION] = -1.0, 1.0
-    return act, spaces.Box(low, high, dtype=np.float32)
+    high = np.empty(task.OBS_DIM, dtype=np.float32)
+    span_xy, span_z = 2.0 * term.xy_bound, term.z_max - term.z_min
+    high[task.OBS_POS_ERROR] = (2 * span_xy, 2 * span_xy, 2 * span_z)
+    high[task.OBS_VEL] = 2.0 * term.max_speed
+    high[task.OBS_ROTMAT] = 1.0
+    high[task.OBS_RATE] = 2.0 * term.max_body_rate
+    high[task.OBS_PREV_ACTION] = 1.0
+    return act, spaces.Box(-high, high, dtype=np.float32)
 
 
 def _state_info(sim: TakeoffSimulation, euler: np.ndarray) -> dict[str, np.ndarray]:
@@ -191,7 +199,7 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self.render_mode = render_mode
         self.sim = make_simulation(1, scenario, **kwargs)
-        self.action_space, self.observation_space = _spaces()
+        self.action_space, self.observation_space = _spaces(self.sim.termination)
         self._euler = np.zeros((1, 3))
 
     def reset(
@@ -316,7 +324,9 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
         self.sim = make_simulation(self.num_envs, scenario, **kwargs)
-        self.single_action_space, self.single_observation_space = _spaces()
+        self.single_action_space, self.single_observation_space = _spaces(
+            self.sim.termination
+        )
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._steps = np.zeros(self.num_envs, dtype=np.int64)

@@ -171,19 +171,37 @@ class TerminationParams:
         xy_bound: Largest |x| or |y| of the centre of mass [m].
         z_max: Highest allowed z [m].
         z_min: Lowest allowed z ("sunk too deep") [m].
+        max_speed: Largest |velocity| [m/s] ("overspeed").
+        max_body_rate: Largest |body rate| [rad/s] ("overspeed").
     """
 
     max_tilt: float = 1.0
     xy_bound: float = 3.0
     z_max: float = 4.0
     z_min: float = -2.0
+    max_speed: float = 20.0
+    max_body_rate: float = 30.0
 
     def __post_init__(self) -> None:
         check_range("max_tilt", self.max_tilt, 0.0, math.pi, low_inclusive=False)
         check_range("xy_bound", self.xy_bound, 0.0, low_inclusive=False)
         check_range("z_max", self.z_max, -math.inf, math.inf, high_inclusive=False)
         check_range("z_min", self.z_min, -math.inf, self.z_max, high_inclusive=False)
+        check_range("max_speed", self.max_speed, 0.0, low_inclusive=False)
+        check_range("max_body_rate", self.max_body_rate, 0.0, low_inclusive=False)
 
+    def contains(self, point: np.ndarray) -> bool:
+        """Whether a position [m] lies strictly inside the allowed box."""
+        x, y, z = (float(v) for v in point)
+        return abs(x) < self.xy_bound and abs(y) < self.xy_bound and self.z_min < z < self.z_max
+
+    def as_array(self) -> np.ndarray:
+        """Limits in the order the task kernel reads them, ``(6,)`` float64."""
+        return np.array(
+            [self.max_tilt, self.xy_bound, self.z_max, self.z_min, self.max_speed,
+             self.max_body_rate],
+            dtype=np.float64,
+        )
 
 @dataclass(frozen=True)
 class RewardParams:

@@ -27,7 +27,6 @@ __all__ = [
     "TERMINATION_REASONS",
     "evaluate",
     "observe",
-    "termination_params_array",
 ]
 
 #: Observation layout (float32): position error p - p_target [m] (world),
@@ -42,13 +41,10 @@ OBS_DIM = 22
 
 #: Names of the reward terms, in the column order of ``evaluate``'s ``terms``.
 REWARD_TERMS = ("position", "precision", "alive", "tilt", "rate", "action_change", "crash")
+#: States beyond this magnitude count as non-finite (they would overflow float32).
+_FINITE_LIMIT = 1e30
 #: Termination code -> reason (code 0: not terminated).
-TERMINATION_REASONS = (None, "non_finite", "tilt", "out_of_bounds", "too_deep")
-
-
-def termination_params_array(max_tilt: float, xy_bound: float, z_max: float, z_min: float):
-    """Pack termination limits for :func:`evaluate`, ``(4,)``."""
-    return np.array([max_tilt, xy_bound, z_max, z_min], dtype=np.float64)
+TERMINATION_REASONS = (None, "non_finite", "tilt", "out_of_bounds", "too_deep", "overspeed")
 
 
 @njit(**JIT_OPTIONS)
@@ -78,7 +74,8 @@ def evaluate(
 ):
     """Observation, reward and termination after a step, for ``n`` envs.
 
-    A row of ``x_new`` that is not finite is replaced in place by ``x_old``
+    A row of ``x_new`` that is not finite (or beyond 1e30, which would overflow the
+    float32 observation) is replaced in place by ``x_old``
     (the last finite state) and terminates with reason ``"non_finite"``, so no
     NaN or inf reaches a caller.
 
@@ -89,7 +86,7 @@ def evaluate(
         action: ``(n, 4)`` clipped actions of this step.
         prev_action: ``(n, 4)`` clipped actions of the step before.
         reward_w: ``(10,)`` from ``RewardParams.as_array``.
-        limits: ``(4,)`` from :func:`termination_params_array`.
+        limits: ``(6,)`` from ``TerminationParams.as_array``.
 
     Returns:
         ``obs`` (n, OBS_DIM) float32, ``reward`` (n,), ``terms`` (n, 7),
@@ -105,7 +102,7 @@ def evaluate(
     for i in range(n):
         finite = True
         for j in range(STATE_DIM):
-            if not math.isfinite(x_new[i, j]):
+            if not abs(x_new[i, j]) < _FINITE_LIMIT:  # also catches NaN
                 finite = False
         if not finite:
             for j in range(STATE_DIM):
@@ -123,6 +120,11 @@ def evaluate(
                 code[i] = 3
             elif pz < limits[3]:
                 code[i] = 4
+            else:
+                v2 = x[_VEL] ** 2 + x[_VEL + 1] ** 2 + x[_VEL + 2] ** 2
+                w2 = x[_RATE] ** 2 + x[_RATE + 1] ** 2 + x[_RATE + 2] ** 2
+                if v2 > limits[4] * limits[4] or w2 > limits[5] * limits[5]:
+                    code[i] = 5
         _observe_into(x, target[i], action[i], r, obs[i])
         d2 = 0.0
         da2 = 0.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import hauq_env  # noqa: F401  (registers HAUQTakeoff-v0)
+import hauq_env
 from hauq_env import dynamics
 from hauq_env.params import VehicleParams
 from hauq_env.scenarios import make_scenario, sample_episodes

@@ -179,10 +179,10 @@ def test_quaternion_stays_unit_and_rotation_is_right_handed():
 
 def test_paper_mixer_is_rank_deficient_and_ours_is_invertible():
     """paper-notes section 4: [1; L] as printed has rank 3 (roll row = l/C yaw row)."""
-    l, c = 0.5, 1.0
-    paper_l = np.array([[-l, l, -l, l], [l, l, -l, -l], [-c, c, -c, c]])
+    arm, c = 0.5, 1.0
+    paper_l = np.array([[-arm, arm, -arm, arm], [arm, arm, -arm, -arm], [-c, c, -c, c]])
     assert np.linalg.matrix_rank(np.vstack([np.ones(4), paper_l])) == 3
-    mix = mixer_matrix(l, c)
+    mix = mixer_matrix(arm, c)
     assert np.linalg.matrix_rank(mix) == 4
     np.testing.assert_array_equal(mix[0], np.ones(4))
 
@@ -205,20 +205,20 @@ def test_mixer_reproduces_a_pure_torque_demand(axis):
 
 def test_mixer_saturation_keeps_thrust_and_roll_pitch_over_yaw():
     vp = VehicleParams()
-    l, c, fmax = vp.arm_length, vp.yaw_coefficient, vp.max_rotor_force
-    mix = mixer_matrix(l, c)
+    arm, c, fmax = vp.arm_length, vp.yaw_coefficient, vp.max_rotor_force
+    mix = mixer_matrix(arm, c)
     demand = np.array([80.0, 3.0, -2.0, 200.0])  # yaw far beyond what the rotors can give
-    f = allocate(demand, l, c, fmax)
+    f = allocate(demand, arm, c, fmax)
     got = mix @ f
     assert np.all((f >= 0) & (f <= fmax))
     np.testing.assert_allclose(got[:3], demand[:3], atol=1e-9)
     assert 0 < got[3] < demand[3]
     # Roll/pitch beyond the rotor range: scaled, direction kept, forces in range.
-    f = allocate(np.array([80.0, 60.0, 0.0, 0.0]), l, c, fmax)
+    f = allocate(np.array([80.0, 60.0, 0.0, 0.0]), arm, c, fmax)
     got = mix @ f
     assert np.all((f >= -1e-12) & (f <= fmax + 1e-12))
-    assert got[1] == pytest.approx(fmax * 2 * l)  # the most roll torque the rotors can give
-    batch = allocate(np.array([demand, [80.0, 0, 0, 0]]), l, c, fmax)
+    assert got[1] == pytest.approx(fmax * 2 * arm)  # the most roll torque the rotors can give
+    batch = allocate(np.array([demand, [80.0, 0, 0, 0]]), arm, c, fmax)
     assert batch.shape == (2, 4)
 
 

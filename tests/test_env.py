@@ -1,0 +1,258 @@
+"""The single env: API checkers, determinism, info, termination, truncation, rendering."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import hauq_env
+from hauq_env.dynamics import PARAM_SLICES
+from hauq_env.params import RewardParams
+from hauq_env.scenarios import make_scenario, overrides_from_record
+
+from .conftest import SCENARIO_NAMES
+
+STATE_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "water_mass")
+STEP_KEYS = (*STATE_KEYS, "rotor_forces", "disturbance", "reward_terms", "termination")
+
+
+@pytest.mark.parametrize("scenario", SCENARIO_NAMES)
+def test_gymnasium_check_env_passes_without_warnings(scenario):
+    env = gym.make("HAUQTakeoff-v0", scenario=scenario, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(env.unwrapped, skip_render_check=False)
+
+
+@pytest.mark.parametrize("scenario", SCENARIO_NAMES)
+def test_sb3_check_env_passes_without_warnings(scenario):
+    env = gym.make("HAUQTakeoff-v0", scenario=scenario)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(env.unwrapped, warn=True)
+
+
+def test_registration():
+    spec = gym.spec("HAUQTakeoff-v0")
+    assert spec.max_episode_steps == hauq_env.MAX_EPISODE_STEPS == 500
+    assert spec.entry_point == "hauq_env.env:HAUQTakeoffEnv"
+    assert spec.vector_entry_point == "hauq_env.env:HAUQTakeoffVectorEnv"
+    env = gym.make("HAUQTakeoff-v0")
+    assert env.unwrapped.sim.scenario.name == "randomized"  # the default
+    assert env.action_space == gym.spaces.Box(-1, 1, (4,), np.float32)
+    assert env.observation_space.shape == (22,)
+    assert env.observation_space.dtype == np.float32
+
+
+def _rollout(env, seed: int, n: int = 150, action_seed: int = 0):
+    obs, info = env.reset(seed=seed)
+    rng = np.random.default_rng(action_seed)
+    traj = [obs]
+    rewards, infos = [], [info]
+    for _ in range(n):
+        a = rng.uniform(-0.3, 0.3, size=4).astype(np.float32)
+        obs, r, term, trunc, info = env.step(a)
+        traj.append(obs)
+        rewards.append(r)
+        infos.append(info)
+        if term or trunc:
+            break
+    return np.array(traj), np.array(rewards), infos
+
+
+@pytest.mark.parametrize("scenario", SCENARIO_NAMES)
+def test_same_seed_gives_identical_trajectories(scenario):
+    a_obs, a_r, a_info = _rollout(gym.make("HAUQTakeoff-v0", scenario=scenario), seed=7)
+    b_obs, b_r, b_info = _rollout(gym.make("HAUQTakeoff-v0", scenario=scenario), seed=7)
+    np.testing.assert_array_equal(a_obs, b_obs)
+    np.testing.assert_array_equal(a_r, b_r)
+    for x, y in zip(a_info, b_info, strict=True):
+        np.testing.assert_array_equal(x["position"], y["position"])
+        np.testing.assert_array_equal(x["water_mass"], y["water_mass"])
+    # Re-seeding the same env object gives the same trajectory again.
+    env = gym.make("HAUQTakeoff-v0", scenario=scenario)
+    _rollout(env, seed=1)
+    c_obs, _, _ = _rollout(env, seed=7)
+    np.testing.assert_array_equal(a_obs, c_obs)
+
+
+def test_different_seeds_give_different_draws_and_trajectories():
+    env = gym.make("HAUQTakeoff-v0")  # randomized
+    _, p0 = env.reset(seed=0)
+    _, p1 = env.reset(seed=1)
+    differing = [k for k in p0["scenario_params"]
+                 if p0["scenario_params"][k] != p1["scenario_params"][k]]
+    assert {"drain_base", "water_mass0", "wave_amplitude", "wave_frequency", "wave_phase",
+            "gust_force_amplitude", "gust_frequency", "gust_phase", "start_position_x"} <= set(
+        differing)
+    a, _, _ = _rollout(env, seed=0)
+    b, _, _ = _rollout(env, seed=1)
+    assert not np.array_equal(a[: min(len(a), len(b))], b[: min(len(a), len(b))])
+
+
+def test_paper_scenario_is_the_papers_section_3_and_only_its_noise_follows_the_seed():
+    env = gym.make("HAUQTakeoff-v0", scenario="paper")
+    _, info = env.reset(seed=0)
+    p = info["scenario_params"]
+    assert p["water_mass0"] == 2.0 and p["drain_base"] == 0.005
+    assert (p["start_position_x"], p["start_position_y"], p["start_position_z"]) == (0, 0, -0.5)
+    assert (p["target_x"], p["target_y"], p["target_z"]) == (0, 0, 0.5)
+    assert p["wave_amplitude"] == 0.25 and p["wave_frequency"] == pytest.approx(0.75 * np.pi)
+    assert p["gust_force_amplitude"] == 0.0005 and p["gust_frequency"] == pytest.approx(
+        0.25 * np.pi)
+    assert p["force_noise_std"] == pytest.approx(np.sqrt(2))
+    assert info["water_mass"] == 2.0
+    np.testing.assert_array_equal(info["position"], (0, 0, -0.5))
+    _, info1 = env.reset(seed=1)
+    assert info1["scenario_params"] == p
+    a, _, _ = _rollout(env, seed=0, n=50)
+    b, _, _ = _rollout(env, seed=1, n=50)
+    assert not np.array_equal(a, b)
+    quiet = gym.make("HAUQTakeoff-v0", scenario="paper", force_noise_std=0.0, rate_noise_std=0.0)
+    c, _, _ = _rollout(quiet, seed=0, n=50)
+    d, _, _ = _rollout(quiet, seed=1, n=50)
+    np.testing.assert_array_equal(c, d)
+
+
+def test_nominal_scenario_has_no_water_and_no_disturbance():
+    env = gym.make("HAUQTakeoff-v0", scenario="nominal")
+    _, info = env.reset(seed=0)
+    assert info["water_mass"] == 0.0
+    for _ in range(30):
+        _, _, _, _, info = env.step(np.zeros(4, dtype=np.float32))
+        assert info["water_mass"] == 0.0
+        np.testing.assert_array_equal(info["disturbance"], np.zeros(6))
+
+
+def test_info_carries_the_true_state_and_reward_terms():
+    env = gym.make("HAUQTakeoff-v0", scenario="randomized")
+    obs, info = env.reset(seed=3)
+    assert set(STATE_KEYS) <= set(info) and "scenario_params" in info
+    assert all(isinstance(v, float) for v in info["scenario_params"].values())
+    p = info["scenario_params"]
+    m0, b = p["water_mass0"], p["drain_base"]
+    target = np.array([p["target_x"], p["target_y"], p["target_z"]])
+    low, high = RewardParams().bounds
+    for k in range(1, 40):
+        a = np.full(4, 0.1, dtype=np.float32)
+        obs, r, term, trunc, info = env.step(a)
+        assert set(STEP_KEYS) <= set(info)
+        assert info["time"] == pytest.approx(0.01 * k)
+        assert info["water_mass"] == pytest.approx(m0 * b ** (0.01 * k), rel=1e-12)
+        np.testing.assert_allclose(obs[:3], info["position"] - target, atol=1e-6)
+        np.testing.assert_allclose(obs[3:6], info["velocity"], atol=1e-6)
+        np.testing.assert_allclose(obs[18:22], a)
+        np.testing.assert_allclose(info["rotor_forces"], (0.1 + 1) / 2 * 44.1)
+        assert info["disturbance"].shape == (6,)
+        assert r == pytest.approx(sum(info["reward_terms"].values()))
+        assert low <= r <= high
+        assert info["termination"] is None
+        assert not term and not trunc
+        rot = obs[6:15].reshape(3, 3)
+        np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-5)
+
+
+def test_out_of_range_actions_are_clipped():
+    env = gym.make("HAUQTakeoff-v0", scenario="nominal")
+    env.reset(seed=0)
+    obs, _, _, _, info = env.step(np.array([5.0, -3.0, 1.0, -1.0]))
+    np.testing.assert_allclose(info["rotor_forces"], [44.1, 0.0, 44.1, 0.0])
+    np.testing.assert_allclose(obs[18:22], [1.0, -1.0, 1.0, -1.0])
+
+
+@pytest.mark.parametrize(
+    ("action", "pattern"),
+    [
+        (np.array([0.0, np.nan, 0.0, 0.0]), "contains NaN or inf"),
+        (np.array([0.0, 0.0, np.inf, 0.0]), "contains NaN or inf"),
+        (np.zeros(3), r"shape \(3,\); expected \(4,\)"),
+        (np.zeros((1, 4)), r"shape \(1, 4\); expected \(4,\)"),
+    ],
+)
+def test_bad_actions_raise(action, pattern):
+    env = gym.make("HAUQTakeoff-v0").unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=pattern):
+        env.step(action)
+
+
+@pytest.mark.parametrize(
+    ("action", "overrides", "reason"),
+    [
+        (-1.0, {}, "too_deep"),  # rotors off: free fall below z_min
+        (1.0, {}, "out_of_bounds"),  # full thrust: above z_max
+        (np.array([1.0, -1.0, -1.0, 1.0]), {}, "tilt"),  # roll torque
+        (0.0, {"velocity_coupling_scale": 40.0}, "overspeed"),  # unstable velocity coupling
+    ],
+)
+def test_crash_terminates_with_a_reason(action, overrides, reason):
+    env = gym.make("HAUQTakeoff-v0", scenario="paper", **overrides)
+    env.reset(seed=0)
+    a = np.broadcast_to(np.asarray(action, dtype=np.float32), (4,))
+    for _ in range(500):
+        obs, _, term, trunc, info = env.step(a)
+        if term or trunc:
+            break
+    assert term and not trunc
+    assert info["termination"] == reason
+    assert info["reward_terms"]["crash"] == -RewardParams().crash
+    assert np.all(np.isfinite(obs))
+
+
+def test_non_finite_state_terminates_and_reports_the_last_finite_state():
+    env = gym.make("HAUQTakeoff-v0", scenario="paper")
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    for _ in range(5):
+        env.step(np.zeros(4, dtype=np.float32))
+    # A massless vehicle: 1/m = inf, the integration yields inf/NaN.
+    sim.theta[0, PARAM_SLICES["dry_mass"]] = 0.0
+    sim.theta[0, PARAM_SLICES["water_mass0"]] = 0.0
+    before = sim.state.copy()
+    obs, r, term, trunc, info = env.step(np.zeros(4, dtype=np.float32))
+    assert term and not trunc and info["termination"] == "non_finite"
+    assert np.all(np.isfinite(obs)) and np.isfinite(r)
+    np.testing.assert_array_equal(sim.state, before)
+
+
+def test_truncation_only_through_the_time_limit():
+    env = gym.make("HAUQTakeoff-v0", scenario="nominal", max_episode_steps=20)
+    env.reset(seed=0)
+    for _ in range(20):
+        _, _, term, trunc, _ = env.step(np.full(4, -0.2, dtype=np.float32))
+        assert not term
+    assert trunc
+    unlimited = gym.make("HAUQTakeoff-v0", max_episode_steps=-1).unwrapped
+    unlimited.reset(seed=0)
+    assert unlimited.step(np.zeros(4))[3] is False
+
+
+def test_replaying_a_draw_by_overrides_gives_the_same_episode():
+    env = gym.make("HAUQTakeoff-v0", force_noise_std=0.0, rate_noise_std=0.0)
+    a, _, infos = _rollout(env, seed=11, n=60)
+    fixed = gym.make("HAUQTakeoff-v0", **overrides_from_record(infos[0]["scenario_params"]))
+    b, _, _ = _rollout(fixed, seed=99, n=60)
+    np.testing.assert_array_equal(a, b)
+    assert make_scenario("randomized", **overrides_from_record(infos[0]["scenario_params"]))
+
+
+def test_render_rgb_array():
+    env = gym.make("HAUQTakeoff-v0", scenario="paper", render_mode="rgb_array")
+    env.reset(seed=0)
+    f0 = env.render()
+    assert f0.shape == (360, 480, 3) and f0.dtype == np.uint8
+    for _ in range(40):
+        env.step(np.full(4, 0.6, dtype=np.float32))
+    f1 = env.render()
+    assert not np.array_equal(f0, f1)
+    # Water below the surface line, sky above (top-left and bottom-left pixels).
+    assert f0[-1, 0, 2] > f0[-1, 0, 0] and f0[0, 0, 2] > 200
+    plain = gym.make("HAUQTakeoff-v0").unwrapped
+    plain.reset(seed=0)
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert plain.render() is None
