@@ -103,6 +103,7 @@ class TakeoffSimulation:
         self.termination = termination
         self._reward_w = reward.as_array()
         self._limits = termination.as_array()
+        self._obs_high = task.observation_high(termination)
         _check_inside(scenario, termination)
         self._n_sub = sim.n_substeps
         self._h = sim.control_dt / self._n_sub
@@ -154,7 +155,8 @@ class TakeoffSimulation:
         new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
                               self._n_sub)
         obs, reward, terms, code, euler = task.evaluate(
-            new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits
+            new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits,
+            self._obs_high,
         )
         self.state = new
         self.time = self.time + self.sim.control_dt

@@ -56,19 +56,9 @@ def make_simulation(
 
 
 def _spaces(term: TerminationParams) -> tuple[spaces.Box, spaces.Box]:
-    """Action and observation spaces.
-
-    Observation bounds are twice the termination limits (position error: twice the
-    box span), so that even a crash step's observation lies inside the space.
-    """
+    """Action and observation spaces (bounds: :func:`hauq_env.task.observation_high`)."""
     act = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
-    high = np.empty(task.OBS_DIM, dtype=np.float32)
-    span_xy, span_z = 2.0 * term.xy_bound, term.z_max - term.z_min
-    high[task.OBS_POS_ERROR] = (2 * span_xy, 2 * span_xy, 2 * span_z)
-    high[task.OBS_VEL] = 2.0 * term.max_speed
-    high[task.OBS_ROTMAT] = 1.0
-    high[task.OBS_RATE] = 2.0 * term.max_body_rate
-    high[task.OBS_PREV_ACTION] = 1.0
+    high = task.observation_high(term)
     return act, spaces.Box(-high, high, dtype=np.float32)
 
 
@@ -119,15 +109,20 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Observation Space
 
     ``Box((22,), float32)``, SI units, everything a vehicle with a position
-    and attitude estimate measures:
+    and attitude estimate measures (bounds for the default ``TerminationParams``:
+    twice the termination limits):
 
     | Num   | Observation                                   | Min  | Max | Unit  |
     |-------|-----------------------------------------------|------|-----|-------|
-    | 0-2   | position error p - p_target (world x, y, z)   | -inf | inf | m     |
-    | 3-5   | velocity (world x, y, z)                      | -inf | inf | m/s   |
+    | 0-1   | position error p - p_target (world x, y)      | -12  | 12  | m     |
+    | 2     | position error p - p_target (world z)         | -12  | 12  | m     |
+    | 3-5   | velocity (world x, y, z)                      | -40  | 40  | m/s   |
     | 6-14  | rotation matrix body->world, row-major        | -1   | 1   | -     |
-    | 15-17 | body rates p, q, r (body frame)               | -inf | inf | rad/s |
+    | 15-17 | body rates p, q, r (body frame)               | -60  | 60  | rad/s |
     | 18-21 | previous (clipped) action                     | -1   | 1   | -     |
+
+    Only the observation of a terminating (crash) step is clipped to these
+    bounds; ``info`` always carries the true state.
 
     ## Rewards
 
@@ -152,11 +147,12 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Episode End
 
-    - Termination: tilt above ``max_tilt`` (1 rad), |x| or |y| above
-      ``xy_bound`` (3 m) or z above ``z_max`` (4 m) (``"out_of_bounds"``), z
-      below ``z_min`` (-2 m, ``"too_deep"``), or a non-finite state
-      (``"non_finite"``; the last finite state is reported). The reason is in
-      ``info["termination"]``.
+    - Termination: tilt above ``max_tilt`` (1 rad, ``"tilt"``), |x| or |y|
+      above ``xy_bound`` (3 m) or z above ``z_max`` (4 m) (``"out_of_bounds"``),
+      z below ``z_min`` (-2 m, ``"too_deep"``), speed above ``max_speed``
+      (20 m/s) or body rate above ``max_body_rate`` (30 rad/s) (``"overspeed"``),
+      or a non-finite state (``"non_finite"``; the last finite state is
+      reported). The reason is in ``info["termination"]`` (``None`` otherwise).
     - Truncation: 500 steps (5 s at the default 100 Hz), through the registered
       ``max_episode_steps``.
 
@@ -200,15 +196,13 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.sim = make_simulation(1, scenario, **kwargs)
         self.action_space, self.observation_space = _spaces(self.sim.termination)
-        self._euler = np.zeros((1, 3))
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         obs = self.sim.reset(self.np_random)
-        self._euler = _euler_of(self.sim.state)
-        info = {k: _unbatch(v) for k, v in _state_info(self.sim, self._euler).items()}
+        info = self._state_info(_euler_of(self.sim.state)[0])
         info["scenario_params"] = {k: float(v[0]) for k, v in self.sim.record.items()}
         return obs[0], info
 
@@ -216,13 +210,24 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
         a = check_action(action, None)
         noise = self.np_random.standard_normal((1, dynamics.NOISE_DIM))
         res = self.sim.step(a, noise)
-        self._euler = res.euler
-        info = _step_info(self.sim, res)
-        info = {
-            k: {n: float(v[0]) for n, v in val.items()} if isinstance(val, dict) else _unbatch(val)
-            for k, val in info.items()
-        }
+        info = self._state_info(res.euler[0])
+        info["rotor_forces"] = res.forces[0]
+        info["disturbance"] = res.disturbance[0]
+        info["reward_terms"] = dict(zip(task.REWARD_TERMS, res.terms[0].tolist(), strict=True))
+        info["termination"] = task.TERMINATION_REASONS[res.code[0]]
         return res.obs[0], float(res.reward[0]), bool(res.terminated[0]), False, info
+
+    def _state_info(self, euler: np.ndarray) -> dict[str, Any]:
+        """True state for logging and scoring (the scalar form of ``_state_info``)."""
+        x = self.sim.state[0]
+        return {
+            "time": float(self.sim.time[0]),
+            "position": x[dynamics.POS].copy(),
+            "velocity": x[dynamics.VEL].copy(),
+            "attitude": euler,
+            "body_rates": x[dynamics.RATE].copy(),
+            "water_mass": float(self.sim.water_mass()[0]),
+        }
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -238,15 +243,6 @@ def _euler_of(state: np.ndarray) -> np.ndarray:
     from hauq_env.rotations import euler_from_quat
 
     return euler_from_quat(state[:, dynamics.QUAT])
-
-
-def _unbatch(v: np.ndarray) -> Any:
-    v0 = v[0]
-    if isinstance(v0, np.ndarray):
-        return v0
-    if isinstance(v0, np.floating):
-        return float(v0)
-    return v0
 
 
 def _frame(sim: TakeoffSimulation, i: int) -> np.ndarray:

@@ -12,8 +12,9 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env._jit import JIT_OPTIONS
+from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS
 from hauq_env.dynamics import _POS, _QUAT, _RATE, _VEL, STATE_DIM
+from hauq_env.params import TerminationParams
 from hauq_env.rotations import euler_from_quat_into, rotmat_into
 
 __all__ = [
@@ -27,39 +28,61 @@ __all__ = [
     "TERMINATION_REASONS",
     "evaluate",
     "observe",
+    "observation_high",
 ]
 
 #: Observation layout (float32): position error p - p_target [m] (world),
 #: velocity [m/s] (world), rotation matrix body->world (row-major, 9),
 #: body rates [rad/s], previous (clipped) action [-1, 1].
-OBS_POS_ERROR = slice(0, 3)
-OBS_VEL = slice(3, 6)
-OBS_ROTMAT = slice(6, 15)
-OBS_RATE = slice(15, 18)
-OBS_PREV_ACTION = slice(18, 22)
+_O_POS, _O_VEL, _O_ROT, _O_RATE, _O_ACT = 0, 3, 6, 15, 18
+OBS_POS_ERROR = slice(_O_POS, _O_POS + 3)
+OBS_VEL = slice(_O_VEL, _O_VEL + 3)
+OBS_ROTMAT = slice(_O_ROT, _O_ROT + 9)
+OBS_RATE = slice(_O_RATE, _O_RATE + 3)
+OBS_PREV_ACTION = slice(_O_ACT, _O_ACT + 4)
 OBS_DIM = 22
 
 #: Names of the reward terms, in the column order of ``evaluate``'s ``terms``.
 REWARD_TERMS = ("position", "precision", "alive", "tilt", "rate", "action_change", "crash")
+_N_TERMS = 7
 #: States beyond this magnitude count as non-finite (they would overflow float32).
 _FINITE_LIMIT = 1e30
 #: Termination code -> reason (code 0: not terminated).
 TERMINATION_REASONS = (None, "non_finite", "tilt", "out_of_bounds", "too_deep", "overspeed")
 
 
-@njit(**JIT_OPTIONS)
+def observation_high(term: TerminationParams) -> np.ndarray:
+    """Upper bounds of the observation space (the lower ones are their negatives).
+
+    Twice the termination limits (position error: twice the box span), so a
+    crash step rarely needs clipping.
+
+    Returns:
+        ``(OBS_DIM,)`` float32.
+    """
+    high = np.empty(OBS_DIM, dtype=np.float32)
+    span_xy, span_z = 2.0 * term.xy_bound, term.z_max - term.z_min
+    high[OBS_POS_ERROR] = (2 * span_xy, 2 * span_xy, 2 * span_z)
+    high[OBS_VEL] = 2.0 * term.max_speed
+    high[OBS_ROTMAT] = 1.0
+    high[OBS_RATE] = 2.0 * term.max_body_rate
+    high[OBS_PREV_ACTION] = 1.0
+    return high
+
+
+@njit(**INLINE_OPTIONS)
 def _observe_into(
     x: np.ndarray, target: np.ndarray, action: np.ndarray, r: np.ndarray, obs: np.ndarray
 ) -> None:
     """Observation of one env into ``obs`` (OBS_DIM,); ``r`` must hold R(q)."""
     for k in range(3):
-        obs[OBS_POS_ERROR.start + k] = x[_POS + k] - target[k]
-        obs[OBS_VEL.start + k] = x[_VEL + k]
-        obs[OBS_RATE.start + k] = x[_RATE + k]
+        obs[_O_POS + k] = x[_POS + k] - target[k]
+        obs[_O_VEL + k] = x[_VEL + k]
+        obs[_O_RATE + k] = x[_RATE + k]
         for m in range(3):
-            obs[OBS_ROTMAT.start + 3 * k + m] = r[k, m]
+            obs[_O_ROT + 3 * k + m] = r[k, m]
     for k in range(4):
-        obs[OBS_PREV_ACTION.start + k] = action[k]
+        obs[_O_ACT + k] = action[k]
 
 
 @njit(**JIT_OPTIONS)
@@ -71,8 +94,13 @@ def evaluate(
     prev_action: np.ndarray,
     reward_w: np.ndarray,
     limits: np.ndarray,
+    obs_high: np.ndarray,
 ):
     """Observation, reward and termination after a step, for ``n`` envs.
+
+    The observation of a terminating step is clipped to ``[-obs_high, obs_high]``
+    (the observation space) so that it stays in the space even after a violent
+    crash; every other observation is exact.
 
     A row of ``x_new`` that is not finite (or beyond 1e30, which would overflow the
     float32 observation) is replaced in place by ``x_old``
@@ -87,6 +115,7 @@ def evaluate(
         prev_action: ``(n, 4)`` clipped actions of the step before.
         reward_w: ``(10,)`` from ``RewardParams.as_array``.
         limits: ``(6,)`` from ``TerminationParams.as_array``.
+        obs_high: ``(OBS_DIM,)`` float32 from :func:`observation_high`.
 
     Returns:
         ``obs`` (n, OBS_DIM) float32, ``reward`` (n,), ``terms`` (n, 7),
@@ -95,7 +124,7 @@ def evaluate(
     n = x_new.shape[0]
     obs = np.empty((n, OBS_DIM), dtype=np.float32)
     reward = np.empty(n)
-    terms = np.zeros((n, len(REWARD_TERMS)))
+    terms = np.zeros((n, _N_TERMS))
     code = np.zeros(n, dtype=np.int64)
     euler = np.empty((n, 3))
     r = np.empty((3, 3))
@@ -126,6 +155,9 @@ def evaluate(
                 if v2 > limits[4] * limits[4] or w2 > limits[5] * limits[5]:
                     code[i] = 5
         _observe_into(x, target[i], action[i], r, obs[i])
+        if code[i] != 0:
+            for j in range(OBS_DIM):
+                obs[i, j] = min(obs_high[j], max(-obs_high[j], obs[i, j]))
         d2 = 0.0
         da2 = 0.0
         for k in range(3):
@@ -145,7 +177,7 @@ def evaluate(
         terms[i, 5] = -reward_w[8] * da2 / 16.0
         terms[i, 6] = -reward_w[9] if crashed else 0.0
         s = 0.0
-        for k in range(len(REWARD_TERMS)):
+        for k in range(_N_TERMS):
             s += terms[i, k]
         reward[i] = s
     return obs, reward, terms, code, euler

@@ -45,7 +45,7 @@ def overrides(draw, max_water: float):
     }
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data(), scenario=st.sampled_from(["paper", "randomized", "nominal"]),
        seed=st.integers(0, 2**31 - 1), control=st.sampled_from([(0.01, 0.001), (0.02, 0.005)]))
 def test_random_valid_parameters_and_actions_stay_finite(data, scenario, seed, control):
@@ -56,7 +56,7 @@ def test_random_valid_parameters_and_actions_stay_finite(data, scenario, seed, c
     obs, info = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     low, high = RewardParams().bounds
-    for _ in range(60):
+    for _ in range(100):
         action = rng.uniform(-1.5, 1.5, size=4)  # includes clipped values
         obs, r, term, trunc, info = env.step(action)
         assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
