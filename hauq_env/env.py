@@ -366,7 +366,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
-            final_info = {k: v for k, v in info.items()}
+            final_info = {k: dict(v) if isinstance(v, dict) else v for k, v in info.items()}
             _mask_all(final_info, done)
             obs = self._restart(done, obs.copy(), info)
             info["final_obs"], info["_final_obs"] = final_obs, done.copy()

@@ -256,3 +256,13 @@ def test_render_rgb_array():
     plain.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert plain.render() is None
+
+
+def test_render_works_with_gymnasium_frame_wrappers():
+    env = gym.wrappers.RenderCollection(
+        gym.make("HAUQTakeoff-v0", scenario="nominal", render_mode="rgb_array"))
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.zeros(4, dtype=np.float32))
+    frames = env.render()
+    assert len(frames) == 6 and all(f.shape == (360, 480, 3) for f in frames)
