@@ -49,7 +49,6 @@ __all__ = [
     "NOISE_DIM",
     "DIST_DIM",
     "state_derivative",
-    "rk4_step",
     "integrate",
     "integrate_parallel",
     "set_drain_base",
@@ -306,18 +305,6 @@ def lumped_disturbance(
         decay = math.exp(theta[i, _LOGB] * t[i])
         _disturbance_into(t[i], decay, x[i], forces[i], theta[i], noise[i], r, out[i])
     return out
-
-
-def rk4_step(
-    t: np.ndarray,
-    x: np.ndarray,
-    forces: np.ndarray,
-    theta: np.ndarray,
-    noise: np.ndarray,
-    h: float,
-) -> np.ndarray:
-    """One RK4 step of size ``h`` [s] with the inputs held; returns new states."""
-    return integrate(t, x, forces, theta, noise, h, 1)
 
 
 def _integrate(
