@@ -13,13 +13,18 @@ Model, the paper's eq. (3)/(12) rewritten z-up, with the scenario terms of
 eq. (69)-(73)::
 
     m(t)     = M + m0 b^t                                   water drains, eq. (69)
-    m(t) p'' = T R e3 - m(t) g e3 + A_P + R Delta_1
+    m(t) p'' = T R e3 - m(t) g e3 + A_P + R Delta_1 + f_p(t)
     A_P      = A_v p' + a_w [sin, cos, cos](w_w t + phi_w) + sigma_f n_f     eq. (70)
     J_t(t) w' = -w x J_t w + (L + L_Delta(t)) F + B_w + Delta_2
     J_t(t)   = J + j0 b^t 1 1^T                             eq. (69)
     L_Delta  = e0 b^t [[1, 1, -1, -1], [1, 1, -1, -1], [0, 0, 0, 0]]     eq. (69)
     B_w      = J R_Theta^-1 (D Theta' + sigma_r n_r),  Theta' = R_Theta w    eq. (70)
     Delta_1  = a_g d_f sin(w_g t + phi_g),  Delta_2 = a_t d_t cos(w_g t + phi_g)   eq. (73)
+    f_p(t)   = a_p d_p (1 - cos(2 pi (t - t_p) / T_p)) / 2  on [t_p, t_p + T_p], else 0
+
+``f_p`` is the 1-cosine gust pulse of the disturbance-rejection protocol
+(MIL-F-8785C discrete gust, pulse form); it is not in the paper and is off
+unless a scenario sets ``gust_pulse_amplitude``.
 
 ``n_f, n_r`` are standard normal draws supplied by the caller (from the env's
 ``np_random``), held constant over a control step: their effect does not
@@ -76,7 +81,8 @@ _WAVE_A, _WAVE_W, _WAVE_P = 29, 30, 31
 _GF_A, _GF_D, _GT_A, _GT_D, _G_W, _G_P = 32, 33, 36, 37, 40, 41
 _SIG_F, _SIG_R = 42, 43
 _LOGB = 44  # log(b), derived from drain_base
-PARAM_DIM = 45
+_GP_A, _GP_D, _GP_T0, _GP_T = 45, 46, 49, 50  # 1-cosine gust pulse (world frame)
+PARAM_DIM = 51
 
 #: Name -> slice of the model parameter vector ``theta``.
 PARAM_SLICES: dict[str, slice] = {
@@ -103,6 +109,10 @@ PARAM_SLICES: dict[str, slice] = {
     "force_noise_std": slice(_SIG_F, _SIG_F + 1),  # sigma_f [N]
     "rate_noise_std": slice(_SIG_R, _SIG_R + 1),  # sigma_r [rad/s^2]
     "log_drain_base": slice(_LOGB, _LOGB + 1),  # ln b, kept consistent by set_drain_base
+    "gust_pulse_amplitude": slice(_GP_A, _GP_A + 1),  # a_p [N], peak of the pulse
+    "gust_pulse_direction": slice(_GP_D, _GP_D + 3),  # d_p [-], world frame
+    "gust_pulse_start": slice(_GP_T0, _GP_T0 + 1),  # t_p [s]
+    "gust_pulse_duration": slice(_GP_T, _GP_T + 1),  # T_p [s]
 }
 
 #: Standard normal draws per env and control step: 3 force, 3 rate noise.
@@ -125,7 +135,7 @@ def _disturbance_into(
     r: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Unknown terms of one env: ``out[:3]`` = A_P + R Delta_1 (world, N),
+    """Unknown terms of one env: ``out[:3]`` = A_P + R Delta_1 + f_p (world, N),
     ``out[3:]`` = B_w + Delta_2 + L_Delta F (body, N m). ``r`` is R(q); ``decay`` is
     b^t."""
     vx, vy, vz = x[_VEL], x[_VEL + 1], x[_VEL + 2]
@@ -137,10 +147,14 @@ def _disturbance_into(
     gs = th[_GF_A] * math.sin(arg_g)
     gc = th[_GT_A] * math.cos(arg_g)
     d1x, d1y, d1z = gs * th[_GF_D], gs * th[_GF_D + 1], gs * th[_GF_D + 2]
+    pulse = 0.0
+    tau_p = t - th[_GP_T0]
+    if th[_GP_A] != 0.0 and 0.0 <= tau_p <= th[_GP_T]:
+        pulse = 0.5 * th[_GP_A] * (1.0 - math.cos(2.0 * math.pi * tau_p / th[_GP_T]))
     for k in range(3):
         a = th[_AV + 3 * k] * vx + th[_AV + 3 * k + 1] * vy + th[_AV + 3 * k + 2] * vz
         a += wave if k == 0 else wave_c
-        a += th[_SIG_F] * nz[k]
+        a += th[_SIG_F] * nz[k] + pulse * th[_GP_D + k]
         out[k] = a + r[k, 0] * d1x + r[k, 1] * d1y + r[k, 2] * d1z
     # B_w = J R_Theta^-1 (D Theta' + sigma_r n_r), Theta' = R_Theta w (ZYX Euler rates).
     sth = -r[2, 0]
@@ -289,21 +303,38 @@ def state_derivative(
 def lumped_disturbance(
     t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
 ) -> np.ndarray:
-    """The unknown terms of the model at ``(t, x)``, as they enter the dynamics.
+    """The true lumped disturbance at ``(t, x)``: what a disturbance observer estimates.
 
     Args: as :func:`state_derivative`.
 
     Returns:
-        ``(n, 6)``: ``A_P + R Delta_1`` (world frame, N) and
-        ``B_w + Delta_2 + L_Delta F`` (body frame, N m).
+        ``(n, 6)``: the unknown force ``A_P + R Delta_1 + f_p`` (world frame, N),
+        and the body torque relative to the nominal dry rigid body,
+        ``J w' - (L F - w x J w)`` (body frame, N m): ``B_w + Delta_2 + L_Delta F``
+        plus the effect of the inertia change ``J_Delta``.
     """
-    n = x.shape[0]
+    n, d = x.shape
     out = np.empty((n, DIST_DIM))
+    dx = np.empty(d)
     r = np.empty((3, 3))
+    wr = np.empty(4)
+    dist = np.empty(DIST_DIM)
     for i in range(n):
-        rotmat_into(x[i, _QUAT:_QUAT + 4], r)
-        decay = math.exp(theta[i, _LOGB] * t[i])
-        _disturbance_into(t[i], decay, x[i], forces[i], theta[i], noise[i], r, out[i])
+        th = theta[i]
+        _derivative_into(t[i], x[i], forces[i], th, noise[i], r, wr, dist, dx)
+        for k in range(3):
+            out[i, k] = dist[k]
+        wx, wy, wz = x[i, _RATE], x[i, _RATE + 1], x[i, _RATE + 2]
+        ax, ay, az = dx[_RATE], dx[_RATE + 1], dx[_RATE + 2]
+        for k in range(3):
+            jw = th[_J + 3 * k] * wx + th[_J + 3 * k + 1] * wy + th[_J + 3 * k + 2] * wz
+            ja = th[_J + 3 * k] * ax + th[_J + 3 * k + 1] * ay + th[_J + 3 * k + 2] * az
+            dist[k] = jw  # J w, reused below for the gyroscopic term
+            out[i, 3 + k] = ja
+        hx, hy, hz = dist[0], dist[1], dist[2]
+        out[i, 3] -= wr[1] - (wy * hz - wz * hy)
+        out[i, 4] -= wr[2] - (wz * hx - wx * hz)
+        out[i, 5] -= wr[3] - (wx * hy - wy * hx)
     return out
 
 

@@ -154,6 +154,9 @@ _SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "gust_phase": (-math.inf, math.inf, True, True),
     "force_noise_std": (0.0, math.inf, True, True),
     "rate_noise_std": (0.0, math.inf, True, True),
+    "gust_pulse_amplitude": (0.0, math.inf, True, True),
+    "gust_pulse_start": (0.0, math.inf, True, True),
+    "gust_pulse_duration": (0.0, math.inf, False, True),
 }
 _VECTOR_FIELDS = (
     "gust_force_direction",
@@ -161,8 +164,9 @@ _VECTOR_FIELDS = (
     "start_position",
     "start_attitude",
     "target",
+    "gust_pulse_direction",
 )
-_DIRECTION_FIELDS = ("gust_force_direction", "gust_torque_direction")
+_DIRECTION_FIELDS = ("gust_force_direction", "gust_torque_direction", "gust_pulse_direction")
 
 
 @dataclass(frozen=True)
@@ -195,6 +199,10 @@ class ScenarioConfig:
         start_position: initial centre of mass [m].
         start_attitude: initial roll, pitch, yaw [rad].
         target: the point to reach and hold [m].
+        gust_pulse_amplitude: a_p, peak force of a 1-cosine gust pulse [N] (0: off;
+            the disturbance-rejection protocol turns it on).
+        gust_pulse_direction: d_p, world frame [-].
+        gust_pulse_start: t_p [s]. gust_pulse_duration: T_p [s].
     """
 
     name: str = "paper"
@@ -218,6 +226,10 @@ class ScenarioConfig:
     start_position: Vector = (0.0, 0.0, -0.5)
     start_attitude: Vector = (0.0, 0.0, 0.0)
     target: Vector = (0.0, 0.0, 0.5)
+    gust_pulse_amplitude: Scalar = 0.0
+    gust_pulse_direction: Vector = (1.0, 0.0, 0.0)
+    gust_pulse_start: Scalar = 3.0
+    gust_pulse_duration: Scalar = 0.5
 
     def __post_init__(self) -> None:
         for name, (lo, hi, li, hi_incl) in _SCALAR_RANGES.items():
@@ -424,11 +436,11 @@ def sample_episodes(
     for key in (
         "wave_amplitude", "wave_frequency", "wave_phase", "gust_force_amplitude",
         "gust_torque_amplitude", "gust_frequency", "gust_phase", "force_noise_std",
-        "rate_noise_std",
+        "rate_noise_std", "gust_pulse_amplitude", "gust_pulse_start", "gust_pulse_duration",
     ):
         put(key, values[key])
-    theta[:, PARAM_SLICES["gust_force_direction"]] = values["gust_force_direction"]
-    theta[:, PARAM_SLICES["gust_torque_direction"]] = values["gust_torque_direction"]
+    for key in ("gust_force_direction", "gust_torque_direction", "gust_pulse_direction"):
+        theta[:, PARAM_SLICES[key]] = values[key]
 
     state = np.zeros((n, STATE_DIM))
     state[:, POS] = values["start_position"]

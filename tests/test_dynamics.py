@@ -238,10 +238,34 @@ def test_lumped_disturbance_holds_the_paper_terms(quiet_paper_theta):
                             np.cos(0.75 * np.pi * t)])
     gust = 0.0005 * np.sin(0.25 * np.pi * t) * np.ones(3)  # body frame = world at level
     np.testing.assert_allclose(d[:3], a_v @ v + wave + gust, rtol=1e-12)
-    # Torque: L_Delta F (eq. 69) and Delta_2; B_w is zero at rest.
+    # Torque relative to the nominal dry body, at rest: J J_t^-1 (L F + d) - L F, where
+    # d = L_Delta F (eq. 69) + Delta_2 (B_w is zero at rest) and J_t = J + J_Delta(t).
     ld = 0.02 * 0.005**t * (20 + 21 - 22 - 23)
     gust_t = 0.0005 * np.cos(0.25 * np.pi * t)
-    np.testing.assert_allclose(d[3:], [ld + gust_t, ld + gust_t, gust_t], rtol=1e-12)
+    d_unknown = np.array([ld + gust_t, ld + gust_t, gust_t])
+    lf = (mixer_matrix(0.5, 1.0) @ forces[0])[1:]
+    j = VehicleParams().inertia_matrix
+    jt = j + 0.01 * 0.005**t * np.ones((3, 3))
+    np.testing.assert_allclose(d[3:], j @ np.linalg.solve(jt, lf + d_unknown) - lf, rtol=1e-10)
+    # Without the inertia change it is exactly the unknown torque.
+    th = theta.copy()
+    th[:, PARAM_SLICES["inertia_delta0"]] = 0.0
+    d = dynamics.lumped_disturbance(np.array([t]), state, forces, th, zero_noise())[0]
+    np.testing.assert_allclose(d[3:], d_unknown, rtol=1e-10)
+
+
+def test_gust_pulse_is_a_one_minus_cosine_force():
+    theta, state, _ = draw_theta("nominal", gust_pulse_amplitude=6.0,
+                                 gust_pulse_direction=(0.0, 1.0, 0.0), gust_pulse_start=1.0,
+                                 gust_pulse_duration=0.4)
+    forces = np.zeros((1, 4))
+    for t, expected in [(0.99, 0.0), (1.0, 0.0), (1.1, 3.0), (1.2, 6.0), (1.3, 3.0),
+                        (1.4, 0.0), (1.41, 0.0)]:
+        d = dynamics.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
+        np.testing.assert_allclose(d[:3], [0.0, expected, 0.0], atol=1e-12)
+    # Its impulse is a_p T_p / 2, so the velocity it adds to a free-falling body is that / m.
+    out = dynamics.integrate(np.array([0.9]), state, forces, theta, zero_noise(), 0.001, 600)
+    assert out[0, VEL.start + 1] == pytest.approx(6.0 * 0.4 / 2 / 7.0, rel=1e-9)
 
 
 def test_rate_coupling_is_the_papers_euler_rate_term(quiet_paper_theta):
@@ -254,6 +278,7 @@ def test_rate_coupling_is_the_papers_euler_rate_term(quiet_paper_theta):
     state[:, RATE] = w
     th = _no_disturbance(theta)
     th[:, PARAM_SLICES["rate_coupling"]] = (0.35, 0.10, 0.50)
+    th[:, PARAM_SLICES["inertia_delta0"]] = 0.0  # torque relative to J is then B_w alone
     d = dynamics.lumped_disturbance(np.zeros(1), state, np.zeros((1, 4)), th, zero_noise())[0]
     phi, tht = euler[0], euler[1]
     # Body rates -> Euler rates (ZYX) and back, written out independently here.
