@@ -21,10 +21,14 @@ eq. (69)-(73)::
     B_w      = J R_Theta^-1 (D Theta' + sigma_r n_r),  Theta' = R_Theta w    eq. (70)
     Delta_1  = a_g d_f sin(w_g t + phi_g),  Delta_2 = a_t d_t cos(w_g t + phi_g)   eq. (73)
     f_p(t)   = a_p d_p (1 - cos(2 pi (t - t_p) / T_p)) / 2  on [t_p, t_p + T_p], else 0
+    tau_c    = T (-c_y, c_x, 0),  c(t) = c0 b^t   (centre-of-mass offset, body x-y)
 
 ``f_p`` is the 1-cosine gust pulse of the disturbance-rejection protocol
 (MIL-F-8785C discrete gust, pulse form); it is not in the paper and is off
-unless a scenario sets ``gust_pulse_amplitude``.
+unless a scenario sets ``gust_pulse_amplitude``. ``tau_c`` is the moment of the
+thrust about a centre of mass moved by uneven water (not in the paper, whose
+``L_Delta`` of (69) only scales the rotor arms); it is zero unless a scenario
+sets ``com_offset_per_kg``.
 
 ``n_f, n_r`` are standard normal draws supplied by the caller (from the env's
 ``np_random``), held constant over a control step: their effect does not
@@ -82,7 +86,8 @@ _GF_A, _GF_D, _GT_A, _GT_D, _G_W, _G_P = 32, 33, 36, 37, 40, 41
 _SIG_F, _SIG_R = 42, 43
 _LOGB = 44  # log(b), derived from drain_base
 _GP_A, _GP_D, _GP_T0, _GP_T = 45, 46, 49, 50  # 1-cosine gust pulse (world frame)
-PARAM_DIM = 51
+_COM = 51  # 2 entries: centre-of-mass offset (x, y) at t = 0 [m], decaying like the water
+PARAM_DIM = 53
 
 #: Name -> slice of the model parameter vector ``theta``.
 PARAM_SLICES: dict[str, slice] = {
@@ -113,6 +118,7 @@ PARAM_SLICES: dict[str, slice] = {
     "gust_pulse_direction": slice(_GP_D, _GP_D + 3),  # d_p [-], world frame
     "gust_pulse_start": slice(_GP_T0, _GP_T0 + 1),  # t_p [s]
     "gust_pulse_duration": slice(_GP_T, _GP_T + 1),  # T_p [s]
+    "com_offset0": slice(_COM, _COM + 2),  # c0 [m], body (x, y)
 }
 
 #: Standard normal draws per env and control step: 3 force, 3 rate noise.
@@ -136,7 +142,7 @@ def _disturbance_into(
     out: np.ndarray,
 ) -> None:
     """Unknown terms of one env: ``out[:3]`` = A_P + R Delta_1 + f_p (world, N),
-    ``out[3:]`` = B_w + Delta_2 + L_Delta F (body, N m). ``r`` is R(q); ``decay`` is
+    ``out[3:]`` = B_w + Delta_2 + L_Delta F + tau_c (body, N m). ``r`` is R(q); ``decay`` is
     b^t."""
     vx, vy, vz = x[_VEL], x[_VEL + 1], x[_VEL + 2]
     # A_P: velocity coupling + wave term + held noise (world frame).
@@ -175,8 +181,12 @@ def _disturbance_into(
     b2 = -sph * u1 + cph * cth * u2
     # L_Delta F, eq. (69): both rows use the pattern [1, 1, -1, -1].
     ld = th[_LD0] * decay * (forces[0] + forces[1] - forces[2] - forces[3])
-    out[3] = th[_J] * b0 + th[_J + 1] * b1 + th[_J + 2] * b2 + ld + gc * th[_GT_D]
-    out[4] = th[_J + 3] * b0 + th[_J + 4] * b1 + th[_J + 5] * b2 + ld + gc * th[_GT_D + 1]
+    # Centre-of-mass offset c(t) = c0 b^t: the thrust's moment about the moved centre,
+    # -c x (T e3) = T (-c_y, c_x, 0).
+    thrust = forces[0] + forces[1] + forces[2] + forces[3]
+    cx, cy = th[_COM] * decay * thrust, th[_COM + 1] * decay * thrust
+    out[3] = th[_J] * b0 + th[_J + 1] * b1 + th[_J + 2] * b2 + ld + gc * th[_GT_D] - cy
+    out[4] = th[_J + 3] * b0 + th[_J + 4] * b1 + th[_J + 5] * b2 + ld + gc * th[_GT_D + 1] + cx
     out[5] = th[_J + 6] * b0 + th[_J + 7] * b1 + th[_J + 8] * b2 + gc * th[_GT_D + 2]
 
 

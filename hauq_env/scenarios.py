@@ -15,6 +15,10 @@ Registered scenarios (:data:`SCENARIOS`):
   terms and a small initial offset drawn per episode.
 - ``"nominal"``: no water, no disturbances; a plain quadrotor take-off and
   hover, for debugging.
+- ``"uneven-drainage"``: ``"randomized"`` with slower drainage and the centre of
+  mass moved by the water (up to 2 cm per kg in x and y): a torque bias of up to
+  about 3.5 N m that fades as the water drains, where a disturbance observer
+  should matter.
 """
 
 from __future__ import annotations
@@ -165,6 +169,7 @@ _VECTOR_FIELDS = (
     "start_attitude",
     "target",
     "gust_pulse_direction",
+    "com_offset_per_kg",
 )
 _DIRECTION_FIELDS = ("gust_force_direction", "gust_torque_direction", "gust_pulse_direction")
 
@@ -203,6 +208,8 @@ class ScenarioConfig:
             the disturbance-rejection protocol turns it on).
         gust_pulse_direction: d_p, world frame [-].
         gust_pulse_start: t_p [s]. gust_pulse_duration: T_p [s].
+        com_offset_per_kg: centre-of-mass offset per kg of water aboard, body frame
+            [m/kg] (uneven drainage; not in the paper; z has no effect in this model).
     """
 
     name: str = "paper"
@@ -230,6 +237,7 @@ class ScenarioConfig:
     gust_pulse_direction: Vector = (1.0, 0.0, 0.0)
     gust_pulse_start: Scalar = 3.0
     gust_pulse_duration: Scalar = 0.5
+    com_offset_per_kg: Vector = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         for name, (lo, hi, li, hi_incl) in _SCALAR_RANGES.items():
@@ -343,8 +351,22 @@ def _nominal() -> ScenarioConfig:
     )
 
 
+def _uneven_drainage() -> ScenarioConfig:
+    return dataclasses.replace(
+        _randomized(),
+        name="uneven-drainage",
+        drain_base=LogUniform(0.05, 0.5),
+        com_offset_per_kg=UniformVector((-0.02, -0.02, 0.0), (0.02, 0.02, 0.0)),
+    )
+
+
 #: Registered scenario names -> factories.
-SCENARIOS = {"paper": _paper, "randomized": _randomized, "nominal": _nominal}
+SCENARIOS = {
+    "paper": _paper,
+    "randomized": _randomized,
+    "nominal": _nominal,
+    "uneven-drainage": _uneven_drainage,
+}
 
 
 def make_scenario(name: str | ScenarioConfig, **overrides: Any) -> ScenarioConfig:
@@ -441,6 +463,7 @@ def sample_episodes(
         put(key, values[key])
     for key in ("gust_force_direction", "gust_torque_direction", "gust_pulse_direction"):
         theta[:, PARAM_SLICES[key]] = values[key]
+    theta[:, PARAM_SLICES["com_offset0"]] = values["com_offset_per_kg"][:, :2] * w0[:, None]
 
     state = np.zeros((n, STATE_DIM))
     state[:, POS] = values["start_position"]

@@ -302,3 +302,13 @@ def test_inertia_change_enters_the_rotational_dynamics(quiet_paper_theta):
     jt = VehicleParams().inertia_matrix + 0.01 * 0.005**t * np.ones((3, 3))
     tau = np.array([1.0, -0.5, 0.3]) - np.cross(w, jt @ w)
     np.testing.assert_allclose(dx[0, RATE], np.linalg.solve(jt, tau), rtol=1e-10)
+
+
+def test_centre_of_mass_offset_gives_the_moment_of_the_thrust():
+    theta, state, _ = draw_theta("nominal", water_mass0=1.5, drain_base=0.2,
+                                 com_offset_per_kg=(0.02, -0.01, 0.0))
+    forces = np.full((1, 4), 20.0)
+    t = 0.5
+    d = dynamics.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
+    c = np.array([0.02, -0.01]) * 1.5 * 0.2**t  # c0 b^t
+    np.testing.assert_allclose(d[3:], [-c[1] * 80.0, c[0] * 80.0, 0.0], rtol=1e-12)

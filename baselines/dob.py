@@ -1,0 +1,393 @@
+"""The paper's disturbance-observer-based robust adaptive take-off controller.
+
+Every piece of Section 2, with the corrections of ``shared/docs/paper-notes.md``
+(each checked in ``tests/test_dob.py``); equation numbers are the paper's.
+
+Position loop, eq. (15)-(18) and (36), rewritten for world z up (paper-notes 1,
+which flips the gravity feed-forward to ``+g e3``) and with a feasible reference
+``p_r(t)`` (paper-notes 3; the errors are taken to the reference, whose
+derivatives enter ``eta2*`` and its derivative)::
+
+    e1 = p - p_r,  eta2* = p_r' - K1 e1,  e2 = p' - eta2*
+    d(eta2*)/dt = p_r'' - K1 (p' - p_r')
+    u = (M + M_D^max) (-(K2 + 1/(2 eps1^2) + 1/(2 eps2^2)) e2 - e1 + g e3 + d(eta2*)/dt)
+        - Omega_hat^T Phi(eta)                                           (18), (36)
+    Omega_hat' = Gamma (Phi e2^T - K3 Omega_hat)                      (18) + gain Gamma
+
+Thrust and attitude command from ``u`` (after (36)), with guards (paper-notes 2);
+a critically damped command filter gives ``Theta_d, Theta_d', Theta_d''``.
+
+Attitude loop, eq. (40)-(48), with ``zeta2*' = -a1 zeta2`` and the robust gain
+``eps3`` (paper-notes 5)::
+
+    zeta1 = Theta - Theta_d,  zeta2 = Theta' - Theta_d',  zeta2* = -a1 zeta1,
+    e_z = zeta2 - zeta2*
+    v = -zeta1 - Xi_hat^T W + Theta_d'' - a1 zeta2 - (a2 + 1/(2 eps3^2)) e_z - Delta_hat
+    tau = J R_Theta^-1 (v - R_Theta' omega) + omega x J omega                   (48)
+    Xi_hat' = Gamma_a (W e_z^T - a3 Xi_hat)                                    (48)
+
+The nominal Euler acceleration is the exact rigid-body one,
+``Theta'' = R_Theta' omega + R_Theta J^-1 (tau - omega x J omega)``, rather than the
+small-angle form of (12); whatever the nominal model leaves out is in the lumped
+disturbance ``Delta`` that the observer estimates.
+
+Disturbance observer, eq. (43): a 4th-order extended-state observer of the Euler
+rates per axis (its error dynamics are those of (44)-(47); observing ``Theta'``
+instead of ``e_z`` differs only by terms the controller knows), implemented as a
+discrete predictor-corrector: predict with the torque actually applied (read from
+the observation's previous action, i.e. after clipping), correct with the newly
+measured rates. Gains: all four error poles at ``-omega_o`` (``(A, B, C, D) =
+(4 w, 6 w^2, 4 w^3, w^4)``), mapped to ``exp(-omega_o dt)`` in discrete time. The
+printed gains (74) are available (``printed_observer_gains=True``): they are
+unstable (paper-notes 5).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from itertools import combinations_with_replacement
+
+import numpy as np
+
+from baselines.common import (
+    CommandFilter,
+    Controller,
+    MinimumJerkReference,
+    NominalModel,
+    Observation,
+    attitude_command,
+    euler_from_rotmat,
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    wrap_angle,
+)
+from hauq_env.mixer import mixer_matrix
+from hauq_env.params import check_range
+
+__all__ = [
+    "DOBGains",
+    "DOBController",
+    "PRINTED_OBSERVER_GAINS",
+    "bandwidth_gains",
+    "observer_matrix",
+    "discrete_observer",
+    "clean_basis",
+    "literal_basis",
+]
+
+#: The observer gains (A, B, C, D) printed in eq. (74) (diagonal, equal per axis).
+PRINTED_OBSERVER_GAINS = (1.0, 1.0, 100.0, 0.001)
+
+
+def bandwidth_gains(omega: float) -> tuple[float, float, float, float]:
+    """``(A, B, C, D)`` placing all four observer error poles at ``-omega`` [rad/s]."""
+    return 4 * omega, 6 * omega**2, 4 * omega**3, omega**4
+
+
+def observer_matrix(a: float, b: float, c: float, d: float) -> np.ndarray:
+    """The error matrix of eq. (46) for scalar gains (one axis), ``(4, 4)``."""
+    return np.array(
+        [
+            [-a, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [(c - b * a) * a - d, b * a - c, -b, 0.0],
+        ]
+    )
+
+
+def discrete_observer(gains: tuple[float, float, float, float], dt: float):
+    """Discrete predictor-corrector form of the 4th-order observer.
+
+    The model per axis is the chain ``y' = u + Delta, Delta' = z1, z1' = z2, z2' = 0``
+    (``y`` the measured Euler rate, ``u`` the known model acceleration), discretised
+    exactly; the corrector gain ``K`` places the eigenvalues of ``(I - K H) Phi`` at
+    ``exp(lambda_i dt)``, the images of the roots of ``s^4 + A s^3 + B s^2 + C s + D``
+    (the characteristic polynomial of (46)), by Ackermann's formula.
+
+    Returns:
+        ``(Phi (4, 4), G (4,), K (4,), poles (4,) complex)``; predict
+        ``x- = Phi x + G u``, correct ``x = x- + K (y - x-[0])``.
+    """
+    phi = np.array(
+        [
+            [1.0, dt, dt**2 / 2, dt**3 / 6],
+            [0.0, 1.0, dt, dt**2 / 2],
+            [0.0, 0.0, 1.0, dt],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+    g = np.array([dt, 0.0, 0.0, 0.0])
+    roots = np.roots([1.0, *gains])
+    poles = np.exp(roots * dt)
+    coeffs = np.real(np.poly(poles))  # characteristic polynomial of (I - K H) Phi
+    h_phi = phi[0]  # H Phi with H = [1, 0, 0, 0]
+    obs = np.vstack([h_phi @ np.linalg.matrix_power(phi, k) for k in range(4)])
+    p_phi = sum(c * np.linalg.matrix_power(phi, 4 - k) for k, c in enumerate(coeffs))
+    k_gain = p_phi @ np.linalg.solve(obs, np.array([0.0, 0.0, 0.0, 1.0]))
+    # (I - K H) Phi = Phi - K (H Phi): Ackermann on the pair (Phi, H Phi).
+    return phi, g, k_gain, poles
+
+
+def clean_basis(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Constant, linear and all quadratic monomials of ``(x, y)`` (paper-notes 6).
+
+    Args:
+        x, y: ``(n, 3)`` each.
+
+    Returns:
+        ``(n, 28)``: 1, the 6 coordinates, the 21 products ``v_i v_j`` (i <= j).
+    """
+    v = np.concatenate([x, y], axis=1)
+    quad = [v[:, i] * v[:, j] for i, j in combinations_with_replacement(range(6), 2)]
+    return np.column_stack([np.ones(len(v)), v, *quad])
+
+
+def literal_basis(x: np.ndarray, y: np.ndarray, position_scale: float) -> np.ndarray:
+    """The basis of eq. (71) as printed (Phi: 24 entries, W: 27 with the duplicate-free
+    tail; see paper-notes 6), ``x`` divided by ``position_scale`` (the paper's 1000).
+
+    Returns:
+        ``(n, 27)``: the printed list ``[x^2 (3), y^2 (3), x1x2, x1x3, x2y1, x2y2, x2y3,
+        x1y1, x1y2, x1y3, x2y1, x2y2, x2y3, x3y1, x3y2, x3y3, y1y2, y1y3, y2y3, x1x2,
+        x1x3, x2x3, 1]`` (duplicates included).
+    """
+    a = x / position_scale
+    b = y
+    cols = [a[:, 0] ** 2, a[:, 1] ** 2, a[:, 2] ** 2, b[:, 0] ** 2, b[:, 1] ** 2, b[:, 2] ** 2,
+            a[:, 0] * a[:, 1], a[:, 0] * a[:, 2]]
+    cols += [a[:, 1] * b[:, k] for k in range(3)]
+    cols += [a[:, 0] * b[:, k] for k in range(3)]
+    cols += [a[:, 1] * b[:, k] for k in range(3)]
+    cols += [a[:, 2] * b[:, k] for k in range(3)]
+    cols += [b[:, 0] * b[:, 1], b[:, 0] * b[:, 2], b[:, 1] * b[:, 2]]
+    cols += [a[:, 0] * a[:, 1], a[:, 0] * a[:, 2], a[:, 1] * a[:, 2], np.ones(len(a))]
+    return np.column_stack(cols)
+
+
+@dataclass(frozen=True)
+class DOBGains:
+    """Gains and options of :class:`DOBController` (the paper gives none of K1-K3,
+    eps1-eps3, a1-a3; the observer gains it prints are unstable).
+
+    Attributes:
+        k1: K1 [1/s]; Theorem 1's bound is redone in paper-notes 2 (< 7.14 for
+            M = 7, M_D^max = 2); K1 = 1 settles too slowly.
+        k2: K2 [1/s].
+        eps1, eps2: robust gains [-] (they add ``1/(2 eps^2)`` to K2).
+        k3: sigma-modification leak of Omega_hat [1/s].
+        gamma_position: adaptation gain Gamma of Omega_hat (added; unit gain barely moves).
+        a1, a2: attitude gains [1/s]; eps3: robust gain [-].
+        a3: sigma-modification leak of Xi_hat [1/s].
+        gamma_attitude: adaptation gain of Xi_hat.
+        observer_bandwidth: omega_o [rad/s], all observer poles at ``-omega_o``.
+        filter_bandwidth: command filter bandwidth [rad/s].
+        reference_duration: minimum-jerk climb time [s]; 0 reproduces the paper's step.
+        max_tilt: largest commanded tilt [rad].
+        min_thrust_frac: smallest vertical force as a share of the dry weight.
+        use_observer: False switches the observer off (Delta_hat = 0; ablation).
+        use_adaptation: False freezes Omega_hat and Xi_hat at 0 (ablation).
+        printed_observer_gains: use (74)'s (A, B, C, D) = (1, 1, 100, 0.001).
+        literal_basis: use (71)'s basis with positions divided by 1000.
+    """
+
+    k1: float = 4.0
+    k2: float = 3.0
+    eps1: float = 1.0
+    eps2: float = 1.0
+    k3: float = 0.05
+    gamma_position: float = 2.0
+    a1: float = 12.0
+    a2: float = 11.0
+    eps3: float = 1.0
+    a3: float = 0.05
+    gamma_attitude: float = 1.0
+    observer_bandwidth: float = 20.0
+    filter_bandwidth: float = 25.0
+    reference_duration: float = 1.5
+    max_tilt: float = 0.5
+    min_thrust_frac: float = 0.2
+    use_observer: bool = True
+    use_adaptation: bool = True
+    printed_observer_gains: bool = False
+    literal_basis: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("k1", "k2", "a1", "a2", "observer_bandwidth", "filter_bandwidth",
+                     "eps1", "eps2", "eps3"):
+            check_range(name, getattr(self, name), 0.0, 1e4, low_inclusive=False)
+        for name in ("k3", "a3", "gamma_position", "gamma_attitude"):
+            check_range(name, getattr(self, name), 0.0, 1e4)
+        check_range("reference_duration", self.reference_duration, 0.0, 60.0)
+        check_range("max_tilt", self.max_tilt, 0.0, 1.4, low_inclusive=False)
+        check_range("min_thrust_frac", self.min_thrust_frac, 0.0, 1.0, low_inclusive=False)
+
+    @property
+    def observer_gains(self) -> tuple[float, float, float, float]:
+        """(A, B, C, D) in use."""
+        if self.printed_observer_gains:
+            return PRINTED_OBSERVER_GAINS
+        return bandwidth_gains(self.observer_bandwidth)
+
+
+class DOBController(Controller):
+    """The paper's DOB robust adaptive controller (see the module docstring).
+
+    Args:
+        model: nominal parameters.
+        gains: :class:`DOBGains`.
+    """
+
+    def __init__(self, model: NominalModel, gains: DOBGains | None = None) -> None:
+        super().__init__(model)
+        self.gains = g = gains or DOBGains()
+        dt = model.control_dt
+        self._ref = MinimumJerkReference(g.reference_duration)
+        self._filter = CommandFilter(g.filter_bandwidth, dt)
+        self._phi, self._g, self._kobs, self.observer_poles = discrete_observer(
+            g.observer_gains, dt)
+        self._basis_dim = 27 if g.literal_basis else 28
+        # Exact discrete sigma-modification: X' = Gamma (input - k X) held over dt.
+        self._leak_p, self._gain_p = _leak(g.gamma_position, g.k3, dt)
+        self._leak_a, self._gain_a = _leak(g.gamma_attitude, g.a3, dt)
+        self._k2_total = g.k2 + 0.5 / g.eps1**2 + 0.5 / g.eps2**2
+        self._a2_total = g.a2 + 0.5 / g.eps3**2
+        self._j = model.inertia
+        self._j_inv = np.linalg.inv(model.inertia)
+        self._mix = mixer_matrix(model.arm_length, model.yaw_coefficient)
+
+    def _basis(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        if self.gains.literal_basis:
+            return literal_basis(x, y, 1000.0)
+        return clean_basis(x, y)
+
+    def _allocate(self, n: int) -> None:
+        self._k = np.zeros(n, dtype=np.int64)
+        self._e0 = np.zeros((n, 3))
+        self._yaw_d = np.zeros(n)
+        self._filt = np.zeros((n, 3, 2))
+        self._omega_hat = np.zeros((n, self._basis_dim, 3))
+        self._xi_hat = np.zeros((n, self._basis_dim, 3))
+        self._xobs = np.zeros((n, 3, 4))  # per axis: (Theta', Delta, z1, z2)
+        self._prev_w = np.zeros((n, 3))
+        self._prev_euler = np.zeros((n, 3))
+        self._prev_b_hat = np.zeros((n, 3))
+        self._cmd = np.zeros((n, 3))
+        self._dist_hat = np.zeros((n, 3))
+
+    def _start(self, rows: np.ndarray, obs: Observation) -> None:
+        euler = euler_from_rotmat(obs.rotmat[rows])
+        self._k[rows] = 0
+        self._e0[rows] = obs.pos_error[rows]
+        self._yaw_d[rows] = euler[:, 2]
+        self._filt[rows] = 0.0
+        self._filt[rows, :, 0] = euler
+        self._omega_hat[rows] = 0.0
+        self._xi_hat[rows] = 0.0
+        self._xobs[rows] = 0.0
+        rate = np.einsum("nij,nj->ni", euler_rate_matrix(euler), obs.rates[rows])
+        self._xobs[rows, :, 0] = rate
+        self._dist_hat[rows] = 0.0
+
+    def _nominal_euler_acc(self, euler, w, forces_torque, e_mat, e_rate):
+        """Exact rigid-body Euler acceleration for body torque ``forces_torque`` (n, 3)."""
+        j, j_inv = self._j, self._j_inv
+        wdot = (forces_torque - np.cross(w, w @ j.T)) @ j_inv.T
+        edot = euler_rate_matrix_dot(euler, e_rate)
+        return np.einsum("nij,nj->ni", e_mat, wdot) + np.einsum("nij,nj->ni", edot, w)
+
+    def _forces(self, obs: Observation) -> np.ndarray:
+        m, g = self.model, self.gains
+        dt = m.control_dt
+        n = obs.pos_error.shape[0]
+        euler = euler_from_rotmat(obs.rotmat)
+        e_mat = euler_rate_matrix(euler)
+        w = obs.rates
+        e_rate = np.einsum("nij,nj->ni", e_mat, w)
+
+        # --- disturbance observer (43): predict with the applied torque, correct -----
+        if g.use_observer:
+            have = self._k > 0  # rows that have taken a step since their episode start
+            if have.any():
+                # Known model acceleration over the last step: the torque actually applied
+                # (the observation's previous action, after the env's clipping) at the
+                # state the step started from, plus the adaptive estimate used then.
+                applied = (obs.prev_action[have] + 1.0) * (0.5 * m.max_rotor_force)
+                pe, pw = self._prev_euler[have], self._prev_w[have]
+                pe_mat = euler_rate_matrix(pe)
+                u_known = self._nominal_euler_acc(
+                    pe, pw, self._applied_torque(applied), pe_mat,
+                    np.einsum("nij,nj->ni", pe_mat, pw)) + self._prev_b_hat[have]
+                x_pred = self._xobs[have] @ self._phi.T + u_known[..., None] * self._g
+                innov = e_rate[have] - x_pred[..., 0]
+                self._xobs[have] = x_pred + innov[..., None] * self._kobs
+        delta_hat = self._xobs[..., 1] if g.use_observer else np.zeros((n, 3))
+
+        # --- position loop (18)/(36), z up, to the reference ------------------------------
+        t = self._k * dt
+        r, dr, ddr = self._ref(self._e0, t)
+        e1 = obs.pos_error - r
+        eta2_star = dr - g.k1 * e1
+        e2 = obs.velocity - eta2_star
+        deta2_star = ddr - g.k1 * (obs.velocity - dr)
+        phi = self._basis(e1, obs.velocity)
+        a_hat = np.einsum("nb,nbk->nk", phi, self._omega_hat)
+        acc = -self._k2_total * e2 - e1 + deta2_star
+        acc[:, 2] += m.gravity
+        u = m.full_mass * acc - a_hat
+        thrust, cmd = attitude_command(u, self._yaw_d, g.max_tilt,
+                                       g.min_thrust_frac * m.dry_mass * m.gravity,
+                                       4.0 * m.max_rotor_force)
+        if g.use_adaptation:
+            self._omega_hat = (self._leak_p * self._omega_hat
+                               + self._gain_p * phi[:, :, None] * e2[:, None, :])
+
+        # --- command filter: Theta_d, Theta_d', Theta_d'' ---------------------------------
+        cmd_cont = cmd.copy()
+        cmd_cont[:, 2] = self._filt[:, 2, 0] + wrap_angle(cmd[:, 2] - self._filt[:, 2, 0])
+        self._filt, dd_theta_d = self._filter.step(self._filt, cmd_cont)
+        theta_d, d_theta_d = self._filt[..., 0], self._filt[..., 1]
+
+        # --- attitude law (48) --------------------------------------------------------
+        zeta1 = wrap_angle(euler - theta_d)
+        zeta2 = e_rate - d_theta_d
+        e_z = zeta2 + g.a1 * zeta1
+        wb = self._basis(zeta1, zeta2)
+        b_hat = np.einsum("nb,nbk->nk", wb, self._xi_hat)
+        v = (-zeta1 - b_hat + dd_theta_d - g.a1 * zeta2 - self._a2_total * e_z - delta_hat)
+        edot = euler_rate_matrix_dot(euler, e_rate)
+        wdot_d = np.linalg.solve(e_mat, (v - np.einsum("nij,nj->ni", edot, w))[..., None])[..., 0]
+        torque = wdot_d @ self._j.T + np.cross(w, w @ self._j.T)
+        if g.use_adaptation:
+            self._xi_hat = (self._leak_a * self._xi_hat
+                            + self._gain_a * wb[:, :, None] * e_z[:, None, :])
+
+        forces = self._allocate_forces(thrust, torque)
+        self._prev_euler, self._prev_w, self._prev_b_hat = euler, w.copy(), b_hat
+        # Lumped torque estimate (body frame, N m), for scoring against the truth.
+        lumped = b_hat + delta_hat
+        self._dist_hat = np.linalg.solve(e_mat, lumped[..., None])[..., 0] @ self._j.T
+        self._cmd = cmd
+        self._k += 1
+        return forces
+
+    def _applied_torque(self, forces: np.ndarray) -> np.ndarray:
+        """Body torque [N m] of rotor forces (n, 4) through the nominal mixer."""
+        return forces @ self._mix[1:].T
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        """``attitude_command`` (n, 3) [rad] and ``disturbance_estimate`` (n, 3): the
+        lumped body torque the controller compensated in its last step [N m]."""
+        return {"attitude_command": self._cmd.copy(),
+                "disturbance_estimate": self._dist_hat.copy()}
+
+
+def _leak(gamma: float, k: float, dt: float) -> tuple[float, float]:
+    """Exact discretisation of ``X' = gamma (input - k X)`` with the input held over dt."""
+    if gamma == 0.0:
+        return 1.0, 0.0
+    if k == 0.0:
+        return 1.0, gamma * dt
+    leak = math.exp(-gamma * k * dt)
+    return leak, (1.0 - leak) / k
