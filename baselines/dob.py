@@ -192,19 +192,19 @@ class DOBGains:
         literal_basis: use (71)'s basis with positions divided by 1000.
     """
 
-    k1: float = 4.0
-    k2: float = 3.0
+    k1: float = 6.0
+    k2: float = 12.0
     eps1: float = 1.0
     eps2: float = 1.0
-    k3: float = 0.05
-    gamma_position: float = 2.0
-    a1: float = 12.0
-    a2: float = 11.0
+    k3: float = 0.001
+    gamma_position: float = 100.0
+    a1: float = 20.0
+    a2: float = 20.0
     eps3: float = 1.0
     a3: float = 0.05
     gamma_attitude: float = 1.0
-    observer_bandwidth: float = 20.0
-    filter_bandwidth: float = 25.0
+    observer_bandwidth: float = 30.0
+    filter_bandwidth: float = 30.0
     reference_duration: float = 1.5
     max_tilt: float = 0.5
     min_thrust_frac: float = 0.2

@@ -35,6 +35,9 @@ __all__ = ["PIDGains", "PIDController"]
 class PIDGains:
     """Gains of the cascaded PID (per axis x, y, z or roll, pitch, yaw).
 
+    The position gains put the closed-loop poles of ``s^3 + kd s^2 + kp s + ki`` at
+    -3 (x, y) and -4 rad/s (z), triple.
+
     Attributes:
         kp: position gains [1/s^2].
         kd: velocity gains [1/s].
@@ -47,10 +50,10 @@ class PIDGains:
         reference_duration: minimum-jerk climb time [s]; 0 = step set-point.
     """
 
-    kp: tuple[float, float, float] = (6.0, 6.0, 10.0)
-    kd: tuple[float, float, float] = (4.5, 4.5, 6.0)
-    ki: tuple[float, float, float] = (2.0, 2.0, 6.0)
-    integral_limit: float = 4.0
+    kp: tuple[float, float, float] = (27.0, 27.0, 48.0)
+    kd: tuple[float, float, float] = (9.0, 9.0, 12.0)
+    ki: tuple[float, float, float] = (27.0, 27.0, 64.0)
+    integral_limit: float = 6.0
     k_att: tuple[float, float, float] = (10.0, 10.0, 5.0)
     k_rate: tuple[float, float, float] = (25.0, 25.0, 12.0)
     max_tilt: float = 0.5
