@@ -12,7 +12,7 @@ derivatives enter ``eta2*`` and its derivative)::
     d(eta2*)/dt = p_r'' - K1 (p' - p_r')
     u = (M + M_D^max) (-(K2 + 1/(2 eps1^2) + 1/(2 eps2^2)) e2 - e1 + g e3 + d(eta2*)/dt)
         - Omega_hat^T Phi(eta)                                           (18), (36)
-    Omega_hat' = Gamma (Phi e2^T - K3 Omega_hat)                      (18) + gain Gamma
+    Omega_hat' = Gamma (Phi e2^T - K3 Omega_hat)      (18) + a diagonal gain Gamma
 
 Thrust and attitude command from ``u`` (after (36)), with guards (paper-notes 2);
 a critically damped command filter gives ``Theta_d, Theta_d', Theta_d''``.
@@ -178,6 +178,10 @@ class DOBGains:
         eps1, eps2: robust gains [-] (they add ``1/(2 eps^2)`` to K2).
         k3: sigma-modification leak of Omega_hat [1/s].
         gamma_position: adaptation gain Gamma of Omega_hat (added; unit gain barely moves).
+        gamma_bias: the gain of Omega_hat's constant basis element (Gamma is diagonal):
+            the bias estimate that removes the steady offset left by the
+            ``M + M_D^max`` scaling once the water is gone (paper-notes 2); a high
+            gain on every element excites the quadratic terms after a gust.
         a1, a2: attitude gains [1/s]; eps3: robust gain [-].
         a3: sigma-modification leak of Xi_hat [1/s].
         gamma_attitude: adaptation gain of Xi_hat.
@@ -197,7 +201,8 @@ class DOBGains:
     eps1: float = 1.0
     eps2: float = 1.0
     k3: float = 0.001
-    gamma_position: float = 100.0
+    gamma_position: float = 5.0
+    gamma_bias: float = 100.0
     a1: float = 20.0
     a2: float = 20.0
     eps3: float = 1.0
@@ -217,7 +222,7 @@ class DOBGains:
         for name in ("k1", "k2", "a1", "a2", "observer_bandwidth", "filter_bandwidth",
                      "eps1", "eps2", "eps3"):
             check_range(name, getattr(self, name), 0.0, 1e4, low_inclusive=False)
-        for name in ("k3", "a3", "gamma_position", "gamma_attitude"):
+        for name in ("k3", "a3", "gamma_position", "gamma_bias", "gamma_attitude"):
             check_range(name, getattr(self, name), 0.0, 1e4)
         check_range("reference_duration", self.reference_duration, 0.0, 60.0)
         check_range("max_tilt", self.max_tilt, 0.0, 1.4, low_inclusive=False)
@@ -249,7 +254,11 @@ class DOBController(Controller):
             g.observer_gains, dt)
         self._basis_dim = 27 if g.literal_basis else 28
         # Exact discrete sigma-modification: X' = Gamma (input - k X) held over dt.
-        self._leak_p, self._gain_p = _leak(g.gamma_position, g.k3, dt)
+        gammas = np.full(self._basis_dim, g.gamma_position)
+        gammas[26 if g.literal_basis else 0] = g.gamma_bias  # the constant element
+        leak_gain = [_leak(gm, g.k3, dt) for gm in gammas]
+        self._leak_p = np.array([lg[0] for lg in leak_gain])[None, :, None]
+        self._gain_p = np.array([lg[1] for lg in leak_gain])[None, :, None]
         self._leak_a, self._gain_a = _leak(g.gamma_attitude, g.a3, dt)
         self._k2_total = g.k2 + 0.5 / g.eps1**2 + 0.5 / g.eps2**2
         self._a2_total = g.a2 + 0.5 / g.eps3**2

@@ -1,0 +1,160 @@
+"""Evaluate policies on the same seeded take-offs and compare their control metrics.
+
+    python evaluate.py --policy dob                       # paper scenario, a quick look
+    python evaluate.py --policy dob pid --scenario randomized --episodes 100 --seed 0 \\
+        --out results/cmp
+
+Episode i uses seed + i for every policy. Writes to ``--out`` (default
+``results/<timestamp>/``): ``summary.json`` (policy -> metric -> {mean, std, ci95,
+n, n_nan}), ``episodes.csv`` (one row per policy and episode, with the episode's
+scenario parameters) and PNG figures (unless ``--no-plots``). The protocol and the
+metric definitions are in ``hauq_env/evaluation.py`` and ``hauq_env/metrics.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+import hauq_env
+from baselines import POLICIES, NominalModel, make_policy
+from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy, summarize
+from hauq_env.metrics import METRIC_UNITS
+from hauq_env.scenarios import SCENARIOS
+
+#: Policies that load a trained model (``--model``); none are registered yet.
+LEARNED_POLICIES: frozenset[str] = frozenset()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="evaluate.py", description=__doc__.splitlines()[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--policy", nargs="+", required=True, choices=list(POLICIES),
+                   metavar="NAME", help=f"one or more of: {', '.join(POLICIES)}")
+    p.add_argument("--scenario", default="paper", choices=sorted(SCENARIOS))
+    p.add_argument("--episodes", type=int, default=10, help="episodes per policy (>= 1)")
+    p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default results/<timestamp>/)")
+    p.add_argument("--model", type=Path, default=None, help="trained model for a learned policy")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--gust", default="standard", choices=list(GUST_PROTOCOLS),
+                   help="disturbance-rejection gust protocol ('none' skips the gust runs)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> Path:
+    if args.episodes < 1:
+        parser.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
+    if args.seed < 0:
+        parser.error(f"--seed={args.seed} is outside the allowed range [0, inf)")
+    learned = [p for p in args.policy if p in LEARNED_POLICIES]
+    if args.model is not None:
+        if not learned:
+            parser.error("--model applies to learned policies, and none was selected "
+                         f"(selected: {', '.join(args.policy)})")
+        if not args.model.exists():
+            parser.error(f"--model {args.model} does not exist")
+    if len(set(args.policy)) != len(args.policy):
+        parser.error(f"--policy lists a name twice: {' '.join(args.policy)}")
+    out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        parser.error(f"--out {out} is not writable: {exc}")
+    return out
+
+
+def _fmt(stats: dict) -> str:
+    if stats["n"] == 0:
+        return f"nan ({stats['n_nan']} NaN)"
+    lo, hi = stats["ci95"]
+    txt = f"{stats['mean']:.4g} ± {stats['std']:.2g} [{lo:.4g}, {hi:.4g}]"
+    return txt + (f" ({stats['n_nan']} NaN)" if stats["n_nan"] else "")
+
+
+def _table(summary: dict[str, dict], scenario: str, episodes: int) -> Table:
+    policies = list(summary)
+    table = Table(title=f"{hauq_env.ENV_ID}, scenario {scenario!r}, {episodes} episodes: "
+                        "mean ± std [95 % bootstrap CI]")
+    table.add_column("metric")
+    table.add_column("unit")
+    for p in policies:
+        table.add_column(p, justify="right")
+    metrics = [m for m in METRIC_UNITS if any(m in summary[p] for p in policies)]
+    for m in metrics:
+        table.add_row(m, METRIC_UNITS[m], *(_fmt(summary[p][m]) if m in summary[p] else "—"
+                                           for p in policies))
+    return table
+
+
+def _write_csv(path: Path, rows: dict[str, list[dict]], params: dict[str, list[dict]]) -> None:
+    metric_cols = [m for m in METRIC_UNITS if any(m in r for rs in rows.values() for r in rs)]
+    param_cols = sorted({k for ps in params.values() for p in ps for k in p})
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["policy", "episode", "seed", *metric_cols, *param_cols])
+        for policy, rs in rows.items():
+            for i, (r, p) in enumerate(zip(rs, params[policy], strict=True)):
+                w.writerow([policy, i, int(r["seed"]), *(r.get(m, math.nan) for m in metric_cols),
+                            *(p.get(k, math.nan) for k in param_cols)])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    out = _check_args(parser, args)
+    console = Console()
+    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
+    gust = GUST_PROTOCOLS[args.gust]
+    runs = 2 + (gust is not None)
+    rows: dict[str, list[dict]] = {}
+    params: dict[str, list[dict]] = {}
+    trajs = {}
+    t0 = time.perf_counter()
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
+        for name in args.policy:
+            task = progress.add_task(f"{name:>18}", total=args.episodes * runs)
+            policy = make_policy(name, model, seed=args.seed)
+            r, base = evaluate_policy(policy, args.scenario, args.episodes, args.seed, gust,
+                                      on_episode_end=lambda t=task: progress.advance(t))
+            rows[name], trajs[name] = r, base
+            params[name] = [b.scenario_params for b in base]
+    wall = time.perf_counter() - t0
+    summary = {name: summarize(r) for name, r in rows.items()}
+    console.print(_table(summary, args.scenario, args.episodes))
+    meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
+            "gust": args.gust, "policies": args.policy, "wall_time_s": wall,
+            "command": " ".join(["python", "evaluate.py", *(argv or sys.argv[1:])])}
+    (out / "summary.json").write_text(json.dumps({"meta": meta, "policies": summary},
+                                                 indent=2, allow_nan=True))
+    _write_csv(out / "episodes.csv", rows, params)
+    if not args.no_plots:
+        from hauq_env.plots import episode_figures, metric_boxplots
+
+        for name, base in trajs.items():
+            episode_figures(base[0], name, out / "figures")
+        metric_boxplots(rows, out / "figures" / "metrics_boxplot.png")
+    console.print(f"{args.episodes} episodes x {len(args.policy)} policies x {runs} runs in "
+                  f"{wall:.1f} s; results in {out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
