@@ -1,0 +1,69 @@
+"""evaluate.py end to end as a subprocess, and its argument errors."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "evaluate.py"), *args], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)
+
+
+def test_evaluate_writes_summary_episodes_and_figures(tmp_path):
+    out = tmp_path / "cmp"
+    res = _run("--policy", "dob", "pid", "--scenario", "randomized", "--episodes", "3",
+               "--seed", "5", "--out", str(out), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    assert "settle_time_s" in res.stdout and "dob" in res.stdout and "pid" in res.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["policies"]) == {"dob", "pid"}
+    s = summary["policies"]["dob"]["settle_time_s"]
+    assert set(s) == {"mean", "std", "ci95", "n", "n_nan"} and s["n"] + s["n_nan"] == 3
+    assert summary["policies"]["dob"]["success"]["mean"] == 1.0
+    assert "observer_error_rms_x" in summary["policies"]["dob"]
+    assert "observer_error_rms_x" not in summary["policies"]["pid"]
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert len(rows) == 6
+    assert [int(r["seed"]) for r in rows if r["policy"] == "pid"] == [5, 6, 7]
+    assert "drain_base" in rows[0] and "gust_peak_deviation_m" in rows[0]
+    dob_draws = [r["drain_base"] for r in rows if r["policy"] == "dob"]
+    assert dob_draws == [r["drain_base"] for r in rows if r["policy"] == "pid"]  # same episodes
+    figures = {p.name for p in (out / "figures").iterdir()}
+    assert {"dob_fig2_position.png", "dob_fig3_attitude.png", "dob_fig4_observer.png",
+            "dob_fig6_rotors.png", "dob_fig7_trajectory.png", "pid_fig2_position.png",
+            "metrics_boxplot.png"} <= figures
+    assert "pid_fig4_observer.png" not in figures  # PID estimates no disturbance
+
+
+def test_evaluate_defaults_to_the_paper_scenario_without_plots(tmp_path):
+    res = _run("--policy", "zero", "--episodes", "1", "--gust", "none", "--no-plots",
+               "--out", str(tmp_path / "z"), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    meta = json.loads((tmp_path / "z" / "summary.json").read_text())["meta"]
+    assert meta["scenario"] == "paper" and meta["gust"] == "none"
+    assert not (tmp_path / "z" / "figures").exists()
+
+
+def test_evaluate_rejects_bad_arguments(tmp_path):
+    cases = [
+        (["--policy", "dqn"], "invalid choice: 'dqn'"),
+        (["--policy", "dob", "--scenario", "ocean"], "invalid choice: 'ocean'"),
+        (["--policy", "dob", "--episodes", "0"], "--episodes=0 is outside the allowed range"),
+        (["--policy", "dob", "--model", "nothing.zip"], "--model applies to learned policies"),
+        (["--policy", "dob", "--gust", "tornado"], "invalid choice: 'tornado'"),
+        (["--policy", "dob", "dob"], "lists a name twice"),
+    ]
+    for args, msg in cases:
+        res = _run(*args, "--out", str(tmp_path / "x"))
+        assert res.returncode == 2 and msg in res.stderr, (args, res.stderr)
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    res = _run("--policy", "dob", "--out", str(blocker / "sub"))
+    assert res.returncode == 2 and "is not writable" in res.stderr
