@@ -148,6 +148,7 @@ _SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "inertia_delta_per_kg": (0.0, math.inf, True, True),
     "arm_delta_per_kg": (0.0, math.inf, True, True),
     "velocity_coupling_scale": (0.0, math.inf, True, True),
+    "velocity_coupling_offdiag_scale": (0.0, math.inf, True, True),
     "rate_coupling_scale": (0.0, math.inf, True, True),
     "wave_amplitude": (0.0, math.inf, True, True),
     "wave_frequency": (0.0, math.inf, True, True),
@@ -192,6 +193,8 @@ class ScenarioConfig:
         arm_delta_per_kg: e0 / m0, arm change per kg of water [m / kg]; paper
             0.02 / 2.
         velocity_coupling_scale: factor on the paper's A_v matrix of eq. (70).
+        velocity_coupling_offdiag_scale: extra factor on A_v's off-diagonal entries
+            (0 keeps only the diagonal, as for paper-notes 8's comparison).
         rate_coupling_scale: factor on the paper's diag(0.35, 0.10, 0.50) of B_w.
         wave_amplitude: a_w [N]. wave_frequency: [rad/s]. wave_phase: [rad].
         gust_force_amplitude: a_g [N] on each component of ``gust_force_direction``.
@@ -218,6 +221,7 @@ class ScenarioConfig:
     inertia_delta_per_kg: Scalar = 0.005
     arm_delta_per_kg: Scalar = 0.01
     velocity_coupling_scale: Scalar = 1.0
+    velocity_coupling_offdiag_scale: Scalar = 1.0
     rate_coupling_scale: Scalar = 1.0
     wave_amplitude: Scalar = 0.25
     wave_frequency: Scalar = 0.75 * math.pi
@@ -449,9 +453,12 @@ def sample_episodes(
     set_drain_base(theta, values["drain_base"])
     put("inertia_delta0", values["inertia_delta_per_kg"] * w0)
     put("arm_delta0", values["arm_delta_per_kg"] * w0)
-    theta[:, PARAM_SLICES["velocity_coupling"]] = (
-        values["velocity_coupling_scale"][:, None] * np.asarray(PAPER_VELOCITY_COUPLING)
-    )
+    a_v = np.asarray(PAPER_VELOCITY_COUPLING)
+    diag = np.zeros(9)
+    diag[[0, 4, 8]] = a_v[[0, 4, 8]]
+    off = values["velocity_coupling_offdiag_scale"][:, None]
+    theta[:, PARAM_SLICES["velocity_coupling"]] = values["velocity_coupling_scale"][:, None] * (
+        diag + off * (a_v - diag))
     theta[:, PARAM_SLICES["rate_coupling"]] = (
         values["rate_coupling_scale"][:, None] * np.asarray(_PAPER_RATE_COUPLING)
     )

@@ -312,3 +312,12 @@ def test_centre_of_mass_offset_gives_the_moment_of_the_thrust():
     d = dynamics.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
     c = np.array([0.02, -0.01]) * 1.5 * 0.2**t  # c0 b^t
     np.testing.assert_allclose(d[3:], [-c[1] * 80.0, c[0] * 80.0, 0.0], rtol=1e-12)
+
+
+def test_off_diagonal_velocity_coupling_can_be_removed():
+    theta, state, _ = draw_theta("paper", velocity_coupling_offdiag_scale=0.0, **QUIET)
+    np.testing.assert_array_equal(theta[0, PARAM_SLICES["velocity_coupling"]],
+                                  [0.25, 0, 0, 0, 5.0, 0, 0, 0, 0.1])
+    full, _, _ = draw_theta("paper")
+    np.testing.assert_array_equal(full[0, PARAM_SLICES["velocity_coupling"]],
+                                  [0.25, 1, 3, 1, 5, 1, 1, 1, 0.1])
