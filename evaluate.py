@@ -6,9 +6,10 @@
 
 Episode i uses seed + i for every policy. Writes to ``--out`` (default
 ``results/<timestamp>/``): ``summary.json`` (policy -> metric -> {mean, std, ci95,
-n, n_nan}), ``episodes.csv`` (one row per policy and episode, with the episode's
-scenario parameters) and PNG figures (unless ``--no-plots``). The protocol and the
-metric definitions are in ``hauq_env/evaluation.py`` and ``hauq_env/metrics.py``.
+n, n_nan}), the same as a Markdown table in ``summary.md``, ``episodes.csv`` (one
+row per policy and episode, with the episode's scenario parameters) and PNG figures
+(unless ``--no-plots``). The protocol and the metric definitions are in
+``hauq_env/evaluation.py`` and ``hauq_env/metrics.py``.
 """
 
 from __future__ import annotations
@@ -80,18 +81,35 @@ def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> Pa
     return out
 
 
-def _fmt(stats: dict) -> str:
+def _fmt(stats: dict, sep: str = "\n") -> str:
+    """``mean ± std`` and the 95 % CI (and the NaN count) of one metric."""
     if stats["n"] == 0:
         return f"nan ({stats['n_nan']} NaN)"
     lo, hi = stats["ci95"]
-    txt = f"{stats['mean']:.4g} ± {stats['std']:.2g} [{lo:.4g}, {hi:.4g}]"
+    txt = f"{stats['mean']:.3g} ± {stats['std']:.2g}{sep}[{lo:.3g}, {hi:.3g}]"
     return txt + (f" ({stats['n_nan']} NaN)" if stats["n_nan"] else "")
+
+
+def _markdown(summary: dict[str, dict], title: str) -> str:
+    """The summary as a Markdown table (metrics x policies)."""
+    policies = list(summary)
+    metrics = [m for m in METRIC_UNITS if any(m in summary[p] for p in policies)]
+    lines = [f"{title}\n", "| metric | unit | " + " | ".join(policies) + " |",
+             "|---|---|" + "---|" * len(policies)]
+    for m in metrics:
+        cells = [_fmt(summary[p][m], " ") if m in summary[p] else "—" for p in policies]
+        lines.append(f"| {m} | {METRIC_UNITS[m]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _title(scenario: str, episodes: int) -> str:
+    return (f"{hauq_env.ENV_ID}, scenario {scenario!r}, {episodes} episodes: "
+            "mean ± std [95 % bootstrap CI]")
 
 
 def _table(summary: dict[str, dict], scenario: str, episodes: int) -> Table:
     policies = list(summary)
-    table = Table(title=f"{hauq_env.ENV_ID}, scenario {scenario!r}, {episodes} episodes: "
-                        "mean ± std [95 % bootstrap CI]")
+    table = Table(title=_title(scenario, episodes), show_lines=True)
     table.add_column("metric")
     table.add_column("unit")
     for p in policies:
@@ -145,6 +163,7 @@ def main(argv: list[str] | None = None) -> int:
     (out / "summary.json").write_text(json.dumps({"meta": meta, "policies": summary},
                                                  indent=2, allow_nan=True))
     _write_csv(out / "episodes.csv", rows, params)
+    (out / "summary.md").write_text(_markdown(summary, _title(args.scenario, args.episodes)))
     if not args.no_plots:
         from hauq_env.plots import episode_figures, metric_boxplots
 

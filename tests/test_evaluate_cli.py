@@ -29,6 +29,8 @@ def test_evaluate_writes_summary_episodes_and_figures(tmp_path):
     assert summary["policies"]["dob"]["success"]["mean"] == 1.0
     assert "observer_error_rms_x" in summary["policies"]["dob"]
     assert "observer_error_rms_x" not in summary["policies"]["pid"]
+    md = (out / "summary.md").read_text()
+    assert "| metric | unit | dob | pid |" in md and "| settle_time_s | s |" in md
     rows = list(csv.DictReader((out / "episodes.csv").open()))
     assert len(rows) == 6
     assert [int(r["seed"]) for r in rows if r["policy"] == "pid"] == [5, 6, 7]
