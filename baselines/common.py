@@ -266,8 +266,9 @@ class Controller:
     whenever the batch size changes.
     """
 
-    def __init__(self, model: NominalModel) -> None:
+    def __init__(self, model: NominalModel, reference_duration: float) -> None:
         self.model = model
+        self._ref = MinimumJerkReference(reference_duration)
         self._n = 0
 
     def reset(self) -> None:
@@ -314,15 +315,34 @@ class Controller:
         """Per-env internals of the last ``predict`` for logging (may be empty)."""
         return {}
 
-    # --- subclass hooks ---------------------------------------------------------------
+    # --- subclass hooks (extend with super()) ------------------------------------------
     def _allocate(self, n: int) -> None:
-        raise NotImplementedError
+        """Per-env memory for a batch of ``n``: step counter, start error, yaw to hold."""
+        self._k = np.zeros(n, dtype=np.int64)
+        self._e0 = np.zeros((n, 3))
+        self._yaw_d = np.zeros(n)
+        self._cmd = np.zeros((n, 3))
 
     def _start(self, rows: np.ndarray, obs: Observation) -> None:
-        raise NotImplementedError
+        """New episodes in ``rows``: the reference starts at the observed position error,
+        the yaw seen at the start is held."""
+        self._k[rows] = 0
+        self._e0[rows] = obs.pos_error[rows]
+        self._yaw_d[rows] = euler_from_rotmat(obs.rotmat[rows])[:, 2]
 
     def _forces(self, obs: Observation) -> np.ndarray:
         raise NotImplementedError
+
+    def _reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference error, velocity, acceleration of every env at its own clock."""
+        return self._ref(self._e0, self._k * self.model.control_dt)
+
+    def _thrust_attitude(self, u: np.ndarray, max_tilt: float,
+                         min_thrust_frac: float) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`attitude_command` with the nominal limits and the held yaw."""
+        m = self.model
+        return attitude_command(u, self._yaw_d, max_tilt, min_thrust_frac * m.dry_mass * m.gravity,
+                                4.0 * m.max_rotor_force)
 
     def _allocate_forces(self, thrust: np.ndarray, torque: np.ndarray) -> np.ndarray:
         m = self.model

@@ -53,10 +53,8 @@ import numpy as np
 from baselines.common import (
     CommandFilter,
     Controller,
-    MinimumJerkReference,
     NominalModel,
     Observation,
-    attitude_command,
     euler_from_rotmat,
     euler_rate_matrix,
     euler_rate_matrix_dot,
@@ -245,10 +243,9 @@ class DOBController(Controller):
     """
 
     def __init__(self, model: NominalModel, gains: DOBGains | None = None) -> None:
-        super().__init__(model)
         self.gains = g = gains or DOBGains()
+        super().__init__(model, g.reference_duration)
         dt = model.control_dt
-        self._ref = MinimumJerkReference(g.reference_duration)
         self._filter = CommandFilter(g.filter_bandwidth, dt)
         self._phi, self._g, self._kobs, self.observer_poles = discrete_observer(
             g.observer_gains, dt)
@@ -272,9 +269,7 @@ class DOBController(Controller):
         return clean_basis(x, y)
 
     def _allocate(self, n: int) -> None:
-        self._k = np.zeros(n, dtype=np.int64)
-        self._e0 = np.zeros((n, 3))
-        self._yaw_d = np.zeros(n)
+        super()._allocate(n)
         self._filt = np.zeros((n, 3, 2))
         self._omega_hat = np.zeros((n, self._basis_dim, 3))
         self._xi_hat = np.zeros((n, self._basis_dim, 3))
@@ -282,14 +277,11 @@ class DOBController(Controller):
         self._prev_w = np.zeros((n, 3))
         self._prev_euler = np.zeros((n, 3))
         self._prev_b_hat = np.zeros((n, 3))
-        self._cmd = np.zeros((n, 3))
         self._dist_hat = np.zeros((n, 3))
 
     def _start(self, rows: np.ndarray, obs: Observation) -> None:
+        super()._start(rows, obs)
         euler = euler_from_rotmat(obs.rotmat[rows])
-        self._k[rows] = 0
-        self._e0[rows] = obs.pos_error[rows]
-        self._yaw_d[rows] = euler[:, 2]
         self._filt[rows] = 0.0
         self._filt[rows, :, 0] = euler
         self._omega_hat[rows] = 0.0
@@ -308,7 +300,6 @@ class DOBController(Controller):
 
     def _forces(self, obs: Observation) -> np.ndarray:
         m, g = self.model, self.gains
-        dt = m.control_dt
         n = obs.pos_error.shape[0]
         euler = euler_from_rotmat(obs.rotmat)
         e_mat = euler_rate_matrix(euler)
@@ -334,8 +325,7 @@ class DOBController(Controller):
         delta_hat = self._xobs[..., 1] if g.use_observer else np.zeros((n, 3))
 
         # --- position loop (18)/(36), z up, to the reference ------------------------------
-        t = self._k * dt
-        r, dr, ddr = self._ref(self._e0, t)
+        r, dr, ddr = self._reference()
         e1 = obs.pos_error - r
         eta2_star = dr - g.k1 * e1
         e2 = obs.velocity - eta2_star
@@ -345,9 +335,7 @@ class DOBController(Controller):
         acc = -self._k2_total * e2 - e1 + deta2_star
         acc[:, 2] += m.gravity
         u = m.full_mass * acc - a_hat
-        thrust, cmd = attitude_command(u, self._yaw_d, g.max_tilt,
-                                       g.min_thrust_frac * m.dry_mass * m.gravity,
-                                       4.0 * m.max_rotor_force)
+        thrust, cmd = self._thrust_attitude(u, g.max_tilt, g.min_thrust_frac)
         if g.use_adaptation:
             self._omega_hat = (self._leak_p * self._omega_hat
                                + self._gain_p * phi[:, :, None] * e2[:, None, :])

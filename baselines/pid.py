@@ -18,10 +18,8 @@ import numpy as np
 
 from baselines.common import (
     Controller,
-    MinimumJerkReference,
     NominalModel,
     Observation,
-    attitude_command,
     euler_from_rotmat,
     euler_rate_matrix,
     wrap_angle,
@@ -79,39 +77,30 @@ class PIDController(Controller):
     """
 
     def __init__(self, model: NominalModel, gains: PIDGains | None = None) -> None:
-        super().__init__(model)
         self.gains = gains or PIDGains()
-        self._ref = MinimumJerkReference(self.gains.reference_duration)
+        super().__init__(model, self.gains.reference_duration)
         self._kp, self._kd, self._ki = (np.asarray(v) for v in (self.gains.kp, self.gains.kd,
                                                                  self.gains.ki))
         self._katt, self._krate = np.asarray(self.gains.k_att), np.asarray(self.gains.k_rate)
 
     def _allocate(self, n: int) -> None:
-        self._k = np.zeros(n, dtype=np.int64)
-        self._e0 = np.zeros((n, 3))
-        self._yaw_d = np.zeros(n)
+        super()._allocate(n)
         self._integral = np.zeros((n, 3))
-        self._cmd = np.zeros((n, 3))
 
     def _start(self, rows: np.ndarray, obs: Observation) -> None:
-        self._k[rows] = 0
-        self._e0[rows] = obs.pos_error[rows]
-        self._yaw_d[rows] = euler_from_rotmat(obs.rotmat[rows])[:, 2]
+        super()._start(rows, obs)
         self._integral[rows] = 0.0
 
     def _forces(self, obs: Observation) -> np.ndarray:
         m, g = self.model, self.gains
         dt = m.control_dt
-        t = self._k * dt
-        r, dr, ddr = self._ref(self._e0, t)
+        r, dr, ddr = self._reference()
         e = obs.pos_error - r
         de = obs.velocity - dr
         acc = ddr - self._kp * e - self._kd * de - self._ki * self._integral
         acc[:, 2] += m.gravity
         u = m.full_mass * acc
-        thrust, cmd = attitude_command(u, self._yaw_d, g.max_tilt,
-                                       g.min_thrust_frac * m.dry_mass * m.gravity,
-                                       4.0 * m.max_rotor_force)
+        thrust, cmd = self._thrust_attitude(u, g.max_tilt, g.min_thrust_frac)
         # Anti-windup: integrate only while the thrust is not at a limit, and bound it.
         free = (thrust < 4.0 * m.max_rotor_force) & (u[:, 2] > g.min_thrust_frac * m.dry_mass
                                                      * m.gravity)
