@@ -8,6 +8,7 @@ own ``np_random`` to every call that draws, so no generator is ever cached.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,11 +17,16 @@ from hauq_env import dynamics, task
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
 from hauq_env.scenarios import ScenarioConfig, UniformVector, sample_episodes
 
-__all__ = ["TakeoffSimulation", "StepResult", "check_action", "PARALLEL_MIN_ENVS"]
+__all__ = ["TakeoffSimulation", "StepResult", "check_action", "PARALLEL_MIN_ENVS",
+           "NOISE_BLOCK"]
 
 #: Batches at least this large integrate on numba's thread pool (set its size with
 #: the ``NUMBA_NUM_THREADS`` environment variable).
 PARALLEL_MIN_ENVS = 32
+
+
+#: Control steps of noise drawn at once per env (see :meth:`TakeoffSimulation.step`).
+NOISE_BLOCK = 64
 
 
 def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
@@ -118,38 +124,63 @@ class TakeoffSimulation:
         self.target = np.zeros((n_envs, 3))
         self.prev_action = np.zeros((n_envs, 4))
         self.record: dict[str, np.ndarray] = {}
+        self._noise = np.zeros((n_envs, NOISE_BLOCK, dynamics.NOISE_DIM))
+        self._noise_pos = np.zeros(n_envs, dtype=np.int64)
 
-    def reset(self, rng: np.random.Generator, mask: np.ndarray | None = None) -> np.ndarray:
+    def reset(
+        self, rngs: Sequence[np.random.Generator], mask: np.ndarray | None = None
+    ) -> np.ndarray:
         """Draw new episodes for the envs in ``mask`` (all if ``None``).
+
+        Env ``i`` draws only from ``rngs[i]`` (the env's own generator, passed at every
+        call): first its episode (:func:`~hauq_env.scenarios.sample_episodes`), then
+        its first block of noise. Env ``i`` of a batch therefore gets exactly what a
+        single env with the same generator state gets.
 
         Returns:
             ``(n_envs, OBS_DIM)`` float32 observations of all envs.
         """
         idx = np.arange(self.n_envs) if mask is None else np.flatnonzero(mask)
-        if idx.size:
-            draw = sample_episodes(self.scenario, self.vehicle, rng, idx.size)
-            self.state[idx] = draw.state
-            self.theta[idx] = draw.theta
-            self.target[idx] = draw.target
-            self.time[idx] = 0.0
-            self.prev_action[idx] = 0.0
-            if not self.record:
-                self.record = {k: np.zeros(self.n_envs) for k in draw.record}
-            for k, v in draw.record.items():
-                self.record[k][idx] = v
+        if idx.size == 0:
+            return task.observe(self.state, self.target, self.prev_action)
+        draw = sample_episodes(self.scenario, self.vehicle, [rngs[i] for i in idx])
+        self.state[idx] = draw.state
+        self.theta[idx] = draw.theta
+        self.target[idx] = draw.target
+        self.time[idx] = 0.0
+        self.prev_action[idx] = 0.0
+        if not self.record:
+            self.record = {k: np.zeros(self.n_envs) for k in draw.record}
+        for k, v in draw.record.items():
+            self.record[k][idx] = v
+        for i in idx:
+            self._refill_noise(i, rngs[i])
         return task.observe(self.state, self.target, self.prev_action)
+
+    def _refill_noise(self, i: int, rng: np.random.Generator) -> None:
+        self._noise[i] = rng.standard_normal((NOISE_BLOCK, dynamics.NOISE_DIM))
+        self._noise_pos[i] = 0
 
     def forces_from_action(self, action: np.ndarray) -> np.ndarray:
         """Affine map of clipped actions ``[-1, 1]`` to rotor forces ``[0, F_max]`` [N]."""
         return (action + 1.0) * (0.5 * self.vehicle.max_rotor_force)
 
-    def step(self, action: np.ndarray, noise: np.ndarray) -> StepResult:
+    def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator]) -> StepResult:
         """Advance all envs by one control period.
+
+        The noise of a step is the next row of the env's noise block (standard normal
+        draws, held over the step); a used-up block is refilled from ``rngs[i]``, so
+        each env draws ``NOISE_BLOCK`` steps of noise at once (one generator call per
+        64 steps instead of one per step; same values either way per env).
 
         Args:
             action: ``(n_envs, 4)`` actions, already validated and clipped.
-            noise: ``(n_envs, NOISE_DIM)`` standard normal draws for this step.
+            rngs: the envs' generators.
         """
+        for i in np.flatnonzero(self._noise_pos >= NOISE_BLOCK):
+            self._refill_noise(i, rngs[i])
+        noise = self._noise[np.arange(self.n_envs), self._noise_pos]
+        self._noise_pos += 1
         forces = self.forces_from_action(action)
         dist = dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)
         new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,

@@ -4,11 +4,13 @@ vector (:class:`HAUQTakeoffVectorEnv`). Both wrap the same batched
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils.seeding import np_random
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -201,15 +203,14 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        obs = self.sim.reset(self.np_random)
+        obs = self.sim.reset([self.np_random])
         info = self._state_info(_euler_of(self.sim.state)[0])
         info["scenario_params"] = {k: float(v[0]) for k, v in self.sim.record.items()}
         return obs[0], info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = check_action(action, None)
-        noise = self.np_random.standard_normal((1, dynamics.NOISE_DIM))
-        res = self.sim.step(a, noise)
+        res = self.sim.step(a, [self.np_random])
         info = self._state_info(res.euler[0])
         info["rotor_forces"] = res.forces[0]
         info["disturbance"] = res.disturbance[0]
@@ -259,7 +260,9 @@ def _frame(sim: TakeoffSimulation, i: int) -> np.ndarray:
 
 class HAUQTakeoffVectorEnv(VectorEnv):
     """Native vector version of :class:`HAUQTakeoffEnv`: ``num_envs`` take-offs as one
-    batched state, each env with its own scenario draw, same dynamics.
+    batched state, same dynamics. Each env has its own generator (seeded ``seed + i``
+    by ``reset(seed=seed)``) for its episode draws and noise, so env ``i`` is the
+    single env reset with ``seed + i``, bit for bit.
 
     Infos are dicts of arrays over envs (with ``_key`` masks, Gymnasium's
     convention); ``"scenario_params"`` appears for the envs that were (auto-)
@@ -327,12 +330,39 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._steps = np.zeros(self.num_envs, dtype=np.int64)
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
+        self._rngs: list[np.random.Generator] | None = None
 
     def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        super().reset(seed=seed)
-        obs = self.sim.reset(self.np_random)
+        """Reset every env.
+
+        Args:
+            seed: an int seeds env ``i`` with ``seed + i`` (as gymnasium's
+                ``SyncVectorEnv`` does, so env ``i`` replays
+                ``gym.make(...).reset(seed=seed + i)``); a list gives one seed (or
+                ``None``) per env; ``None`` keeps the envs' generators going (they are
+                created unseeded on the first reset).
+            options: unused.
+        """
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed has {len(seeds)} entries; expected num_envs="
+                                 f"{self.num_envs}")
+        if self._rngs is None or any(s_ is not None for s_ in seeds):
+            old = self._rngs
+            self._rngs = [
+                np_random(s_)[0] if (s_ is not None or old is None) else old[i]
+                for i, s_ in enumerate(seeds)
+            ]
+        obs = self.sim.reset(self._rngs)
         self._steps[:] = 0
         self._needs_reset[:] = False
         info = _state_info(self.sim, _euler_of(self.sim.state))
@@ -345,10 +375,11 @@ class HAUQTakeoffVectorEnv(VectorEnv):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if self._rngs is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
         a = check_action(actions, self.num_envs)
-        noise = self.np_random.standard_normal((self.num_envs, dynamics.NOISE_DIM))
         restart = self._needs_reset.copy()
-        res = self.sim.step(a, noise)
+        res = self.sim.step(a, self._rngs)
         self._steps += 1
         terminated = res.terminated
         truncated = (self._steps >= self.max_episode_steps) & ~terminated
@@ -378,7 +409,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
 
     def _restart(self, mask: np.ndarray, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Reset the envs in ``mask`` and overwrite their rows of ``obs`` and ``info``."""
-        new_obs = self.sim.reset(self.np_random, mask)
+        new_obs = self.sim.reset(self._rngs, mask)
         obs[mask] = new_obs[mask]
         self._steps[mask] = 0
         self._needs_reset[mask] = False

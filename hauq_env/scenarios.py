@@ -2,9 +2,9 @@
 
 A :class:`ScenarioConfig` is a frozen dataclass whose fields are either fixed
 values or distributions (:class:`Uniform`, :class:`LogUniform`,
-:class:`UniformVector`, :class:`UnitVector`). :func:`sample_episodes` draws
-``n`` episodes from it with a given generator (the env passes its
-``np_random``), in field order, and returns the model parameter vectors, the
+:class:`UniformVector`, :class:`UnitVector`). :func:`sample_episodes` draws one
+episode per generator (the env passes its ``np_random``; the vector env one
+generator per env), in field order, and returns the model parameter vectors, the
 initial states, the targets and a flat ``name -> value`` record.
 
 Registered scenarios (:data:`SCENARIOS`):
@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Union
 
@@ -408,34 +409,39 @@ class EpisodeDraw:
     record: dict[str, np.ndarray]
 
 
-def _draw(value: Any, rng: np.random.Generator, n: int, vector: bool) -> np.ndarray:
-    if isinstance(value, (Uniform, LogUniform, UniformVector, UnitVector)):
-        return value.sample(rng, n)
-    shape = (n, 3) if vector else (n,)
-    return np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
+_DISTRIBUTIONS = (Uniform, LogUniform, UniformVector, UnitVector)
+
+
+def _draw(value: Any, rngs: Sequence[np.random.Generator], vector: bool) -> np.ndarray:
+    """One field for every env: env ``i`` draws from ``rngs[i]`` only."""
+    n = len(rngs)
+    if isinstance(value, _DISTRIBUTIONS):
+        return np.concatenate([value.sample(rng, 1) for rng in rngs])
+    return np.tile(np.asarray(value, dtype=float), (n, 1) if vector else n)
 
 
 def sample_episodes(
-    config: ScenarioConfig, vehicle: VehicleParams, rng: np.random.Generator, n: int
+    config: ScenarioConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
 ) -> EpisodeDraw:
-    """Draw ``n`` episodes of ``config`` for ``vehicle`` with ``rng``.
+    """Draw one episode of ``config`` for ``vehicle`` per generator.
 
-    Fields are drawn in declaration order, each as one batch of ``n``, so the
-    same generator state gives the same episodes.
+    Episode ``i`` draws its fields in declaration order from ``rngs[i]`` alone, so
+    it depends only on that generator's state: the same as a batch of one.
     """
+    n = len(rngs)
     rec: dict[str, np.ndarray] = {}
     values: dict[str, np.ndarray] = {}
     for f in dataclasses.fields(config):
         if f.name == "name":
             continue
         vec = f.name in _VECTOR_FIELDS
-        v = _draw(getattr(config, f.name), rng, n, vec)
+        v = _draw(getattr(config, f.name), rngs, vec)
         values[f.name] = v
         if vec:
             for k, s in enumerate(_vector_suffixes(f.name)):
-                rec[f.name + s] = v[:, k].copy()
+                rec[f.name + s] = v[:, k]
         else:
-            rec[f.name] = v.copy()
+            rec[f.name] = v
 
     theta = np.zeros((n, PARAM_DIM))
 

@@ -15,9 +15,8 @@ SCENARIO_NAMES = sorted(hauq_env.SCENARIOS)
 
 def draw_theta(scenario: str = "paper", n: int = 1, seed: int = 0, **overrides) -> tuple:
     """(theta, state, target) for ``n`` episodes of a scenario."""
-    draw = sample_episodes(
-        make_scenario(scenario, **overrides), VehicleParams(), np.random.default_rng(seed), n
-    )
+    rngs = [np.random.default_rng([seed, i]) for i in range(n)]
+    draw = sample_episodes(make_scenario(scenario, **overrides), VehicleParams(), rngs)
     return draw.theta, draw.state, draw.target
 
 

@@ -61,6 +61,45 @@ def test_vector_env_matches_single_envs_given_the_same_episode_parameters(n):
             break
 
 
+@pytest.mark.parametrize(("n", "scenario"), [(5, "randomized"), (PARALLEL_MIN_ENVS + 3, "paper")])
+def test_env_i_is_the_single_env_seeded_seed_plus_i(n, scenario):
+    """Noise on: per-env generators make env i replay reset(seed=seed + i), autoresets too."""
+    envs = make_vec(n, scenario=scenario, max_episode_steps=60)
+    obs, _ = envs.reset(seed=40)
+    singles = [gym.make("HAUQTakeoff-v0", scenario=scenario, max_episode_steps=60)
+               for _ in range(n)]
+    np.testing.assert_array_equal(obs, [e.reset(seed=40 + i)[0] for i, e in enumerate(singles)])
+    rng = np.random.default_rng(3)
+    restart = [False] * n  # NEXT_STEP autoreset, by hand for the single envs
+    for _ in range(150):  # crosses two time limits and the 64-step noise blocks
+        actions = rng.uniform(-0.3, 0.3, size=(n, 4)).astype(np.float32)
+        obs, rew, term, trunc, _ = envs.step(actions)
+        outs = []
+        for i, e in enumerate(singles):
+            if restart[i]:
+                o, _ = e.reset()
+                restart[i] = False
+                outs.append((o, 0.0, False, False))
+                continue
+            o, r, te, tr, _ = e.step(actions[i])
+            restart[i] = te or tr
+            outs.append((o, r, te, tr))
+        np.testing.assert_array_equal(obs, np.array([o[0] for o in outs]))
+        np.testing.assert_array_equal(rew, np.array([o[1] for o in outs]))
+        np.testing.assert_array_equal(term, np.array([o[2] for o in outs]))
+        np.testing.assert_array_equal(trunc, np.array([o[3] for o in outs]))
+
+
+def test_vector_reset_seed_list():
+    envs = make_vec(3)
+    obs, _ = envs.reset(seed=[7, None, 9])
+    single = gym.make("HAUQTakeoff-v0")
+    np.testing.assert_array_equal(obs[0], single.reset(seed=7)[0])
+    np.testing.assert_array_equal(obs[2], single.reset(seed=9)[0])
+    with pytest.raises(ValueError, match="seed has 2 entries; expected num_envs=3"):
+        envs.reset(seed=[1, 2])
+
+
 def test_same_seed_same_vector_trajectory():
     def run():
         envs = make_vec(6)
