@@ -28,27 +28,33 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 import hauq_env
+from agents.policy import LearnedPolicy
 from baselines import POLICIES, NominalModel, make_policy
 from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy, summarize
 from hauq_env.metrics import METRIC_UNITS
 from hauq_env.scenarios import SCENARIOS
 
-#: Policies that load a trained model (``--model``); none are registered yet.
-LEARNED_POLICIES: frozenset[str] = frozenset()
+#: Policies that load a trained model: ``--model`` (a run folder or ``.zip``), or the
+#: model shipped in ``models/<name>/``.
+LEARNED_POLICIES = ("ppo", "sac")
+SHIPPED_MODELS = Path(__file__).resolve().parent / "models"
+ALL_POLICIES = [*POLICIES, *LEARNED_POLICIES]
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="evaluate.py", description=__doc__.splitlines()[0],
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", nargs="+", required=True, choices=list(POLICIES),
-                   metavar="NAME", help=f"one or more of: {', '.join(POLICIES)}")
+    p.add_argument("--policy", nargs="+", required=True, choices=ALL_POLICIES,
+                   metavar="NAME", help=f"one or more of: {', '.join(ALL_POLICIES)}")
     p.add_argument("--scenario", default="paper", choices=sorted(SCENARIOS))
     p.add_argument("--episodes", type=int, default=10, help="episodes per policy (>= 1)")
     p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
     p.add_argument("--out", type=Path, default=None,
                    help="output folder (default results/<timestamp>/)")
-    p.add_argument("--model", type=Path, default=None, help="trained model for a learned policy")
+    p.add_argument("--model", type=Path, default=None,
+                   help="run folder or .zip of the (one) learned policy selected; default: the "
+                        "model shipped in models/<algo>/")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--gust", default="standard", choices=list(GUST_PROTOCOLS),
                    help="disturbance-rejection gust protocol ('none' skips the gust runs)")
@@ -56,7 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> Path:
+def _check_args(parser: argparse.ArgumentParser,
+                args: argparse.Namespace) -> tuple[Path, dict[str, LearnedPolicy]]:
+    """Validate the arguments; returns the output folder and the loaded learned policies."""
     if args.episodes < 1:
         parser.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
     if args.seed < 0:
@@ -64,10 +72,20 @@ def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> Pa
     learned = [p for p in args.policy if p in LEARNED_POLICIES]
     if args.model is not None:
         if not learned:
-            parser.error("--model applies to learned policies, and none was selected "
+            parser.error("--model applies to learned policies (ppo, sac), and none was selected "
                          f"(selected: {', '.join(args.policy)})")
+        if len(learned) > 1:
+            parser.error(f"--model is for one learned policy; {', '.join(learned)} selected")
         if not args.model.exists():
             parser.error(f"--model {args.model} does not exist")
+    loaded: dict[str, LearnedPolicy] = {}
+    for name in learned:
+        path = args.model or SHIPPED_MODELS / name
+        try:
+            loaded[name] = LearnedPolicy.load(path, algo=name)
+        except ValueError as exc:
+            hint = "" if args.model else f" (train one with: python train.py --algo {name})"
+            parser.error(f"--policy {name}: {exc}{hint}")
     if len(set(args.policy)) != len(args.policy):
         parser.error(f"--policy lists a name twice: {' '.join(args.policy)}")
     out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
@@ -78,7 +96,7 @@ def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> Pa
         probe.unlink()
     except OSError as exc:
         parser.error(f"--out {out} is not writable: {exc}")
-    return out
+    return out, loaded
 
 
 def _fmt(stats: dict, sep: str = "\n") -> str:
@@ -136,7 +154,7 @@ def _write_csv(path: Path, rows: dict[str, list[dict]], params: dict[str, list[d
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    out = _check_args(parser, args)
+    out, learned = _check_args(parser, args)
     console = Console()
     model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
     gust = GUST_PROTOCOLS[args.gust]
@@ -149,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
                   TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
         for name in args.policy:
             task = progress.add_task(f"{name:>18}", total=args.episodes * runs)
-            policy = make_policy(name, model, seed=args.seed)
+            policy = learned.get(name) or make_policy(name, model, seed=args.seed)
             r, base = evaluate_policy(policy, args.scenario, args.episodes, args.seed, gust,
                                       on_episode_end=lambda t=task: progress.advance(t))
             rows[name], trajs[name] = r, base

@@ -59,6 +59,8 @@ def test_evaluate_rejects_bad_arguments(tmp_path):
         (["--policy", "dob", "--scenario", "ocean"], "invalid choice: 'ocean'"),
         (["--policy", "dob", "--episodes", "0"], "--episodes=0 is outside the allowed range"),
         (["--policy", "dob", "--model", "nothing.zip"], "--model applies to learned policies"),
+        (["--policy", "ppo", "--model", "nothing.zip"], "--model nothing.zip does not exist"),
+        (["--policy", "ppo", "sac", "--model", "evaluate.py"], "--model is for one learned"),
         (["--policy", "dob", "--gust", "tornado"], "invalid choice: 'tornado'"),
         (["--policy", "dob", "dob"], "lists a name twice"),
     ]

@@ -1,0 +1,104 @@
+"""Hyperparameters: rl-baselines3-zoo YAML files keyed by env id, loaded with
+``yaml.safe_load``, with ``key=value`` overrides and no ``eval`` of strings.
+
+Zoo keys (``n_envs``, ``n_timesteps``, ``normalize``, ``policy``) are taken out;
+everything else is passed to the stable-baselines3 algorithm. ``policy_kwargs``
+is plain YAML; its ``activation_fn`` is a name looked up in :data:`ACTIVATIONS`.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import yaml
+from torch import nn
+
+__all__ = ["ALGOS", "ACTIVATIONS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
+           "split_hyperparams"]
+
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+ALGOS = ("ppo", "sac")
+ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
+                                            "leaky_relu": nn.LeakyReLU}
+ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy")
+
+
+def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
+    """The hyperparameters of ``algo`` for ``env_id`` (a deep copy, plain YAML types).
+
+    Raises:
+        ValueError: unknown algorithm, a missing or malformed file, or no entry for
+            the env id.
+    """
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; valid: {', '.join(ALGOS)}")
+    file = Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
+    if not file.is_file():
+        raise ValueError(f"hyperparameter file {file} does not exist")
+    try:
+        data = yaml.safe_load(file.read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"hyperparameter file {file} is not valid YAML: {exc}") from None
+    if not isinstance(data, dict) or env_id not in data:
+        keys = ", ".join(map(str, data)) if isinstance(data, dict) else "none"
+        raise ValueError(f"{file} has no entry for {env_id!r} (entries: {keys})")
+    return copy.deepcopy(data[env_id])
+
+
+def apply_overrides(params: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Apply ``key=value`` (``a.b=value`` for nested keys) overrides; values are YAML.
+
+    Raises:
+        ValueError: an override without ``=``, or a value that is not valid YAML.
+    """
+    out = copy.deepcopy(params)
+    for item in overrides:
+        if "=" not in item:
+            raise ValueError(f"--set {item!r} must look like key=value (e.g. learning_rate=1e-4)")
+        key, raw = item.split("=", 1)
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as exc:
+            raise ValueError(f"--set {item!r}: value is not valid YAML ({exc})") from None
+        if isinstance(value, str):  # YAML 1.1 reads "1e-4" as a string
+            try:
+                value = float(value)
+            except ValueError:
+                pass
+        node = out
+        parts = key.strip().split(".")
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"--set {item!r}: {part!r} is not a mapping")
+        node[parts[-1]] = value
+    return out
+
+
+def split_hyperparams(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(zoo settings, algorithm kwargs with ``policy_kwargs`` resolved to objects).
+
+    Raises:
+        ValueError: for a missing zoo key or an unknown activation name.
+    """
+    missing = [k for k in ZOO_KEYS if k not in params]
+    if missing:
+        raise ValueError(f"hyperparameters miss {', '.join(missing)}")
+    zoo = {k: params[k] for k in ZOO_KEYS}
+    kwargs = {k: v for k, v in params.items() if k not in ZOO_KEYS}
+    pk = dict(kwargs.get("policy_kwargs") or {})
+    if "activation_fn" in pk:
+        name = pk["activation_fn"]
+        if name not in ACTIVATIONS:
+            raise ValueError(f"activation_fn={name!r} is unknown; valid: {', '.join(ACTIVATIONS)}")
+        pk["activation_fn"] = ACTIVATIONS[name]
+    if pk:
+        kwargs["policy_kwargs"] = pk
+    norm = zoo["normalize"]
+    if isinstance(norm, bool):
+        zoo["normalize"] = {"norm_obs": norm, "norm_reward": norm} if norm else {}
+    elif not isinstance(norm, dict):
+        raise ValueError(f"normalize={norm!r} must be a bool or a mapping of VecNormalize args")
+    return zoo, kwargs

@@ -1,0 +1,21 @@
+# SAC hyperparameters, rl-baselines3-zoo format (see ppo.yml).
+HAUQTakeoff-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  normalize:
+    norm_obs: true
+    norm_reward: false
+    clip_obs: 10.0
+  policy: MlpPolicy
+  policy_kwargs:
+    net_arch: [64, 64]
+    activation_fn: relu
+  learning_rate: 1.0e-3
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.01
+  gamma: 0.99
+  train_freq: 4
+  gradient_steps: 1
+  ent_coef: auto

@@ -1,0 +1,110 @@
+"""The SB3 adapter, hyperparameter loading, learned-policy loading."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+from agents.config import apply_overrides, load_hyperparams, split_hyperparams
+from agents.policy import LearnedPolicy
+from agents.vec_env import HAUQVecEnv
+from hauq_env import ENV_ID
+
+
+@pytest.mark.parametrize("scenario", ["randomized", "paper"])
+def test_adapter_behaves_like_dummy_vec_env_over_single_envs(scenario):
+    n, steps = 4, 40
+    ours = HAUQVecEnv(n, max_episode_steps=15, scenario=scenario)
+    ref = DummyVecEnv([lambda: __import__("gymnasium").make(ENV_ID, scenario=scenario,
+                                                           max_episode_steps=15)] * n)
+    ours.seed(11)
+    ref.seed(11)
+    np.testing.assert_array_equal(ours.reset(), ref.reset())
+    rng = np.random.default_rng(0)
+    ends = 0
+    for k in range(steps):
+        actions = rng.uniform(-1, 1, size=(n, 4)).astype(np.float32)
+        if k == 5:
+            actions[1] = -1.0  # rotors off: this one crashes before the time limit
+        o1, r1, d1, i1 = ours.step(actions)
+        o2, r2, d2, i2 = ref.step(actions)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+        assert r1.dtype == r2.dtype
+        np.testing.assert_array_equal(d1, d2)
+        for a, b in zip(i1, i2, strict=True):
+            assert ("terminal_observation" in a) == ("terminal_observation" in b)
+            if "terminal_observation" in a:
+                ends += 1
+                np.testing.assert_array_equal(a["terminal_observation"], b["terminal_observation"])
+                assert a["TimeLimit.truncated"] == b["TimeLimit.truncated"]
+    assert ends >= n  # every env ended at least once (time limit 15 steps)
+
+
+def test_hyperparams_load_and_override(tmp_path):
+    params = load_hyperparams("ppo", ENV_ID)
+    assert params["n_envs"] == 32 and params["policy"] == "MlpPolicy"
+    over = apply_overrides(params, ["learning_rate=1e-4", "policy_kwargs.log_std_init=-1",
+                                    "normalize.norm_reward=false"])
+    assert over["learning_rate"] == 1e-4 and over["policy_kwargs"]["log_std_init"] == -1
+    assert over["normalize"]["norm_reward"] is False and params["learning_rate"] == 3e-4
+    zoo, kwargs = split_hyperparams(over)
+    assert zoo["n_timesteps"] == params["n_timesteps"] and "n_envs" not in kwargs
+    assert kwargs["policy_kwargs"]["activation_fn"].__name__ == "Tanh"
+    with pytest.raises(ValueError, match="unknown algorithm 'dqn'"):
+        load_hyperparams("dqn", ENV_ID)
+    with pytest.raises(ValueError, match="must look like key=value"):
+        apply_overrides(params, ["learning_rate"])
+    bad = tmp_path / "h.yml"
+    bad.write_text(yaml.safe_dump({"Other-v0": {}}))
+    with pytest.raises(ValueError, match="has no entry for 'HAUQTakeoff-v0'"):
+        load_hyperparams("ppo", ENV_ID, bad)
+    with pytest.raises(ValueError, match="activation_fn='swish' is unknown"):
+        split_hyperparams(apply_overrides(params, ["policy_kwargs.activation_fn=swish"]))
+    with pytest.raises(ValueError, match="does not exist"):
+        load_hyperparams("ppo", ENV_ID, tmp_path / "missing.yml")
+    code = tmp_path / "code.yml"
+    code.write_text("HAUQTakeoff-v0: !!python/object/apply:os.system ['true']\n")
+    with pytest.raises(ValueError, match="not valid YAML"):
+        load_hyperparams("ppo", ENV_ID, code)  # safe_load refuses Python tags
+
+
+def test_learned_policy_applies_the_normalisation(tmp_path):
+    venv = VecNormalize(HAUQVecEnv(4, scenario="randomized"), norm_reward=False)
+    venv.seed(0)
+    venv.reset()
+    for _ in range(50):  # gather some statistics
+        venv.step(np.random.default_rng(0).uniform(-1, 1, size=(4, 4)))
+    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, seed=0, device="cpu")
+    model.save(tmp_path / "model.zip")
+    venv.save(str(tmp_path / "vecnormalize.pkl"))
+    obs = np.random.default_rng(1).normal(size=(6, 22)).astype(np.float32)
+    expected, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+    loaded = LearnedPolicy.load(tmp_path, algo="ppo")
+    got, _ = loaded.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(got, expected)
+    raw, _ = model.predict(obs, deterministic=True)
+    assert not np.allclose(got, raw)  # dropping the statistics would change the actions
+    assert loaded.normalizer.training is False and loaded.normalizer.norm_reward is False
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="holds no model"):
+        LearnedPolicy.load(empty, algo="ppo")
+
+
+def test_learned_policy_rejects_incompatible_models(tmp_path):
+    other = sb3_make_vec_env("Pendulum-v1", n_envs=1)
+    PPO("MlpPolicy", other, n_steps=16, batch_size=16, device="cpu").save(tmp_path / "model.zip")
+    with pytest.raises(ValueError, match=r"trained on observations \(3,\)"):
+        LearnedPolicy.load(tmp_path / "model.zip", algo="ppo")
+    with pytest.raises(ValueError, match="cannot tell the algorithm"):
+        LearnedPolicy.load(tmp_path / "model.zip")
+    (tmp_path / "junk.zip").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="not a loadable ppo model"):
+        LearnedPolicy.load(tmp_path / "junk.zip", algo="ppo")
+    with pytest.raises(ValueError, match="does not exist"):
+        LearnedPolicy.load(tmp_path / "nothing", algo="ppo")

@@ -1,0 +1,106 @@
+"""Train PPO or SAC on HAUQTakeoff-v0 with the shipped hyperparameters.
+
+    python train.py --algo ppo
+    python train.py --algo sac --total-timesteps 200000 --seed 1 --scenario randomized
+    python train.py --algo ppo --resume runs/ppo/HAUQTakeoff-v0__ppo__0__1765600000
+    tensorboard --logdir runs/
+
+Each run writes a run folder (see ``agents/training.py``); at the end the final and
+best models' take-off success on held-out seeds is printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from agents.config import ALGOS
+from agents.training import TrainArgs, train
+from hauq_env.scenarios import SCENARIOS
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="train.py", description=__doc__.splitlines()[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", required=True, choices=ALGOS)
+    p.add_argument("--total-timesteps", type=int, default=None,
+                   help="timesteps to train (default: the hyperparameter file's n_timesteps)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: the file's)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scenario", default="randomized", choices=sorted(SCENARIOS))
+    p.add_argument("--run-dir", default=None,
+                   help="the run folder (default runs/<algo>/<env>__<algo>__<seed>__<time>/)")
+    p.add_argument("--resume", default=None, metavar="RUN_DIR",
+                   help="continue a run from its last checkpoint")
+    p.add_argument("--device", default="cpu", help="torch device (default cpu)")
+    p.add_argument("--hyperparams", default=None, metavar="FILE",
+                   help="YAML file keyed by env id (default agents/hyperparams/<algo>.yml)")
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="override hyperparameters, e.g. --set learning_rate=1e-4 n_epochs=5")
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch threads (default 1: faster and steadier on this 2-core machine)")
+    p.add_argument("--eval-freq", type=int, default=100_000,
+                   help="timesteps between success-rate evaluations")
+    p.add_argument("--eval-episodes", type=int, default=20, help="held-out episodes per evaluation")
+    p.add_argument("--checkpoint-freq", type=int, default=200_000,
+                   help="timesteps between checkpoints")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    return p
+
+
+def _summary(run_dir: Path) -> Table:
+    table = Table(title=f"held-out take-off success ({run_dir})")
+    for col in ("model", "timesteps", "wall time [s]", "success", "crash", "settle [s]",
+                "steady-state error [m]"):
+        table.add_column(col, justify="right")
+    with (run_dir / "evaluations.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    best = max(rows, key=lambda r: (float(r["success_rate"]),
+                                    -float(r["steady_state_error_m"] or "inf")))
+    for name, r in (("final (model.zip)", rows[-1]), ("best (best_model.zip)", best)):
+        table.add_row(name, f"{float(r['timesteps']):.0f}", f"{float(r['wall_time_s']):.0f}",
+                      f"{float(r['success_rate']):.2f}", f"{float(r['crash_rate']):.2f}",
+                      f"{float(r['settle_time_s']):.2f}", f"{float(r['steady_state_error_m']):.4f}")
+    return table
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    a = parser.parse_args(argv)
+    for name in ("total_timesteps", "n_envs"):
+        value = getattr(a, name)
+        if value is not None and value < 1:
+            parser.error(f"--{name.replace('_', '-')}={value} is outside the allowed range "
+                         "[1, inf)")
+    for name in ("threads", "eval_freq", "eval_episodes", "checkpoint_freq"):
+        if getattr(a, name) < 1:
+            parser.error(f"--{name.replace('_', '-')}={getattr(a, name)} is outside the allowed "
+                         "range [1, inf)")
+    if a.resume and a.run_dir:
+        parser.error("--resume continues the run in its own folder; do not give --run-dir")
+    if a.resume and a.set:
+        parser.error("--resume keeps the run's hyperparameters; --set cannot change them")
+    args = TrainArgs(algo=a.algo, total_timesteps=a.total_timesteps, n_envs=a.n_envs,
+                     seed=a.seed, scenario=a.scenario, run_dir=a.run_dir, resume=a.resume,
+                     device=a.device, hyperparams=a.hyperparams, set=list(a.set),
+                     progress=not a.no_progress, force=a.force, threads=a.threads,
+                     eval_freq=a.eval_freq, eval_episodes=a.eval_episodes,
+                     checkpoint_freq=a.checkpoint_freq)
+    try:
+        run_dir = train(args, ["train.py", *(argv if argv is not None else sys.argv[1:])])
+    except ValueError as exc:
+        parser.error(str(exc))
+    console = Console()
+    console.print(_summary(run_dir))
+    console.print(f"saved: {run_dir / 'model.zip'}, {run_dir / 'best_model.zip'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
