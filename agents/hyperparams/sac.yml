@@ -16,6 +16,6 @@ HAUQTakeoff-v0:
   batch_size: 256
   tau: 0.01
   gamma: 0.99
-  train_freq: 4
+  train_freq: 1
   gradient_steps: 1
   ent_coef: auto

@@ -1,0 +1,132 @@
+"""Training speed: PPO and SAC timesteps/s with the native vector env and with
+``DummyVecEnv`` over single envs, the share of time spent in the env, and the
+learning curve (success rate against wall time and timesteps) of a training run.
+
+    python benchmarks/train_speed.py                        # speed table (a few minutes)
+    python benchmarks/train_speed.py --curve runs/ppo/<run> --out curve.png
+    python benchmarks/train_speed.py --curve A --curve B --out curves.png
+
+Both env set-ups are measured in the same run, with the shipped hyperparameters
+and one torch thread. ``--curve`` reads a run folder's ``evaluations.csv`` (written by
+``train.py``), plots it and prints the wall time and timesteps to the first
+evaluation at >= 90 % success.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
+
+import hauq_env
+from agents.config import load_hyperparams, split_hyperparams
+from agents.policy import ALGORITHMS
+from agents.vec_env import HAUQVecEnv
+
+
+class TimedVecEnv(VecEnvWrapper):
+    """Accumulates the wall time spent inside the wrapped env (reset and step)."""
+
+    def __init__(self, venv):
+        super().__init__(venv)
+        self.env_time = 0.0
+
+    def reset(self):
+        t = time.perf_counter()
+        obs = self.venv.reset()
+        self.env_time += time.perf_counter() - t
+        return obs
+
+    def step_wait(self):
+        t = time.perf_counter()
+        out = self.venv.step_wait()
+        self.env_time += time.perf_counter() - t
+        return out
+
+
+def _vec(kind: str, n: int):
+    if kind == "native":
+        return HAUQVecEnv(n, scenario="randomized")
+    return DummyVecEnv([lambda: gym.make(hauq_env.ENV_ID, scenario="randomized")] * n)
+
+
+def measure(algo: str, kind: str, timesteps: int) -> tuple[float, float]:
+    """(timesteps/s, share of the time in the env) of a short ``learn``."""
+    zoo, kwargs = split_hyperparams(load_hyperparams(algo, hauq_env.ENV_ID))
+    timed = TimedVecEnv(_vec(kind, int(zoo["n_envs"])))
+    venv = VecMonitor(timed)
+    if zoo["normalize"]:
+        venv = VecNormalize(venv, **zoo["normalize"])
+    if algo == "sac":
+        kwargs["learning_starts"] = min(kwargs.get("learning_starts", 0), timesteps // 4)
+    model = ALGORITHMS[algo](zoo["policy"], venv, seed=0, device="cpu", verbose=0, **kwargs)
+    t0 = time.perf_counter()
+    model.learn(timesteps)
+    wall = time.perf_counter() - t0
+    return model.num_timesteps / wall, timed.env_time / wall
+
+
+def curve(runs: list[Path], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for run in runs:
+        with (run / "evaluations.csv").open() as fh:
+            rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+        steps = np.array([r["timesteps"] for r in rows])
+        wall = np.array([r["wall_time_s"] for r in rows])
+        succ = np.array([r["success_rate"] for r in rows])
+        label = run.name
+        axes[0].plot(wall / 60, succ, marker="o", label=label)
+        axes[1].plot(steps / 1e6, succ, marker="o", label=label)
+        hit = np.flatnonzero(succ >= 0.9)
+        if hit.size:
+            i = hit[0]
+            print(f"{run}: first >= 90 % success at {steps[i]:.0f} timesteps, "
+                  f"{wall[i]:.0f} s wall ({succ[i]:.2f})")
+        else:
+            print(f"{run}: never reached 90 % success (best {succ.max():.2f})")
+    for ax, xl in zip(axes, ("wall time [min]", "timesteps [M]"), strict=True):
+        ax.axhline(0.9, color="k", ls="--", lw=0.8)
+        ax.set_xlabel(xl)
+        ax.set_ylabel("take-off success rate (held-out seeds)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--ppo-timesteps", type=int, default=65_536)
+    p.add_argument("--sac-timesteps", type=int, default=4_000)
+    p.add_argument("--curve", type=Path, action="append", default=[],
+                   help="run folder(s) to plot instead of measuring speed")
+    p.add_argument("--out", type=Path, default=Path("learning_curve.png"))
+    args = p.parse_args()
+    if args.curve:
+        for run in args.curve:
+            if not (run / "evaluations.csv").is_file():
+                p.error(f"--curve {run}: no evaluations.csv (not a train.py run folder)")
+        curve(args.curve, args.out)
+        return
+    torch.set_num_threads(1)
+    print(f"{'algo':<5} {'env':<22} {'timesteps/s':>12} {'env share':>10}")
+    for algo, steps in (("ppo", args.ppo_timesteps), ("sac", args.sac_timesteps)):
+        for kind, label in (("native", "native vector env"), ("dummy", "DummyVecEnv")):
+            rate, share = measure(algo, kind, steps)
+            print(f"{algo:<5} {label:<22} {rate:>12,.0f} {share:>10.1%}")
+
+
+if __name__ == "__main__":
+    main()
