@@ -155,6 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     out, learned = _check_args(parser, args)
+    if learned:
+        import torch
+
+        torch.set_num_threads(1)  # faster and steadier than 2 on this kind of machine
     console = Console()
     model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
     gust = GUST_PROTOCOLS[args.gust]
