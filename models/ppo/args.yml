@@ -1,0 +1,16 @@
+algo: ppo
+total_timesteps: null
+n_envs: null
+seed: 0
+scenario: randomized
+run_dir: runs/ppo/exp1
+resume: null
+device: cpu
+hyperparams: null
+set: []
+progress: false
+force: true
+threads: 1
+eval_freq: 250000
+eval_episodes: 20
+checkpoint_freq: 200000
