@@ -76,7 +76,9 @@ class SuccessEvalCallback(BaseCallback):
                 rows = list(csv.DictReader(fh))
             self.history = [{k: float(v) for k, v in r.items()} for r in rows]
             self.best = max([self.best, *(_score(r) for r in self.history)])
-        self._last = self.num_timesteps
+            if self.history:  # the curve's wall time goes on from where the run stopped
+                self.start_time -= self.history[-1]["wall_time_s"]
+        self._last = self.model.num_timesteps
 
     def _on_step(self) -> bool:
         if self.num_timesteps - self._last >= self.eval_freq:

@@ -3,6 +3,7 @@ on the result."""
 
 from __future__ import annotations
 
+import csv
 import subprocess
 import sys
 from pathlib import Path
@@ -84,6 +85,13 @@ def test_resume_continues_the_timestep_count(ppo_run):
     assert res.returncode == 0, res.stderr
     after = PPO.load(ppo_run / "model.zip").num_timesteps
     assert after >= before + 512 - 256 and after > before
+    rows = list(csv.DictReader((ppo_run / "evaluations.csv").open()))
+    steps = [float(r["timesteps"]) for r in rows]
+    walls = [float(r["wall_time_s"]) for r in rows]
+    assert steps == sorted(steps) and walls == sorted(walls)  # one curve across the resume
+    # The resumed part evaluates at its own frequency, not right after the restart.
+    resumed = [s for s in steps if s > before]
+    assert resumed and min(resumed) >= before + 256
 
 
 def test_train_rejects_bad_arguments(ppo_run, tmp_path):
