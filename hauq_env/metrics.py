@@ -60,6 +60,7 @@ METRIC_UNITS = {
     "max_rotor_saturation_frac": "-",
     "gust_peak_deviation_m": "m",
     "gust_recovery_time_s": "s",
+    "gust_crashed": "-",
     "disturbance_rejection_ratio": "-",
     "observer_error_rms_x": "N m",
     "observer_error_rms_y": "N m",
@@ -237,18 +238,21 @@ def gust_metrics(with_gust: Trajectory, without: Trajectory, gust_start: float) 
         ``gust_peak_deviation_m``: ``max |p_gust(t) - p(t)|`` for ``t >= gust_start``
         over the samples both runs have; ``gust_recovery_time_s``: from the pulse
         start to the last entry into the band with no exit to the end (``nan`` if it
-        never returns, or the gust run crashed).
+        never returns, or the gust run crashed); ``gust_crashed``: the gust run crashed.
     """
+    crashed = float(with_gust.terminated)
     n = min(len(with_gust.time), len(without.time))
     sel = with_gust.time[:n] >= gust_start - 1e-9
     if not sel.any():
-        return {"gust_peak_deviation_m": math.nan, "gust_recovery_time_s": math.nan}
+        return {"gust_peak_deviation_m": math.nan, "gust_recovery_time_s": math.nan,
+                "gust_crashed": crashed}
     dev = np.linalg.norm(with_gust.position[:n] - without.position[:n], axis=1)[sel].max()
     inside = in_band(with_gust.position, with_gust.start, with_gust.target)
     rec = settle_time(with_gust.time, inside, gust_start)
     if with_gust.terminated:
         rec = math.nan
-    return {"gust_peak_deviation_m": float(dev), "gust_recovery_time_s": rec}
+    return {"gust_peak_deviation_m": float(dev), "gust_recovery_time_s": rec,
+            "gust_crashed": crashed}
 
 
 def rejection_ratio(with_dist: Trajectory, without: Trajectory) -> float:

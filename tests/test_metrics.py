@@ -129,6 +129,9 @@ def test_gust_metrics_and_rejection_ratio():
     # Back inside the 2 cm band when the sine falls below 0.02 again.
     back = 0.4 - 0.4 / np.pi * math.asin(0.2)
     assert g["gust_recovery_time_s"] == pytest.approx(back, abs=2 * DT)
+    assert g["gust_crashed"] == 0.0
+    crash = metrics.gust_metrics(_traj(z[:3500], terminated=True, truncated=False), base, 3.0)
+    assert crash["gust_crashed"] == 1.0 and math.isnan(crash["gust_recovery_time_s"])
     noisy = _traj(0.5 + 0.01 * np.sign(np.sin(40 * t)))
     quiet = _traj(0.5 + 0.005 * np.sign(np.sin(40 * t)))
     assert metrics.rejection_ratio(noisy, quiet) == pytest.approx(2.0, rel=1e-6)
