@@ -166,7 +166,8 @@ class TakeoffSimulation:
         """Affine map of clipped actions ``[-1, 1]`` to rotor forces ``[0, F_max]`` [N]."""
         return (action + 1.0) * (0.5 * self.vehicle.max_rotor_force)
 
-    def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator]) -> StepResult:
+    def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator],
+             active: np.ndarray | None = None) -> StepResult:
         """Advance all envs by one control period.
 
         The noise of a step is the next row of the env's noise block (standard normal
@@ -177,10 +178,17 @@ class TakeoffSimulation:
         Args:
             action: ``(n_envs, 4)`` actions, already validated and clipped.
             rngs: the envs' generators.
+            active: envs whose step counts (default all); the others (about to be reset,
+                their step discarded) draw nothing, so their generators stay in step
+                with a single env's.
         """
-        for i in np.flatnonzero(self._noise_pos >= NOISE_BLOCK):
+        due = self._noise_pos >= NOISE_BLOCK
+        if active is not None:
+            due &= active
+        for i in np.flatnonzero(due):
             self._refill_noise(i, rngs[i])
-        noise = self._noise[np.arange(self.n_envs), self._noise_pos]
+        rows = np.minimum(self._noise_pos, NOISE_BLOCK - 1)
+        noise = self._noise[np.arange(self.n_envs), rows]
         self._noise_pos += 1
         forces = self.forces_from_action(action)
         dist = dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)

@@ -61,12 +61,15 @@ def test_vector_env_matches_single_envs_given_the_same_episode_parameters(n):
             break
 
 
-@pytest.mark.parametrize(("n", "scenario"), [(5, "randomized"), (PARALLEL_MIN_ENVS + 3, "paper")])
-def test_env_i_is_the_single_env_seeded_seed_plus_i(n, scenario):
-    """Noise on: per-env generators make env i replay reset(seed=seed + i), autoresets too."""
-    envs = make_vec(n, scenario=scenario, max_episode_steps=60)
+@pytest.mark.parametrize(("n", "scenario", "limit"),
+                         [(5, "randomized", 60), (3, "randomized", 64),
+                          (PARALLEL_MIN_ENVS + 3, "paper", 60)])
+def test_env_i_is_the_single_env_seeded_seed_plus_i(n, scenario, limit):
+    """Noise on: per-env generators make env i replay reset(seed=seed + i), autoresets too
+    (limit 64: the discarded autoreset step falls on a noise-block refill)."""
+    envs = make_vec(n, scenario=scenario, max_episode_steps=limit)
     obs, _ = envs.reset(seed=40)
-    singles = [gym.make("HAUQTakeoff-v0", scenario=scenario, max_episode_steps=60)
+    singles = [gym.make("HAUQTakeoff-v0", scenario=scenario, max_episode_steps=limit)
                for _ in range(n)]
     np.testing.assert_array_equal(obs, [e.reset(seed=40 + i)[0] for i, e in enumerate(singles)])
     rng = np.random.default_rng(3)
