@@ -21,6 +21,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from hauq_env import MAX_EPISODE_STEPS
 from hauq_env.env import HAUQTakeoffVectorEnv
+from hauq_env.task import TERMINATION_REASONS
 
 __all__ = ["HAUQVecEnv"]
 
@@ -54,15 +55,16 @@ class HAUQVecEnv(VecEnv):
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
 
     def step_wait(self):
-        obs, rew, term, trunc, info = self.venv.step(self._actions)
+        # The fast path: no per-step info dicts, only what SB3 reads.
+        obs, rew, term, trunc, (final_obs, codes) = self.venv.advance(self._actions,
+                                                                       with_info=False)
         dones = term | trunc
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         for i in np.flatnonzero(dones):
-            infos[i]["terminal_observation"] = info["final_obs"][i]
+            infos[i]["terminal_observation"] = final_obs[i]
             infos[i]["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
-            reason = info["final_info"]["termination"][i]
-            if reason is not None:
-                infos[i]["termination"] = reason
+            if codes[i]:
+                infos[i]["termination"] = TERMINATION_REASONS[codes[i]]
         return obs, rew.astype(np.float32), dones, infos
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:

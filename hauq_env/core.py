@@ -21,9 +21,9 @@ __all__ = ["TakeoffSimulation", "StepResult", "check_action", "PARALLEL_MIN_ENVS
            "NOISE_BLOCK"]
 
 #: Batches at least this large integrate on numba's thread pool (set its size with
-#: the ``NUMBA_NUM_THREADS`` environment variable). Training's 32 envs stay on one
-#: core, leaving the other to torch.
-PARALLEL_MIN_ENVS = 64
+#: the ``NUMBA_NUM_THREADS`` environment variable). Training alternates env steps
+#: and torch, so the env may use both cores while torch waits.
+PARALLEL_MIN_ENVS = 32
 
 
 #: Control steps of noise drawn at once per env (see :meth:`TakeoffSimulation.step`).

@@ -375,6 +375,16 @@ class HAUQTakeoffVectorEnv(VectorEnv):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.advance(actions, with_info=True)
+        return obs, reward, terminated, truncated, info
+
+    def advance(self, actions: np.ndarray, with_info: bool = True):
+        """:meth:`step`, optionally without building the info dicts.
+
+        With ``with_info=False`` (the SB3 adapter's fast path) the fifth element is
+        ``(final_obs, final_codes)``: for the envs that ended this step (SAME_STEP mode)
+        their last observation and termination code, else ``(None, None)``.
+        """
         if self._rngs is None:
             raise gym.error.ResetNeeded("call reset() before step()")
         a = check_action(actions, self.num_envs)
@@ -385,7 +395,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         truncated = (self._steps >= self.max_episode_steps) & ~terminated
         reward = res.reward
         obs = res.obs
-        info = _step_info(self.sim, res)
+        info = _step_info(self.sim, res) if with_info else None
         if restart.any():
             # NEXT_STEP: envs done last step ignore this action and start anew.
             obs = self._restart(restart, obs, info)
@@ -393,26 +403,34 @@ class HAUQTakeoffVectorEnv(VectorEnv):
             terminated = terminated & ~restart
             truncated = truncated & ~restart
         done = terminated | truncated
+        final: tuple[Any, Any] = (None, None)
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
-            final_info = {k: dict(v) if isinstance(v, dict) else v for k, v in info.items()}
-            _mask_all(final_info, done)
+            final = (final_obs, np.where(done, res.code, 0))
+            if info is not None:
+                final_info = {k: dict(v) if isinstance(v, dict) else v for k, v in info.items()}
+                _mask_all(final_info, done)
+                info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+                info["final_info"], info["_final_info"] = final_info, done.copy()
             obs = self._restart(done, obs.copy(), info)
-            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
-            info["final_info"], info["_final_info"] = final_info, done.copy()
         else:
             self._needs_reset = done
+        if info is None:
+            return obs, reward, terminated, truncated, final
         _mask_all(info, np.ones(self.num_envs, dtype=bool))
         return obs, reward, terminated, truncated, info
 
-    def _restart(self, mask: np.ndarray, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+    def _restart(self, mask: np.ndarray, obs: np.ndarray,
+                 info: dict[str, Any] | None) -> np.ndarray:
         """Reset the envs in ``mask`` and overwrite their rows of ``obs`` and ``info``."""
         new_obs = self.sim.reset(self._rngs, mask)
         obs[mask] = new_obs[mask]
         self._steps[mask] = 0
         self._needs_reset[mask] = False
+        if info is None:
+            return obs
         fresh = _state_info(self.sim, _euler_of(self.sim.state))
         for k, v in fresh.items():
             info[k] = info[k].copy()

@@ -6,7 +6,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import gymnasium as gym
-import pytest
 import yaml
 
 from agents.policy import LearnedPolicy
@@ -16,8 +15,7 @@ from hauq_env.evaluation import run_episodes
 MODELS = Path(__file__).resolve().parents[1] / "models"
 
 
-@pytest.mark.parametrize("algo", ["ppo"])
-def test_shipped_model_takes_off(algo):
+def _fly(algo: str) -> list[dict[str, float]]:
     folder = MODELS / algo
     policy = LearnedPolicy.load(folder, algo=algo)
     assert policy.normalizer is not None  # trained with VecNormalize: statistics ship too
@@ -26,6 +24,18 @@ def test_shipped_model_takes_off(algo):
     assert (folder / "command.txt").read_text().startswith(f"python train.py --algo {algo}")
     trajs = run_episodes(policy, lambda i: gym.make("HAUQTakeoff-v0", scenario="randomized"),
                          [5000 + i for i in range(6)])
-    results = [metrics.episode_metrics(t) for t in trajs]
+    return [metrics.episode_metrics(t) for t in trajs]
+
+
+def test_shipped_ppo_takes_off():
+    results = _fly("ppo")
     assert sum(r["success"] for r in results) >= 5, [r["success"] for r in results]
     assert not any(r["crashed"] for r in results)
+
+
+def test_shipped_sac_loads_and_flies_without_crashing():
+    """The shipped SAC does not reach the success target yet (README: 600 k steps gave about
+    15 % success); this checks that it loads, climbs near the target and stays up."""
+    results = _fly("sac")
+    assert not any(r["crashed"] for r in results)
+    assert max(r["steady_state_error_m"] for r in results) < 0.5

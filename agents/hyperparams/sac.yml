@@ -1,7 +1,7 @@
 # SAC hyperparameters, rl-baselines3-zoo format (see ppo.yml).
 HAUQTakeoff-v0:
   n_envs: 4
-  n_timesteps: 200000
+  n_timesteps: 600000
   normalize:
     norm_obs: true
     norm_reward: false
@@ -10,11 +10,11 @@ HAUQTakeoff-v0:
   policy_kwargs:
     net_arch: [64, 64]
     activation_fn: relu
-  learning_rate: 1.0e-3
+  learning_rate: 5.0e-4
   buffer_size: 300000
   learning_starts: 5000
-  batch_size: 256
-  tau: 0.01
+  batch_size: 512
+  tau: 0.005
   gamma: 0.99
   train_freq: 1
   gradient_steps: 1

@@ -1,0 +1,19 @@
+algo: sac
+total_timesteps: 600000
+n_envs: null
+seed: 0
+scenario: randomized
+run_dir: runs/sac/exp5
+resume: null
+device: cpu
+hyperparams: null
+set:
+- learning_rate=5e-4
+- tau=0.005
+- batch_size=512
+progress: false
+force: true
+threads: 1
+eval_freq: 25000
+eval_episodes: 20
+checkpoint_freq: 200000

@@ -1,0 +1,25 @@
+algo: sac
+env_id: HAUQTakeoff-v0
+scenario: randomized
+hyperparams:
+  n_envs: 4
+  n_timesteps: 600000
+  normalize:
+    norm_obs: true
+    norm_reward: false
+    clip_obs: 10.0
+  policy: MlpPolicy
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    activation_fn: relu
+  learning_rate: 0.0005
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 512
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
