@@ -21,6 +21,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 from rich.console import Console
@@ -28,11 +29,13 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 import hauq_env
-from agents.policy import LearnedPolicy
 from baselines import POLICIES, NominalModel, make_policy
 from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy, summarize
 from hauq_env.metrics import METRIC_UNITS
 from hauq_env.scenarios import SCENARIOS
+
+if TYPE_CHECKING:
+    from agents.policy import LearnedPolicy
 
 #: Policies that load a trained model: ``--model`` (a run folder or ``.zip``), or the
 #: model shipped in ``models/<name>/``.
@@ -79,6 +82,8 @@ def _check_args(parser: argparse.ArgumentParser,
         if not args.model.exists():
             parser.error(f"--model {args.model} does not exist")
     loaded: dict[str, LearnedPolicy] = {}
+    if learned:  # stable-baselines3 and torch load only when a learned policy is asked for
+        from agents.policy import LearnedPolicy
     for name in learned:
         path = args.model or SHIPPED_MODELS / name
         try:
