@@ -1,2 +1,8 @@
-"""stable-baselines3 agents (PPO, SAC): hyperparameters, env construction and run
-folders. Planned in issue #4."""
+"""stable-baselines3 agents for HAUQTakeoff-v0.
+
+- :mod:`agents.vec_env`: ``HAUQVecEnv``, an SB3 ``VecEnv`` over the native vector env;
+- :mod:`agents.config`: rl-baselines3-zoo YAML hyperparameters (``hyperparams/``);
+- :mod:`agents.training`: run folders, training and resume (``train.py``);
+- :mod:`agents.callbacks`: take-off success rate on held-out seeds, best model;
+- :mod:`agents.policy`: ``LearnedPolicy``, a trained model behind the ``predict`` protocol.
+"""
