@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import gymnasium as gym
+import pytest
 import yaml
 
 from agents.policy import LearnedPolicy
@@ -27,15 +28,8 @@ def _fly(algo: str) -> list[dict[str, float]]:
     return [metrics.episode_metrics(t) for t in trajs]
 
 
-def test_shipped_ppo_takes_off():
-    results = _fly("ppo")
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_shipped_model_takes_off(algo):
+    results = _fly(algo)
     assert sum(r["success"] for r in results) >= 5, [r["success"] for r in results]
     assert not any(r["crashed"] for r in results)
-
-
-def test_shipped_sac_loads_and_flies_without_crashing():
-    """The shipped SAC does not reach the success target yet (README: 600 k steps gave about
-    15 % success); this checks that it loads, climbs near the target and stays up."""
-    results = _fly("sac")
-    assert not any(r["crashed"] for r in results)
-    assert max(r["steady_state_error_m"] for r in results) < 0.5
