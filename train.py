@@ -19,6 +19,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from agents.callbacks import score
 from agents.config import ALGOS
 from agents.training import TrainArgs, train
 from hauq_env.scenarios import SCENARIOS
@@ -61,8 +62,7 @@ def _summary(run_dir: Path) -> Table:
         table.add_column(col, justify="right")
     with (run_dir / "evaluations.csv").open() as fh:
         rows = list(csv.DictReader(fh))
-    best = max(rows, key=lambda r: (float(r["success_rate"]),
-                                    -float(r["steady_state_error_m"] or "inf")))
+    best = max(rows, key=score)
     for name, r in (("final (model.zip)", rows[-1]), ("best (best_model.zip)", best)):
         table.add_row(name, f"{float(r['timesteps']):.0f}", f"{float(r['wall_time_s']):.0f}",
                       f"{float(r['success_rate']):.2f}", f"{float(r['crash_rate']):.2f}",

@@ -17,7 +17,7 @@ from agents.policy import LearnedPolicy
 from hauq_env import ENV_ID, metrics
 from hauq_env.evaluation import run_episodes
 
-__all__ = ["SuccessEvalCallback", "EVAL_SEED_OFFSET", "evaluate_success"]
+__all__ = ["SuccessEvalCallback", "EVAL_SEED_OFFSET", "evaluate_success", "score"]
 
 #: Evaluation seeds start here: far from the training seeds (run seed + env index).
 EVAL_SEED_OFFSET = 1_000_000
@@ -75,7 +75,7 @@ class SuccessEvalCallback(BaseCallback):
             with path.open() as fh:
                 rows = list(csv.DictReader(fh))
             self.history = [{k: float(v) for k, v in r.items()} for r in rows]
-            self.best = max([self.best, *(_score(r) for r in self.history)])
+            self.best = max([self.best, *(score(r) for r in self.history)])
             if self.history:  # the curve's wall time goes on from where the run stopped
                 self.start_time -= self.history[-1]["wall_time_s"]
         self._last = self.model.num_timesteps
@@ -103,16 +103,16 @@ class SuccessEvalCallback(BaseCallback):
             if new_file:
                 w.writeheader()
             w.writerow(row)
-        score = _score(result)
-        if score > self.best:
-            self.best = score
+        current = score(result)
+        if current > self.best:
+            self.best = current
             self.model.save(self.run_dir / "best_model.zip")
             if isinstance(venv, VecNormalize):
                 venv.save(str(self.run_dir / "best_vecnormalize.pkl"))
         return row
 
 
-def _score(r: dict[str, float]) -> tuple[float, float]:
-    """Higher is better: success rate, then a lower steady-state error."""
-    sse = r["steady_state_error_m"]
-    return (r["success_rate"], -sse if math.isfinite(sse) else -math.inf)
+def score(r: dict[str, float]) -> tuple[float, float]:
+    """Higher is better: success rate, then a lower steady-state error (the best model)."""
+    sse = float(r["steady_state_error_m"])
+    return (float(r["success_rate"]), -sse if math.isfinite(sse) else -math.inf)
