@@ -77,7 +77,7 @@ class StepResult:
     code: np.ndarray
     euler: np.ndarray
     forces: np.ndarray
-    disturbance: np.ndarray
+    disturbance: np.ndarray | None
 
 
 class TakeoffSimulation:
@@ -167,7 +167,7 @@ class TakeoffSimulation:
         return (action + 1.0) * (0.5 * self.vehicle.max_rotor_force)
 
     def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator],
-             active: np.ndarray | None = None) -> StepResult:
+             active: np.ndarray | None = None, disturbance: bool = True) -> StepResult:
         """Advance all envs by one control period.
 
         The noise of a step is the next row of the env's noise block (standard normal
@@ -181,6 +181,8 @@ class TakeoffSimulation:
             active: envs whose step counts (default all); the others (about to be reset,
                 their step discarded) draw nothing, so their generators stay in step
                 with a single env's.
+            disturbance: compute the true lumped disturbance (for ``info``); without it
+                ``StepResult.disturbance`` is ``None``.
         """
         due = self._noise_pos >= NOISE_BLOCK
         if active is not None:
@@ -191,7 +193,8 @@ class TakeoffSimulation:
         noise = self._noise[np.arange(self.n_envs), rows]
         self._noise_pos += 1
         forces = self.forces_from_action(action)
-        dist = dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)
+        dist = (dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)
+                if disturbance else None)
         new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
                               self._n_sub)
         obs, reward, terms, code, euler = task.evaluate(

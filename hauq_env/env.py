@@ -389,7 +389,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before step()")
         a = check_action(actions, self.num_envs)
         restart = self._needs_reset.copy()
-        res = self.sim.step(a, self._rngs, active=~restart)
+        res = self.sim.step(a, self._rngs, active=~restart, disturbance=with_info)
         self._steps += 1
         terminated = res.terminated
         truncated = (self._steps >= self.max_episode_steps) & ~terminated
