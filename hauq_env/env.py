@@ -18,6 +18,7 @@ from hauq_env import dynamics, task
 from hauq_env.core import StepResult, TakeoffSimulation, check_action
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
 from hauq_env.rendering import render_side_view
+from hauq_env.rotations import euler_from_quat, quat_to_rotmat
 from hauq_env.scenarios import ScenarioConfig, make_scenario
 
 __all__ = ["HAUQTakeoffEnv", "HAUQTakeoffVectorEnv", "make_simulation"]
@@ -241,14 +242,10 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
 
 
 def _euler_of(state: np.ndarray) -> np.ndarray:
-    from hauq_env.rotations import euler_from_quat
-
     return euler_from_quat(state[:, dynamics.QUAT])
 
 
 def _frame(sim: TakeoffSimulation, i: int) -> np.ndarray:
-    from hauq_env.rotations import quat_to_rotmat
-
     x = sim.state[i : i + 1]
     rot = quat_to_rotmat(x[:, dynamics.QUAT])[0]
     max_w = sim.vehicle.max_water_mass
