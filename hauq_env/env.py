@@ -41,8 +41,8 @@ def make_simulation(
     scenario: str | ScenarioConfig = "randomized",
     *,
     vehicle: VehicleParams | dict | None = None,
-    control_dt: float = 0.01,
-    physics_dt: float = 0.001,
+    control_dt: float = SimParams.control_dt,
+    physics_dt: float = SimParams.physics_dt,
     reward: RewardParams | dict | None = None,
     termination: TerminationParams | dict | None = None,
     **scenario_overrides: Any,
@@ -166,7 +166,7 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     | scenario    | str or ScenarioConfig         | "randomized" | see `hauq_env.SCENARIOS` |
     | vehicle     | VehicleParams or dict         | paper values | nominal vehicle          |
     | control_dt  | float                         | 0.01         | control period [s]       |
-    | physics_dt  | float                         | 0.001        | RK4 sub-step [s]         |
+    | physics_dt  | float                         | 0.002        | RK4 sub-step [s]         |
     | reward      | RewardParams or dict          | defaults     | reward weights           |
     | termination | TerminationParams or dict     | defaults     | crash limits             |
     | render_mode | str or None                   | None         | "rgb_array"              |

@@ -140,11 +140,14 @@ class SimParams:
         control_dt: Control period: one env step, with the rotor forces held
             (zero-order hold) [s]. Default 0.01 (100 Hz).
         physics_dt: RK4 sub-step [s]; must divide ``control_dt``. Default
-            0.001 (1 kHz).
+            0.002 (500 Hz): closed-loop take-offs (DOB and the shipped PPO, 10
+            randomized episodes each) stay within 3e-8 m of a 1 ms integration
+            (``benchmarks/substep_error.py``), and the physical mode's
+            specification measures 7e-7 m against DOP853 at 2 ms.
     """
 
     control_dt: float = 0.01
-    physics_dt: float = 0.001
+    physics_dt: float = 0.002
 
     def __post_init__(self) -> None:
         check_range("control_dt", self.control_dt, 0.0, 1.0, low_inclusive=False)

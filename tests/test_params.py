@@ -64,7 +64,7 @@ def test_sim_params_invalid(kwargs, pattern):
 
 
 def test_sim_params_substeps():
-    assert SimParams().n_substeps == 10
+    assert SimParams().n_substeps == 5
     assert SimParams(control_dt=0.005, physics_dt=0.0005).n_substeps == 10
 
 

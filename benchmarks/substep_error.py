@@ -1,0 +1,65 @@
+"""Integration error of the RK4 sub-step in closed loop: the largest position
+difference [m] between take-offs integrated at ``physics_dt`` and at a 1 ms
+reference, same seeds, same policy.
+
+    python benchmarks/substep_error.py                     # DOB and the shipped PPO
+    python benchmarks/substep_error.py --policy dob --scenario paper --episodes 20
+
+This is what the default ``physics_dt`` (``SimParams``) was chosen from.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+import hauq_env
+from baselines import NominalModel, make_policy
+from hauq_env.evaluation import run_episodes
+
+REFERENCE_DT = 0.001
+
+
+def _policy(name: str, scenario: str):
+    if name in ("ppo", "sac"):
+        from agents.policy import LearnedPolicy
+
+        return LearnedPolicy.load(f"models/{name}", name)
+    return make_policy(name, NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario)))
+
+
+def max_position_difference(policy_name: str, scenario: str, episodes: int,
+                            dt: float) -> float:
+    """Largest |p_dt - p_1ms| over all episodes and steps [m]."""
+    runs = {}
+    for step in (REFERENCE_DT, dt):
+        policy = _policy(policy_name, scenario)
+        runs[step] = run_episodes(
+            policy, lambda i, s=step: gym.make(hauq_env.ENV_ID, scenario=scenario, physics_dt=s),
+            list(range(episodes)))
+    worst = 0.0
+    for a, b in zip(runs[REFERENCE_DT], runs[dt], strict=True):
+        n = min(len(a.position), len(b.position))
+        worst = max(worst, float(np.abs(a.position[:n] - b.position[:n]).max()))
+    return worst
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--policy", nargs="+", default=["dob", "ppo"])
+    parser.add_argument("--scenario", default="randomized")
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--dt", type=float, nargs="+", default=[0.002, 0.005])
+    args = parser.parse_args()
+    print(f"max |position - position at {REFERENCE_DT * 1e3:g} ms| [m], "
+          f"{args.episodes} {args.scenario} episodes")
+    for name in args.policy:
+        for dt in args.dt:
+            err = max_position_difference(name, args.scenario, args.episodes, dt)
+            print(f"  {name:5s} physics_dt={dt * 1e3:g} ms: {err:.2e}")
+
+
+if __name__ == "__main__":
+    main()
