@@ -8,12 +8,15 @@ env)::
     import hauq_env
 
     env = gym.make("HAUQTakeoff-v0", scenario="paper")
+    env = gym.make("HAUQTakeoff-v0", scenario="physical")   # first-principles water exit
     envs = gym.make_vec("HAUQTakeoff-v0", num_envs=64, vectorization_mode="vector_entry_point")
 """
 
 from gymnasium.envs.registration import register, registry
 
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
+from hauq_env.physical_params import HullParams
+from hauq_env.physical_scenarios import PhysicalScenarioConfig  # registers physical-*
 from hauq_env.scenarios import SCENARIOS, ScenarioConfig, make_scenario
 
 __all__ = [
@@ -24,6 +27,8 @@ __all__ = [
     "TerminationParams",
     "VehicleParams",
     "ScenarioConfig",
+    "PhysicalScenarioConfig",
+    "HullParams",
     "SCENARIOS",
     "make_scenario",
 ]

@@ -102,6 +102,7 @@ class TakeoffSimulation:
         termination: TerminationParams,
     ) -> None:
         scenario.check_vehicle(vehicle)
+        self.model = scenario.model
         self.n_envs = n_envs
         self.scenario = scenario
         self.vehicle = vehicle
@@ -115,17 +116,19 @@ class TakeoffSimulation:
         self._n_sub = sim.n_substeps
         self._h = sim.control_dt / self._n_sub
         # Same code either way (bit-for-bit equal); threads pay off for large batches.
+        model = self.model
         self._integrate = (
-            dynamics.integrate_parallel if n_envs >= PARALLEL_MIN_ENVS else dynamics.integrate
+            model.integrate_parallel if n_envs >= PARALLEL_MIN_ENVS else model.integrate
         )
-        self.state = np.zeros((n_envs, dynamics.STATE_DIM))
+        self.state = np.zeros((n_envs, model.state_dim))
         self.state[:, dynamics.QUAT.start] = 1.0
         self.time = np.zeros(n_envs)
-        self.theta = np.zeros((n_envs, dynamics.PARAM_DIM))
+        self.theta = np.zeros((n_envs, 0))
         self.target = np.zeros((n_envs, 3))
         self.prev_action = np.zeros((n_envs, 4))
         self.record: dict[str, np.ndarray] = {}
-        self._noise = np.zeros((n_envs, NOISE_BLOCK, dynamics.NOISE_DIM))
+        self._noise = np.zeros((n_envs, NOISE_BLOCK, model.noise_dim))
+        self._no_code = np.zeros(n_envs, dtype=np.int64)
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
 
     def reset(
@@ -143,8 +146,10 @@ class TakeoffSimulation:
         """
         idx = np.arange(self.n_envs) if mask is None else np.flatnonzero(mask)
         if idx.size == 0:
-            return task.observe(self.state, self.target, self.prev_action)
+            return self._sensed(task.observe(self.state, self.target, self.prev_action), None)
         draw = sample_episodes(self.scenario, self.vehicle, [rngs[i] for i in idx])
+        if self.theta.shape[1] != draw.theta.shape[1]:
+            self.theta = np.zeros((self.n_envs, draw.theta.shape[1]))
         self.state[idx] = draw.state
         self.theta[idx] = draw.theta
         self.target[idx] = draw.target
@@ -156,10 +161,22 @@ class TakeoffSimulation:
             self.record[k][idx] = v
         for i in idx:
             self._refill_noise(i, rngs[i])
-        return task.observe(self.state, self.target, self.prev_action)
+        obs = task.observe(self.state, self.target, self.prev_action)
+        if self.model.sense is None:
+            return obs
+        # The reset observation's sensor noise is the first row of the fresh block.
+        self._sensed(obs, self._noise[np.arange(self.n_envs), self._noise_pos])
+        self._noise_pos[idx] = 1
+        return obs
+
+    def _sensed(self, obs: np.ndarray, noise: np.ndarray | None) -> np.ndarray:
+        """Apply the model's sensor noise to ``obs`` in place (if it has one)."""
+        if self.model.sense is not None and noise is not None:
+            self.model.sense(obs, self.theta, noise, self._obs_high)
+        return obs
 
     def _refill_noise(self, i: int, rng: np.random.Generator) -> None:
-        self._noise[i] = rng.standard_normal((NOISE_BLOCK, dynamics.NOISE_DIM))
+        self._noise[i] = rng.standard_normal((NOISE_BLOCK, self.model.noise_dim))
         self._noise_pos[i] = 0
 
     def forces_from_action(self, action: np.ndarray) -> np.ndarray:
@@ -193,19 +210,29 @@ class TakeoffSimulation:
         noise = self._noise[np.arange(self.n_envs), rows]
         self._noise_pos += 1
         forces = self.forces_from_action(action)
-        dist = (dynamics.lumped_disturbance(self.time, self.state, forces, self.theta, noise)
+        model = self.model
+        dist = (model.disturbance(self.time, self.state, forces, self.theta, noise)
                 if disturbance else None)
         new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
                               self._n_sub)
+        time = self.time + self.sim.control_dt
+        model_code = (self._no_code if model.after_step is None else
+                      model.after_step(time, new, self.theta, noise, self.sim.control_dt))
         obs, reward, terms, code, euler = task.evaluate(
             new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits,
-            self._obs_high,
+            self._obs_high, model_code,
         )
+        self._sensed(obs, noise)
         self.state = new
-        self.time = self.time + self.sim.control_dt
+        self.time = time
         self.prev_action = action
         return StepResult(obs, reward, code != 0, terms, code, euler, forces, dist)
 
     def water_mass(self) -> np.ndarray:
         """Water aboard now, ``(n_envs,)`` [kg]."""
-        return dynamics.water_mass(self.time, self.theta)
+        return self.model.water_mass(self.time, self.state, self.theta)
+
+    def rotor_forces(self, commanded: np.ndarray) -> np.ndarray:
+        """Forces the rotors produce now, ``(n_envs, 4)`` [N] (with the motor lag
+        of the physical mode; the commanded ones otherwise)."""
+        return self.model.rotor_forces(self.state, commanded)

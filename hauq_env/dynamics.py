@@ -38,12 +38,11 @@ depend on the physics sub-step.
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 from numba import njit, prange
 
-from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS
+from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS, rebind
 from hauq_env.mixer import wrench_into
 from hauq_env.rotations import quat_derivative_into, rotmat_into
 
@@ -387,21 +386,12 @@ def _integrate(
     return out
 
 
-def _renamed(func, name: str):
-    """A copy of ``func`` under another name, so numba caches each compilation apart."""
-    f = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__,
-                           func.__closure__)
-    f.__qualname__ = name
-    f.__doc__ = func.__doc__
-    return f
-
-
 #: Serial kernel (the reference; used for small batches and in tests).
-integrate = njit(**JIT_OPTIONS)(_renamed(_integrate, "integrate"))
+integrate = njit(**JIT_OPTIONS)(rebind(_integrate, "integrate"))
 #: The same code compiled with numba's ``parallel=True`` over envs: bit-for-bit the
 #: same results (envs are independent), faster for large batches.
 integrate_parallel = njit(parallel=True, **JIT_OPTIONS)(
-    _renamed(_integrate, "integrate_parallel")
+    rebind(_integrate, "integrate_parallel")
 )
 
 

@@ -47,11 +47,16 @@ def make_simulation(
     termination: TerminationParams | dict | None = None,
     **scenario_overrides: Any,
 ) -> TakeoffSimulation:
-    """Build the batched simulation from the env's keyword arguments."""
+    """Build the batched simulation from the env's keyword arguments.
+
+    Without a ``vehicle`` the scenario's own nominal vehicle is used (the paper's;
+    the physical mode's has g = 9.81 and a realistic yaw coefficient).
+    """
+    config = make_scenario(scenario, **scenario_overrides)
     return TakeoffSimulation(
         n_envs,
-        make_scenario(scenario, **scenario_overrides),
-        _as(VehicleParams, vehicle),
+        config,
+        config.default_vehicle() if vehicle is None else _as(VehicleParams, vehicle),
         SimParams(control_dt=control_dt, physics_dt=physics_dt),
         _as(RewardParams, reward),
         _as(TerminationParams, termination),
@@ -80,7 +85,7 @@ def _state_info(sim: TakeoffSimulation, euler: np.ndarray) -> dict[str, np.ndarr
 
 def _step_info(sim: TakeoffSimulation, res: StepResult) -> dict[str, Any]:
     info: dict[str, Any] = _state_info(sim, res.euler)
-    info["rotor_forces"] = res.forces
+    info["rotor_forces"] = sim.rotor_forces(res.forces)
     info["disturbance"] = res.disturbance
     info["reward_terms"] = {k: res.terms[:, j] for j, k in enumerate(task.REWARD_TERMS)}
     reasons = np.array(task.TERMINATION_REASONS, dtype=object)
@@ -213,7 +218,7 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
         a = check_action(action, None)
         res = self.sim.step(a, [self.np_random])
         info = self._state_info(res.euler[0])
-        info["rotor_forces"] = res.forces[0]
+        info["rotor_forces"] = self.sim.rotor_forces(res.forces)[0]
         info["disturbance"] = res.disturbance[0]
         info["reward_terms"] = dict(zip(task.REWARD_TERMS, res.terms[0].tolist(), strict=True))
         info["termination"] = task.TERMINATION_REASONS[res.code[0]]

@@ -27,7 +27,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Union
+from typing import Any, ClassVar, Union
 
 import numpy as np
 
@@ -41,6 +41,7 @@ from hauq_env.dynamics import (
     VEL,
     set_drain_base,
 )
+from hauq_env.models import PAPER
 from hauq_env.params import VehicleParams, check_finite, check_range
 from hauq_env.rotations import quat_from_euler
 
@@ -49,8 +50,10 @@ __all__ = [
     "LogUniform",
     "UniformVector",
     "UnitVector",
+    "DistributionConfig",
     "ScenarioConfig",
     "EpisodeDraw",
+    "vector_suffixes",
     "SCENARIOS",
     "make_scenario",
     "sample_episodes",
@@ -143,7 +146,7 @@ _PAPER_FORCE_NOISE_STD = math.sqrt(2.0)
 _PAPER_RATE_NOISE_STD = math.sqrt(1e-7)
 
 # Field -> (low, high, low_inclusive, high_inclusive) for scalar fields.
-_SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+_PAPER_SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "water_mass0": (0.0, math.inf, True, True),  # checked against the vehicle too
     "drain_base": (0.0, 1.0, False, False),
     "inertia_delta_per_kg": (0.0, math.inf, True, True),
@@ -164,7 +167,7 @@ _SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "gust_pulse_start": (0.0, math.inf, True, True),
     "gust_pulse_duration": (0.0, math.inf, False, True),
 }
-_VECTOR_FIELDS = (
+_PAPER_VECTOR_FIELDS = (
     "gust_force_direction",
     "gust_torque_direction",
     "start_position",
@@ -173,11 +176,114 @@ _VECTOR_FIELDS = (
     "gust_pulse_direction",
     "com_offset_per_kg",
 )
-_DIRECTION_FIELDS = ("gust_force_direction", "gust_torque_direction", "gust_pulse_direction")
+_PAPER_DIRECTION_FIELDS = ("gust_force_direction", "gust_torque_direction", "gust_pulse_direction")
+
+
+class DistributionConfig:
+    """Shared machinery of the scenario dataclasses (this module's and the physical
+    mode's): field validation, overrides, per-env drawing and replay records.
+
+    Subclasses are frozen dataclasses and set the class attributes:
+    ``SCALAR_RANGES`` (field -> (low, high, low_inclusive, high_inclusive)),
+    ``VECTOR_FIELDS``, ``DIRECTION_FIELDS`` (vector fields that may be a
+    :class:`UnitVector`) and ``DISTURBANCES_OFF`` (overrides that switch the
+    disturbances off and keep water and drainage: the quiet run of the
+    disturbance-rejection ratio).
+    """
+
+    SCALAR_RANGES: ClassVar[dict[str, tuple[float, float, bool, bool]]] = {}
+    VECTOR_FIELDS: ClassVar[tuple[str, ...]] = ()
+    DIRECTION_FIELDS: ClassVar[tuple[str, ...]] = ()
+    DISTURBANCES_OFF: ClassVar[dict[str, Any]] = {}
+
+    def _check_fields(self) -> None:
+        for name, (lo, hi, li, hi_incl) in self.SCALAR_RANGES.items():
+            value = getattr(self, name)
+            if isinstance(value, (Uniform, LogUniform)):
+                for bound in value.support():
+                    check_range(name, bound, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
+            elif isinstance(value, (int, float)) and not isinstance(value, bool):
+                check_range(name, value, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
+            else:
+                raise ValueError(
+                    f"{name}={value!r} must be a number, Uniform or LogUniform"
+                )
+        for name in self.VECTOR_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, UniformVector):
+                continue
+            if isinstance(value, UnitVector):
+                if name not in self.DIRECTION_FIELDS:
+                    raise ValueError(f"{name}={value!r}: a UnitVector is only for directions")
+                continue
+            check_finite(name, value, 3)
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        """Names of the per-episode fields (all but ``name``)."""
+        return [f.name for f in dataclasses.fields(cls) if f.name != "name"]
+
+    def with_overrides(self, **overrides: Any) -> Any:
+        """A copy with fields replaced.
+
+        A number (or a 3-tuple for vector fields) fixes a field; a 2-tuple
+        ``(low, high)`` for a scalar field draws it uniformly (log-uniformly if
+        the field was log-uniform); a pair of 3-tuples draws a vector field
+        uniformly; a distribution object is used as given.
+
+        Raises:
+            ValueError: for an unknown field name, listing the valid ones.
+        """
+        names = self.field_names()
+        changes: dict[str, Any] = {}
+        for key, value in overrides.items():
+            if key not in names:
+                raise ValueError(
+                    f"unknown scenario parameter {key!r}; valid names: {', '.join(names)}"
+                )
+            changes[key] = _coerce(key, value, getattr(self, key), key in self.VECTOR_FIELDS)
+        return dataclasses.replace(self, **changes)
+
+    def draw_fields(self, rngs: Sequence[np.random.Generator]
+                    ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """Every field for every env, in declaration order, env ``i`` from ``rngs[i]``.
+
+        Returns:
+            ``(values, record)``: field -> ``(n,)`` or ``(n, 3)`` values, and the flat
+            record (vector fields split with :func:`vector_suffixes`).
+        """
+        rec: dict[str, np.ndarray] = {}
+        values: dict[str, np.ndarray] = {}
+        for name in self.field_names():
+            vec = name in self.VECTOR_FIELDS
+            v = _draw(getattr(self, name), rngs, vec)
+            values[name] = v
+            if vec:
+                for k, s in enumerate(vector_suffixes(name)):
+                    rec[name + s] = v[:, k]
+            else:
+                rec[name] = v
+        return values, rec
+
+    @classmethod
+    def overrides_from_record(cls, record: dict[str, float]) -> dict[str, Any]:
+        """Keyword overrides that fix every field to the values of one episode's record.
+
+        ``make_scenario(name, **cls.overrides_from_record(info["scenario_params"]))``
+        replays that episode's draw (what follows the seed, such as noise, still
+        follows it).
+        """
+        out: dict[str, Any] = {}
+        for name in cls.field_names():
+            if name in cls.VECTOR_FIELDS:
+                out[name] = tuple(float(record[name + s]) for s in vector_suffixes(name))
+            else:
+                out[name] = float(record[name])
+        return out
 
 
 @dataclass(frozen=True)
-class ScenarioConfig:
+class ScenarioConfig(DistributionConfig):
     """Per-episode scenario: each field is a fixed value or a distribution.
 
     Units are SI. Vector fields have three components (x, y, z or roll, pitch,
@@ -216,6 +322,20 @@ class ScenarioConfig:
             [m/kg] (uneven drainage; not in the paper; z has no effect in this model).
     """
 
+    SCALAR_RANGES: ClassVar[dict[str, tuple[float, float, bool, bool]]] = _PAPER_SCALAR_RANGES
+    VECTOR_FIELDS: ClassVar[tuple[str, ...]] = _PAPER_VECTOR_FIELDS
+    DIRECTION_FIELDS: ClassVar[tuple[str, ...]] = _PAPER_DIRECTION_FIELDS
+    DISTURBANCES_OFF: ClassVar[dict[str, Any]] = {
+        "velocity_coupling_scale": 0.0,
+        "rate_coupling_scale": 0.0,
+        "wave_amplitude": 0.0,
+        "gust_force_amplitude": 0.0,
+        "gust_torque_amplitude": 0.0,
+        "force_noise_std": 0.0,
+        "rate_noise_std": 0.0,
+        "com_offset_per_kg": (0.0, 0.0, 0.0),
+    }
+
     name: str = "paper"
     water_mass0: Scalar = 2.0
     drain_base: Scalar = 0.005
@@ -245,26 +365,7 @@ class ScenarioConfig:
     com_offset_per_kg: Vector = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        for name, (lo, hi, li, hi_incl) in _SCALAR_RANGES.items():
-            value = getattr(self, name)
-            if isinstance(value, (Uniform, LogUniform)):
-                for bound in value.support():
-                    check_range(name, bound, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
-            elif isinstance(value, (int, float)) and not isinstance(value, bool):
-                check_range(name, value, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
-            else:
-                raise ValueError(
-                    f"{name}={value!r} must be a number, Uniform or LogUniform"
-                )
-        for name in _VECTOR_FIELDS:
-            value = getattr(self, name)
-            if isinstance(value, UniformVector):
-                continue
-            if isinstance(value, UnitVector):
-                if name not in _DIRECTION_FIELDS:
-                    raise ValueError(f"{name}={value!r}: a UnitVector is only for directions")
-                continue
-            check_finite(name, value, 3)
+        self._check_fields()
 
     def check_vehicle(self, vehicle: VehicleParams) -> None:
         """Raise ``ValueError`` if the water could exceed the vehicle's maximum."""
@@ -272,32 +373,25 @@ class ScenarioConfig:
         top = w.support()[1] if isinstance(w, (Uniform, LogUniform)) else float(w)
         check_range("water_mass0", top, 0.0, vehicle.max_water_mass)
 
-    def with_overrides(self, **overrides: Any) -> ScenarioConfig:
-        """A copy with fields replaced.
+    def sample(self, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
+               ) -> EpisodeDraw:
+        """One episode per generator (see :func:`sample_episodes`)."""
+        return _sample_paper(self, vehicle, rngs)
 
-        A number (or a 3-tuple for vector fields) fixes a field; a 2-tuple
-        ``(low, high)`` for a scalar field draws it uniformly (log-uniformly if
-        the field was log-uniform); a pair of 3-tuples draws a vector field
-        uniformly; a distribution object is used as given.
+    @property
+    def model(self) -> Any:
+        """The physics this scenario runs on (:data:`hauq_env.models.PAPER`)."""
+        return PAPER
 
-        Raises:
-            ValueError: for an unknown field name, listing the valid ones.
-        """
-        names = [f.name for f in dataclasses.fields(self) if f.name != "name"]
-        changes: dict[str, Any] = {}
-        for key, value in overrides.items():
-            if key not in names:
-                raise ValueError(
-                    f"unknown scenario parameter {key!r}; valid names: {', '.join(names)}"
-                )
-            changes[key] = _coerce(key, value, getattr(self, key))
-        return dataclasses.replace(self, **changes)
+    def default_vehicle(self) -> VehicleParams:
+        """The nominal vehicle when the env is given none: the paper's."""
+        return VehicleParams()
 
 
-def _coerce(name: str, value: Any, current: Any) -> Any:
+def _coerce(name: str, value: Any, current: Any, vector: bool) -> Any:
     if isinstance(value, (Uniform, LogUniform, UniformVector, UnitVector)):
         return value
-    if name in _VECTOR_FIELDS:
+    if vector:
         arr = np.asarray(value, dtype=float)
         if arr.shape == (2, 3):
             return UniformVector(tuple(arr[0]), tuple(arr[1]))
@@ -421,28 +515,24 @@ def _draw(value: Any, rngs: Sequence[np.random.Generator], vector: bool) -> np.n
 
 
 def sample_episodes(
-    config: ScenarioConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
+    config: DistributionConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
 ) -> EpisodeDraw:
     """Draw one episode of ``config`` for ``vehicle`` per generator.
 
     Episode ``i`` draws its fields in declaration order from ``rngs[i]`` alone, so
     it depends only on that generator's state: the same as a batch of one.
+    Dispatches to the config's own ``sample`` (the paper's lumped model here, the
+    physical mode in :mod:`hauq_env.physical_scenarios`).
     """
-    n = len(rngs)
-    rec: dict[str, np.ndarray] = {}
-    values: dict[str, np.ndarray] = {}
-    for f in dataclasses.fields(config):
-        if f.name == "name":
-            continue
-        vec = f.name in _VECTOR_FIELDS
-        v = _draw(getattr(config, f.name), rngs, vec)
-        values[f.name] = v
-        if vec:
-            for k, s in enumerate(_vector_suffixes(f.name)):
-                rec[f.name + s] = v[:, k]
-        else:
-            rec[f.name] = v
+    return config.sample(vehicle, rngs)
 
+
+def _sample_paper(
+    config: ScenarioConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
+) -> EpisodeDraw:
+    """The paper model's :func:`sample_episodes`."""
+    n = len(rngs)
+    values, rec = config.draw_fields(rngs)
     theta = np.zeros((n, PARAM_DIM))
 
     def put(key: str, val: np.ndarray | float) -> None:
@@ -486,23 +576,14 @@ def sample_episodes(
     return EpisodeDraw(theta=theta, state=state, target=values["target"], record=rec)
 
 
-def overrides_from_record(record: dict[str, float]) -> dict[str, Any]:
-    """Keyword overrides that fix every field to the values of one episode's record.
-
-    ``make_scenario(name, **overrides_from_record(info["scenario_params"]))``
-    replays that episode's draw (its noise still follows the seed).
-    """
-    out: dict[str, Any] = {}
-    for f in dataclasses.fields(ScenarioConfig):
-        if f.name == "name":
-            continue
-        if f.name in _VECTOR_FIELDS:
-            sfx = _vector_suffixes(f.name)
-            out[f.name] = tuple(float(record[f.name + s]) for s in sfx)
-        else:
-            out[f.name] = float(record[f.name])
-    return out
+def overrides_from_record(record: dict[str, float],
+                          config_cls: type[DistributionConfig] | None = None) -> dict[str, Any]:
+    """Keyword overrides that fix every field of ``config_cls`` (default
+    :class:`ScenarioConfig`) to one episode's record; see
+    :meth:`DistributionConfig.overrides_from_record`."""
+    return (config_cls or ScenarioConfig).overrides_from_record(record)
 
 
-def _vector_suffixes(name: str) -> tuple[str, str, str]:
+def vector_suffixes(name: str) -> tuple[str, str, str]:
+    """Record suffixes of a vector field's components."""
     return ("_roll", "_pitch", "_yaw") if name == "start_attitude" else ("_x", "_y", "_z")

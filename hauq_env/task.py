@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS
-from hauq_env.dynamics import _POS, _QUAT, _RATE, _VEL, STATE_DIM
+from hauq_env.dynamics import _POS, _QUAT, _RATE, _VEL
 from hauq_env.params import TerminationParams
 from hauq_env.rotations import euler_from_quat_into, rotmat_into
 
@@ -48,7 +48,8 @@ _N_TERMS = 7
 #: States beyond this magnitude count as non-finite (they would overflow float32).
 _FINITE_LIMIT = 1e30
 #: Termination code -> reason (code 0: not terminated).
-TERMINATION_REASONS = (None, "non_finite", "tilt", "out_of_bounds", "too_deep", "overspeed")
+TERMINATION_REASONS = (None, "non_finite", "tilt", "out_of_bounds", "too_deep", "overspeed",
+                       "rotor_immersed")
 
 
 def observation_high(term: TerminationParams) -> np.ndarray:
@@ -95,6 +96,7 @@ def evaluate(
     reward_w: np.ndarray,
     limits: np.ndarray,
     obs_high: np.ndarray,
+    model_code: np.ndarray,
 ):
     """Observation, reward and termination after a step, for ``n`` envs.
 
@@ -116,6 +118,8 @@ def evaluate(
         reward_w: ``(10,)`` from ``RewardParams.as_array``.
         limits: ``(6,)`` from ``TerminationParams.as_array``.
         obs_high: ``(OBS_DIM,)`` float32 from :func:`observation_high`.
+        model_code: ``(n,)`` int64 termination codes the physics model raised
+            between steps (0: none), used where no other reason applies.
 
     Returns:
         ``obs`` (n, OBS_DIM) float32, ``reward`` (n,), ``terms`` (n, 7),
@@ -130,11 +134,11 @@ def evaluate(
     r = np.empty((3, 3))
     for i in range(n):
         finite = True
-        for j in range(STATE_DIM):
+        for j in range(x_new.shape[1]):
             if not abs(x_new[i, j]) < _FINITE_LIMIT:  # also catches NaN
                 finite = False
         if not finite:
-            for j in range(STATE_DIM):
+            for j in range(x_new.shape[1]):
                 x_new[i, j] = x_old[i, j]
             code[i] = 1
         x = x_new[i]
@@ -154,6 +158,8 @@ def evaluate(
                 w2 = x[_RATE] ** 2 + x[_RATE + 1] ** 2 + x[_RATE + 2] ** 2
                 if v2 > limits[4] * limits[4] or w2 > limits[5] * limits[5]:
                     code[i] = 5
+                elif model_code[i] != 0:
+                    code[i] = model_code[i]
         _observe_into(x, target[i], action[i], r, obs[i])
         if code[i] != 0:
             for j in range(OBS_DIM):

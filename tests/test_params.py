@@ -121,7 +121,7 @@ def test_distributions_invalid(factory, pattern):
 
 def test_unknown_scenario_lists_valid_names():
     with pytest.raises(ValueError, match=r"unknown scenario .ocean.; valid scenarios: nominal, "
-                                         r"paper, randomized"):
+                                         r"paper, physical, physical-asymmetric-drainage"):
         make_scenario("ocean")
     with pytest.raises(ValueError, match="valid scenarios"):
         gym.make("HAUQTakeoff-v0", scenario="ocean")
@@ -161,5 +161,7 @@ def test_overrides_coerce_to_distributions():
     assert cfg.wave_amplitude == Uniform(0.0, 1.0)
     assert cfg.water_mass0 == 1.5
     assert cfg.start_position == UniformVector((0, 0, -1), (0, 0, -0.5))
-    assert set(SCENARIOS) == {"paper", "randomized", "nominal", "uneven-drainage"}
+    assert set(SCENARIOS) == {"paper", "randomized", "nominal", "uneven-drainage", "physical",
+                              "physical-calm", "physical-sea-state-1", "physical-sea-state-2",
+                              "physical-gusty", "physical-asymmetric-drainage"}
     assert np.isclose(make_scenario("paper").drain_base, 0.005)

@@ -1,0 +1,84 @@
+"""Circle-segment geometry of the hull's cross-sections (physical mode).
+
+A cross-section of the hull (or of a flooded bay) is a circle of radius ``r``
+cut by a straight waterline at height ``y`` above the centre, measured in the
+section plane along the upward normal (``physical-model.md`` section 1):
+
+    A(y, r)    = r^2 acos(-y/r) + y sqrt(r^2 - y^2)     area below the line
+    ybar(y, r) = -(2/3) (r^2 - y^2)^(3/2) / A           centroid of that area
+
+with ``y`` clipped to ``[-r, r]``. ``dA/dy = 2 sqrt(r^2 - y^2)`` vanishes at
+both ends, so ``A`` is C^1 across the surface (no jump in buoyancy or its
+slope when a strip leaves the water).
+
+The scalar kernels are compiled for the dynamics; the vectorised wrappers are
+for Python callers and tests.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hauq_env._jit import INLINE_OPTIONS
+
+__all__ = [
+    "segment_area",
+    "segment_centroid",
+    "segment_area_into",
+    "level_from_area",
+    "LEVEL_TABLE_SIZE",
+]
+
+#: Points of the table that inverts ``A(y, r)`` for a bay's inner water level
+#: (specification: 2000; maximum level error about 1e-6 r, see the tests).
+LEVEL_TABLE_SIZE = 2000
+# Normalised table: u = y / r in [-1, 1], a(u) = A(u r, r) / r^2 in [0, pi].
+_U_TABLE = np.linspace(-1.0, 1.0, LEVEL_TABLE_SIZE)
+_A_TABLE = np.arccos(-_U_TABLE) + _U_TABLE * np.sqrt(np.maximum(1.0 - _U_TABLE**2, 0.0))
+_A_TABLE[0], _A_TABLE[-1] = 0.0, math.pi
+
+
+@njit(**INLINE_OPTIONS)
+def segment_area_into(y: float, r: float) -> tuple[float, float, float]:
+    """``(A, ybar * A, dA/dy)`` of the section below a waterline at height ``y`` [m].
+
+    ``ybar * A`` (the first moment) is returned instead of ``ybar`` so that it
+    stays finite when the section is dry (``A = 0``).
+    """
+    if y <= -r:
+        return 0.0, 0.0, 0.0
+    if y >= r:
+        return math.pi * r * r, 0.0, 0.0
+    h2 = r * r - y * y
+    h = math.sqrt(h2)
+    area = r * r * math.acos(-y / r) + y * h
+    return area, -(2.0 / 3.0) * h2 * h, 2.0 * h
+
+
+@njit(**INLINE_OPTIONS)
+def level_from_area(area: float, r: float) -> float:
+    """Waterline height ``y`` [m] at which the section below it has ``area`` [m^2].
+
+    Table inversion of :func:`segment_area_into` (clipped to ``[-r, r]``).
+    """
+    return r * np.interp(area / (r * r), _A_TABLE, _U_TABLE)
+
+
+def segment_area(y: np.ndarray | float, r: float) -> np.ndarray:
+    """Area below the waterline ``y`` of a circle of radius ``r`` [m^2] (vectorised)."""
+    yc = np.clip(np.asarray(y, dtype=float), -r, r)
+    return r * r * np.arccos(-yc / r) + yc * np.sqrt(np.maximum(r * r - yc * yc, 0.0))
+
+
+def segment_centroid(y: np.ndarray | float, r: float) -> np.ndarray:
+    """Height of the centroid of the area below ``y`` above the centre [m] (vectorised).
+
+    0 for a dry section (no area).
+    """
+    yc = np.clip(np.asarray(y, dtype=float), -r, r)
+    area = segment_area(yc, r)
+    moment = -(2.0 / 3.0) * np.maximum(r * r - yc * yc, 0.0) ** 1.5
+    return np.divide(moment, area, out=np.zeros_like(area), where=area > 0.0)

@@ -1,0 +1,196 @@
+"""Irregular waves: a JONSWAP sea sampled into Airy components (physical mode).
+
+Spectrum (IEC TS 62600-2, as in MHKiT), frequency ``f`` [Hz]::
+
+    S_PM(f) = (5/16) Hs^2 Tp^-4 f^-5 exp(-1.25 (Tp f)^-4)
+    S_J(f)  = (1 - 0.287 ln gamma) S_PM(f) gamma^exp(-(f - fp)^2 / (2 sigma^2 fp^2))
+    sigma   = 0.07 below fp, 0.09 above;   S(omega) = S(f) / (2 pi)
+
+sampled into ``N`` components with frequencies jittered inside equal bins over
+``[0.5, 3] omega_p``, amplitudes ``a_i = sqrt(2 S(omega_i) d_omega)``, phases
+uniform and headings ``beta_0 +- spread``. Kinematics are linear (Airy) with
+Wheeler-type stretching ``z' = min(z - eta, 0)``::
+
+    eta = sum a cos(theta),  theta = k (x cos b + y sin b) - omega t + phi
+    u_h = sum a omega e^{k z'} cos(theta),    w = sum a omega e^{k z'} sin(theta)
+    du_h/dt = sum a omega^2 e^{k z'} sin(theta),   dw/dt = -sum a omega^2 e^{k z'} cos(theta)
+
+Drawing the components uses the caller's generator (the env's ``np_random``);
+:func:`wave_point_into` is the compiled kernel the dynamics call at every
+stage time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hauq_env._jit import INLINE_OPTIONS
+
+__all__ = [
+    "MAX_COMPONENTS",
+    "WAVE_COLUMNS",
+    "jonswap_spectrum",
+    "iec_gamma",
+    "wavenumber",
+    "sample_components",
+    "wave_point_into",
+    "wave_elevation_at",
+    "wave_elevation",
+]
+
+#: Upper limit of the number of components per sea.
+MAX_COMPONENTS = 64
+#: Per-component columns in the parameter vector: amplitude [m], omega [rad/s],
+#: wavenumber [1/m], cos(heading), sin(heading), phase [rad].
+WAVE_COLUMNS = 6
+_BAND = (0.5, 3.0)
+
+
+def iec_gamma(hs: float, tp: float) -> float:
+    """Peak enhancement factor of IEC TS 62600-2 from ``Tp / sqrt(Hs)``.
+
+    5 below 3.6, ``exp(5.75 - 1.15 Tp/sqrt(Hs))`` up to 5, then 1 (Pierson-Moskowitz).
+    """
+    ratio = tp / math.sqrt(hs)
+    if ratio <= 3.6:
+        return 5.0
+    if ratio < 5.0:
+        return math.exp(5.75 - 1.15 * ratio)
+    return 1.0
+
+
+def jonswap_spectrum(f: np.ndarray, hs: float, tp: float, gamma: float) -> np.ndarray:
+    """JONSWAP variance density ``S(f)`` [m^2/Hz] at frequencies ``f`` [Hz] (> 0)."""
+    f = np.asarray(f, dtype=float)
+    fp = 1.0 / tp
+    s_pm = (5.0 / 16.0) * hs**2 * tp**-4 * f**-5 * np.exp(-1.25 * (tp * f) ** -4)
+    sigma = np.where(f <= fp, 0.07, 0.09)
+    peak = gamma ** np.exp(-((f - fp) ** 2) / (2.0 * sigma**2 * fp**2))
+    return (1.0 - 0.287 * math.log(gamma)) * s_pm * peak
+
+
+def wavenumber(omega: np.ndarray, gravity: float, depth: float) -> np.ndarray:
+    """Wavenumber [1/m] of the dispersion relation ``omega^2 = g k tanh(k d)``.
+
+    Deep water (``k d >= pi``, or ``depth = inf``): ``k = omega^2 / g``; otherwise
+    Newton iterations from the deep-water value.
+    """
+    omega = np.asarray(omega, dtype=float)
+    k = omega**2 / gravity
+    if math.isinf(depth):
+        return k
+    shallow = k * depth < math.pi
+    ks = np.where(shallow, np.maximum(k, omega / math.sqrt(gravity * depth)), k)
+    for _ in range(50):
+        th = np.tanh(ks * depth)
+        f = gravity * ks * th - omega**2
+        df = gravity * th + gravity * ks * depth * (1.0 - th**2)
+        ks = ks - f / df
+    return np.where(shallow, ks, k)
+
+
+def sample_components(
+    rng: np.random.Generator,
+    hs: float,
+    tp: float,
+    n_components: int,
+    heading: float,
+    spread: float,
+    gamma: float | None = None,
+    gravity: float = 9.81,
+    depth: float = math.inf,
+) -> np.ndarray:
+    """Draw the components of one sea.
+
+    Args:
+        rng: the env's generator.
+        hs: significant wave height [m] (0: calm, all amplitudes 0).
+        tp: peak period [s].
+        n_components: ``N`` (at most ``MAX_COMPONENTS``).
+        heading: mean direction the waves travel to, from +x [rad].
+        spread: half-width of the uniform heading spread [rad].
+        gamma: peak enhancement; ``None`` uses :func:`iec_gamma`.
+        gravity: [m/s^2]. depth: water depth [m].
+
+    Returns:
+        ``(n_components, WAVE_COLUMNS)``: amplitude, omega, k, cos and sin of the
+        heading, phase. Draw order: frequency jitter, phases, headings.
+    """
+    if n_components > MAX_COMPONENTS:
+        raise ValueError(f"n_components={n_components} exceeds MAX_COMPONENTS={MAX_COMPONENTS}")
+    wp = 2.0 * math.pi / tp
+    edges = np.linspace(_BAND[0] * wp, _BAND[1] * wp, n_components + 1)
+    d_omega = np.diff(edges)
+    omega = edges[:-1] + d_omega * rng.uniform(0.0, 1.0, n_components)
+    phase = rng.uniform(0.0, 2.0 * math.pi, n_components)
+    beta = heading + rng.uniform(-spread, spread, n_components)
+    out = np.zeros((n_components, WAVE_COLUMNS))
+    if hs > 0.0:
+        g = iec_gamma(hs, tp) if gamma is None else gamma
+        s_omega = jonswap_spectrum(omega / (2.0 * math.pi), hs, tp, g) / (2.0 * math.pi)
+        out[:, 0] = np.sqrt(2.0 * s_omega * d_omega)
+    out[:, 1] = omega
+    out[:, 2] = wavenumber(omega, gravity, depth)
+    out[:, 3], out[:, 4] = np.cos(beta), np.sin(beta)
+    out[:, 5] = phase
+    return out
+
+
+@njit(**INLINE_OPTIONS)
+def wave_elevation_at(th: np.ndarray, off: int, n: int, t: float, px: float, py: float
+                      ) -> float:
+    """Surface elevation ``eta`` [m] at ``(px, py)`` and time ``t``; components in
+    ``th[off:off + n * WAVE_COLUMNS]``."""
+    eta = 0.0
+    for i in range(n):
+        c = off + WAVE_COLUMNS * i
+        a = th[c]
+        if a == 0.0:
+            continue
+        arg = th[c + 2] * (px * th[c + 3] + py * th[c + 4]) - th[c + 1] * t + th[c + 5]
+        eta += a * math.cos(arg)
+    return eta
+
+
+@njit(**INLINE_OPTIONS)
+def wave_point_into(th: np.ndarray, off: int, n: int, t: float, px: float, py: float,
+                    pz: float, out: np.ndarray) -> None:
+    """Elevation, orbital velocity and acceleration at a world point.
+
+    Writes ``out[0] = eta`` [m], ``out[1:4]`` = water velocity (world) [m/s],
+    ``out[4:7]`` = water acceleration (world) [m/s^2].
+    """
+    eta = wave_elevation_at(th, off, n, t, px, py)
+    zs = min(pz - eta, 0.0)
+    out[0] = eta
+    for k in range(1, 7):
+        out[k] = 0.0
+    for i in range(n):
+        c = off + WAVE_COLUMNS * i
+        a = th[c]
+        if a == 0.0:
+            continue
+        w, kk = th[c + 1], th[c + 2]
+        arg = kk * (px * th[c + 3] + py * th[c + 4]) - w * t + th[c + 5]
+        decay = a * w * math.exp(kk * zs)
+        cs, sn = math.cos(arg), math.sin(arg)
+        uh, duh = decay * cs, decay * w * sn
+        out[1] += uh * th[c + 3]
+        out[2] += uh * th[c + 4]
+        out[3] += decay * sn
+        out[4] += duh * th[c + 3]
+        out[5] += duh * th[c + 4]
+        out[6] -= decay * w * cs
+
+
+def wave_elevation(components: np.ndarray, t: np.ndarray | float, x: np.ndarray | float,
+                   y: np.ndarray | float = 0.0) -> np.ndarray:
+    """Surface elevation [m] of ``components`` (from :func:`sample_components`),
+    vectorised over broadcastable ``t, x, y``."""
+    t, x, y = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (t, x, y)))
+    a, w, k, cb, sb, ph = (components[:, j][:, None] for j in range(WAVE_COLUMNS))
+    arg = k * (x.ravel() * cb + y.ravel() * sb) - w * t.ravel() + ph
+    return (a * np.cos(arg)).sum(axis=0).reshape(t.shape)
