@@ -167,7 +167,7 @@ _DIST_DIM = 6
 
 
 @njit(**INLINE_OPTIONS)
-def _bay_state(th: np.ndarray, volume: float, ny: float, nz: float, k: int):
+def _bay_state(th: np.ndarray, volume: float, k: int):
     """Water mass [kg], its position in the body (3) and inner level of bay ``k``."""
     ri, lb = th[_RI], th[_LB]
     vb = math.pi * ri * ri * lb
@@ -176,7 +176,9 @@ def _bay_state(th: np.ndarray, volume: float, ny: float, nz: float, k: int):
     area, moment, _ = segment_area_into(y_in, ri)
     ybar = moment / area if area > 0.0 else -ri
     xk = th[_XB] if k == 0 else -th[_XB]
-    return th[_RHO] * v, xk, ny * ybar, -th[_DH] + nz * ybar, y_in
+    # The water's centroid is body-fixed below the bay axis (the spec's r_k): the mass
+    # matrix does not depend on the attitude, so energy is conserved with forces off.
+    return th[_RHO] * v, xk, 0.0, -th[_DH] + ybar, y_in
 
 
 @njit(**INLINE_OPTIONS)
@@ -195,13 +197,12 @@ def _section_normal(r: np.ndarray, cmin: float):
 def _mass_into(th: np.ndarray, x: np.ndarray, r: np.ndarray, out: np.ndarray) -> None:
     """Mass properties about ``O``: ``out[0]`` m, ``out[1:4]`` c, ``out[4:13]`` J_O,
     ``out[13:15]`` inner levels of the bays."""
-    ny, nz, _ = _section_normal(r, th[_CMIN])
     m = th[_M]
     sx = sy = sz = 0.0
     for a in range(9):
         out[4 + a] = th[_J + a]
     for k in range(2):
-        mk, rx, ry, rz, y_in = _bay_state(th, x[_BAY + k], ny, nz, k)
+        mk, rx, ry, rz, y_in = _bay_state(th, x[_BAY + k], k)
         out[13 + k] = y_in
         m += mk
         sx += mk * rx
