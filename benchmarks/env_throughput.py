@@ -7,8 +7,10 @@
 Measures env-steps/s with constant actions (resets included) of
 ``gym.make("HAUQTakeoff-v0")`` (all default wrappers), of the native vector env
 at N = 1, 64, 1024, and of ``gym.make("Pendulum-v1")``, then prints each rate as
-a ratio of Pendulum's. Machines here are noisy: compare ratios, not absolute
-rates, and repeat with ``--repeats``.
+a ratio of Pendulum's. The physical mode is measured at N = 256 (``physical``,
+calm water, and ``physical-sea-state-2``, 40 wave components) against the paper
+mode (``randomized``) at the same N, in the same run. Machines here are noisy:
+compare ratios, not absolute rates, and repeat with ``--repeats``.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ import numpy as np
 import hauq_env  # noqa: F401
 
 TARGETS = {"single": 0.3, "vector-1024": 3.0}
+#: Physical-mode vector env at N = 256 against the paper mode's at N = 256.
+PHYSICAL_TARGET = 0.2
 
 
 def single_rate(env_id: str, seconds: float, **kwargs) -> float:
@@ -48,9 +52,9 @@ def single_rate(env_id: str, seconds: float, **kwargs) -> float:
             return n / elapsed
 
 
-def vector_rate(num_envs: int, seconds: float) -> float:
+def vector_rate(num_envs: int, seconds: float, scenario: str = "randomized") -> float:
     envs = gym.make_vec("HAUQTakeoff-v0", num_envs=num_envs,
-                        vectorization_mode="vector_entry_point")
+                        vectorization_mode="vector_entry_point", scenario=scenario)
     envs.reset(seed=0)
     action = np.zeros((num_envs, 4), dtype=np.float32)  # autoreset covers the resets
     for _ in range(20):
@@ -98,6 +102,9 @@ def main() -> None:
         "vector-1": lambda: vector_rate(1, args.seconds),
         "vector-64": lambda: vector_rate(64, args.seconds),
         "vector-1024": lambda: vector_rate(1024, args.seconds),
+        "paper-256": lambda: vector_rate(256, args.seconds),
+        "physical-256": lambda: vector_rate(256, args.seconds, "physical"),
+        "sea-state-2-256": lambda: vector_rate(256, args.seconds, "physical-sea-state-2"),
     }
     rates = {name: float(np.median([fn() for _ in range(args.repeats)]))
              for name, fn in cases.items()}
@@ -109,6 +116,9 @@ def main() -> None:
         target = TARGETS.get(name)
         mark = "" if target is None else f">= {target:g}"
         print(f"{name:<16} {rate:>12,.0f} {rate / ref:>11.2f} {mark:>8}")
+    for name in ("physical-256", "sea-state-2-256"):
+        print(f"{name} / paper-256: {rates[name] / rates['paper-256']:.2f} "
+              f"(target >= {PHYSICAL_TARGET:g} for the physical mode)")
     if "single-no-jit" in rates:
         print(f"numba speed-up of the single env: {rates['single'] / rates['single-no-jit']:.0f}x")
     if args.json:

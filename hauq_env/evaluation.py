@@ -33,7 +33,7 @@ import numpy as np
 
 from hauq_env import ENV_ID, metrics
 from hauq_env.metrics import Trajectory
-from hauq_env.scenarios import overrides_from_record
+from hauq_env.scenarios import ScenarioConfig, make_scenario
 
 __all__ = [
     "Policy",
@@ -87,17 +87,10 @@ GUST_PROTOCOLS: dict[str, GustProtocol | None] = {
     "none": None,
 }
 
-#: Overrides that switch the scenario's disturbances off (water and drainage stay).
-DISTURBANCES_OFF = {
-    "velocity_coupling_scale": 0.0,
-    "rate_coupling_scale": 0.0,
-    "wave_amplitude": 0.0,
-    "gust_force_amplitude": 0.0,
-    "gust_torque_amplitude": 0.0,
-    "force_noise_std": 0.0,
-    "rate_noise_std": 0.0,
-    "com_offset_per_kg": (0.0, 0.0, 0.0),
-}
+#: Overrides that switch the paper scenarios' disturbances off (water and drainage
+#: stay); each scenario class has its own (``ScenarioConfig.DISTURBANCES_OFF``,
+#: ``PhysicalScenarioConfig.DISTURBANCES_OFF``).
+DISTURBANCES_OFF = ScenarioConfig.DISTURBANCES_OFF
 
 
 def run_episodes(
@@ -208,8 +201,9 @@ def evaluate_policy(
         gusty = run_episodes(policy, make(**gust.overrides()), seeds, on_episode_end)
         for row, g, b in zip(rows, gusty, base, strict=True):
             row.update(metrics.gust_metrics(g, b, gust.start))
-    quiet_kwargs = [{**overrides_from_record(t.scenario_params), **DISTURBANCES_OFF}
-                    for t in base]
+    config_cls = type(make_scenario(scenario))
+    quiet_kwargs = [{**config_cls.overrides_from_record(t.scenario_params),
+                     **config_cls.DISTURBANCES_OFF} for t in base]
     quiet = run_episodes(
         policy, lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **quiet_kwargs[i]}),
         seeds, on_episode_end)

@@ -63,7 +63,8 @@ def test_vector_env_matches_single_envs_given_the_same_episode_parameters(n):
 
 @pytest.mark.parametrize(("n", "scenario", "limit"),
                          [(5, "randomized", 60), (3, "randomized", 64),
-                          (PARALLEL_MIN_ENVS + 3, "paper", 60)])
+                          (PARALLEL_MIN_ENVS + 3, "paper", 60), (4, "physical", 64),
+                          (PARALLEL_MIN_ENVS + 3, "physical-sea-state-2", 60)])
 def test_env_i_is_the_single_env_seeded_seed_plus_i(n, scenario, limit):
     """Noise on: per-env generators make env i replay reset(seed=seed + i), autoresets too
     (limit 64: the discarded autoreset step falls on a noise-block refill)."""
