@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from baselines.common import Controller, NominalModel
-from baselines.dob import DOBController, DOBGains
+from baselines.dob import LAG_AWARE_DOB_GAINS, DOBController, DOBGains
 from baselines.pid import PIDController, PIDGains
 
 __all__ = [
@@ -75,6 +75,7 @@ POLICIES: dict[str, Callable[..., Any]] = {
     "dob-printed-gains": _dob(printed_observer_gains=True),
     "dob-literal-basis": _dob(literal_basis=True),
     "dob-step-reference": _dob(reference_duration=0.0),
+    "dob-lag-aware": lambda model, **_: DOBController(model, LAG_AWARE_DOB_GAINS),
     "pid": lambda model, **_: PIDController(model),
     "zero": lambda model, **_: ZeroPolicy(model),
     "random": lambda model, seed=0, **_: RandomPolicy(model, seed),

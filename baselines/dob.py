@@ -192,6 +192,9 @@ class DOBGains:
         use_adaptation: False freezes Omega_hat and Xi_hat at 0 (ablation).
         printed_observer_gains: use (74)'s (A, B, C, D) = (1, 1, 100, 0.001).
         literal_basis: use (71)'s basis with positions divided by 1000.
+        actuator_time_constant: tau of a first-order rotor lag the observer predicts
+            with [s] (0: ideal rotors, as the paper assumes). The observer then uses the
+            step-averaged force of the lagged rotors, not the command.
     """
 
     k1: float = 6.0
@@ -215,6 +218,7 @@ class DOBGains:
     use_adaptation: bool = True
     printed_observer_gains: bool = False
     literal_basis: bool = False
+    actuator_time_constant: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("k1", "k2", "a1", "a2", "observer_bandwidth", "filter_bandwidth",
@@ -225,6 +229,7 @@ class DOBGains:
         check_range("reference_duration", self.reference_duration, 0.0, 60.0)
         check_range("max_tilt", self.max_tilt, 0.0, 1.4, low_inclusive=False)
         check_range("min_thrust_frac", self.min_thrust_frac, 0.0, 1.0, low_inclusive=False)
+        check_range("actuator_time_constant", self.actuator_time_constant, 0.0, 1.0)
 
     @property
     def observer_gains(self) -> tuple[float, float, float, float]:
@@ -232,6 +237,15 @@ class DOBGains:
         if self.printed_observer_gains:
             return PRINTED_OBSERVER_GAINS
         return bandwidth_gains(self.observer_bandwidth)
+
+
+#: ``dob-lag-aware``: the variant that survived the physical mode best in this work
+#: (README, "Physical mode"; it survives, but settles poorly). The observer predicts with
+#: a 35 ms first-order rotor lag (mid-range of the mode's 20-50 ms), the attitude adaptive
+#: law is off (it estimates the same lumped torque as the observer and winds up on sensor
+#: noise), and the attitude and observer bandwidths are lowered towards 1/(2 tau) = 14 rad/s.
+LAG_AWARE_DOB_GAINS = DOBGains(actuator_time_constant=0.035, gamma_attitude=0.0, a1=10.0,
+                              a2=15.0, observer_bandwidth=15.0)
 
 
 class DOBController(Controller):
@@ -262,6 +276,10 @@ class DOBController(Controller):
         self._j = model.inertia
         self._j_inv = np.linalg.inv(model.inertia)
         self._mix = mixer_matrix(model.arm_length, model.yaw_coefficient)
+        tau = g.actuator_time_constant
+        # First-order rotor lag over one step: end value and step average of the force.
+        self._lag_end = 1.0 if tau == 0.0 else 1.0 - math.exp(-dt / tau)
+        self._lag_avg = 1.0 if tau == 0.0 else 1.0 - tau / dt * self._lag_end
 
     def _basis(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         if self.gains.literal_basis:
@@ -278,6 +296,7 @@ class DOBController(Controller):
         self._prev_euler = np.zeros((n, 3))
         self._prev_b_hat = np.zeros((n, 3))
         self._dist_hat = np.zeros((n, 3))
+        self._f_hat = np.zeros((n, 4))
 
     def _start(self, rows: np.ndarray, obs: Observation) -> None:
         super()._start(rows, obs)
@@ -290,6 +309,7 @@ class DOBController(Controller):
         rate = np.einsum("nij,nj->ni", euler_rate_matrix(euler), obs.rates[rows])
         self._xobs[rows, :, 0] = rate
         self._dist_hat[rows] = 0.0
+        self._f_hat[rows] = 0.0
 
     def _nominal_euler_acc(self, euler, w, forces_torque, e_mat, e_rate):
         """Exact rigid-body Euler acceleration for body torque ``forces_torque`` (n, 3)."""
@@ -313,7 +333,10 @@ class DOBController(Controller):
                 # Known model acceleration over the last step: the torque actually applied
                 # (the observation's previous action, after the env's clipping) at the
                 # state the step started from, plus the adaptive estimate used then.
-                applied = (obs.prev_action[have] + 1.0) * (0.5 * m.max_rotor_force)
+                command = (obs.prev_action[have] + 1.0) * (0.5 * m.max_rotor_force)
+                f0 = self._f_hat[have]
+                applied = f0 + self._lag_avg * (command - f0)
+                self._f_hat[have] = f0 + self._lag_end * (command - f0)
                 pe, pw = self._prev_euler[have], self._prev_w[have]
                 pe_mat = euler_rate_matrix(pe)
                 u_known = self._nominal_euler_acc(

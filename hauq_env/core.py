@@ -164,8 +164,11 @@ class TakeoffSimulation:
         obs = task.observe(self.state, self.target, self.prev_action)
         if self.model.sense is None:
             return obs
-        # The reset observation's sensor noise is the first row of the fresh block.
-        self._sensed(obs, self._noise[np.arange(self.n_envs), self._noise_pos])
+        # A reset observation's sensor noise is the first row of the env's fresh block
+        # (only the reset rows: the others keep their blocks and exact rows are discarded).
+        sensed = obs[idx]
+        self.model.sense(sensed, self.theta[idx], self._noise[idx, 0], self._obs_high)
+        obs[idx] = sensed
         self._noise_pos[idx] = 1
         return obs
 

@@ -287,7 +287,10 @@ def _hull_clear(th: np.ndarray, x: np.ndarray, r: np.ndarray) -> bool:
     return lowest > th[_CREST] + 1e-9
 
 
-@njit(**INLINE_OPTIONS)
+# Not inlined at numba-IR level (unlike the small helpers): the RK4 loop calls it four
+# times and the other kernels once each; inlining copies of this large function made the
+# first compilation take minutes for no measurable speed.
+@njit(**JIT_OPTIONS)
 def _derivative_into(
     t: float,
     x: np.ndarray,

@@ -15,7 +15,7 @@ from agents.vec_env import HAUQVecEnv
 from hauq_env import ENV_ID
 
 
-@pytest.mark.parametrize("scenario", ["randomized", "paper"])
+@pytest.mark.parametrize("scenario", ["randomized", "paper", "physical"])
 def test_adapter_behaves_like_dummy_vec_env_over_single_envs(scenario):
     n, steps = 4, 40
     ours = HAUQVecEnv(n, max_episode_steps=15, scenario=scenario)

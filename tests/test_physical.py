@@ -461,3 +461,24 @@ def test_physical_mode_uses_its_own_nominal_vehicle():
     with pytest.raises(ValueError, match="max_water_mass"):
         gym.make("HAUQTakeoff-v0", scenario="physical-sea-state-2",
                  vehicle={"max_water_mass": 1.0, "gravity": 9.81})
+
+
+def test_dob_needs_the_rotor_lag_in_its_observer():
+    """physical-calm with 35 ms rotors and uneven drainage: the paper's observer (ideal
+    rotors) crashes, the same controller predicting with the lag flies."""
+    from baselines import NominalModel
+    from baselines.dob import DOBController, DOBGains
+    from hauq_env.evaluation import run_episodes
+
+    kw = {"motor_time_constant_up": 0.035, "motor_time_constant_down": 0.035,
+          "hole_area_front": 25e-4, "hole_area_rear": 5e-4, "start_attitude": (0.03, -0.03, 0.05)}
+
+    def make(i):
+        return gym.make("HAUQTakeoff-v0", scenario="physical-calm", **kw)
+
+    model = NominalModel.from_env(make(0))
+    blind, aware = (run_episodes(DOBController(model, DOBGains(actuator_time_constant=tau)),
+                                 make, [0])[0] for tau in (0.0, 0.035))
+    assert blind.terminated
+    assert not aware.terminated
+    assert np.abs(aware.position[-50:] - aware.target).max() < 0.02

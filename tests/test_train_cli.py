@@ -110,3 +110,16 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path):
     for args, msg in cases:
         res = _run("train.py", *args, "--no-progress")
         assert res.returncode == 2 and msg in res.stderr, (args, res.stderr[-500:])
+
+
+def test_train_and_evaluate_on_the_physical_mode(tmp_path):
+    run = tmp_path / "ppo_physical"
+    res = _run("train.py", "--algo", "ppo", "--scenario", "physical", "--total-timesteps", "256",
+               "--n-envs", "4", "--set", "n_steps=64", "batch_size=64", "n_epochs=1",
+               "--run-dir", str(run), *TINY)
+    assert res.returncode == 0, res.stderr
+    assert yaml.safe_load((run / "args.yml").read_text())["scenario"] == "physical"
+    res = _run("evaluate.py", "--policy", "ppo", "pid", "--model", str(run), "--episodes", "2",
+               "--scenario", "physical-sea-state-2", "--no-plots", "--out", str(tmp_path / "ev"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "ev" / "summary.json").is_file()

@@ -196,3 +196,27 @@ def test_vector_render():
     envs.reset(seed=0)
     frame = envs.render()
     assert frame.shape == (360, 480, 3)
+
+
+def test_physical_autoreset_of_one_env_while_the_others_fly_on():
+    """One env crashes early (rotors off) and resets while the others are mid-block."""
+    n = 6
+    envs = make_vec(n, scenario="physical")
+    envs.reset(seed=0)
+    singles = [gym.make("HAUQTakeoff-v0", scenario="physical") for _ in range(n)]
+    for i, e in enumerate(singles):
+        e.reset(seed=i)
+    restarted, ended = False, [False] * n
+    for _ in range(140):  # past the 64-step noise blocks
+        actions = np.full((n, 4), 0.02, dtype=np.float32)
+        actions[0] = -1.0
+        obs, _, term, trunc, _ = envs.step(actions)
+        assert np.isfinite(obs).all()
+        for i in range(1, n):  # the others are untouched by env 0's resets
+            if not ended[i]:
+                o, _, te, tr, _ = singles[i].step(actions[i])
+                np.testing.assert_array_equal(obs[i], o)
+                ended[i] = te or tr
+        restarted |= bool(term[0])
+    assert restarted
+    assert sum(ended) < n - 1  # some flew through the whole comparison
