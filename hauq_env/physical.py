@@ -582,7 +582,7 @@ def _derivative_into(
 
 # The paper model's RK4 code, rebound to this derivative (one integrator).
 _rk4_into = njit(**INLINE_OPTIONS)(rebind(
-    dynamics._rk4_into.py_func, "physical_rk4_into", __file__,
+    getattr(dynamics._rk4_into, "py_func", dynamics._rk4_into), "physical_rk4_into", __file__,
     _derivative_into=_derivative_into))
 integrate = njit(**JIT_OPTIONS)(rebind(
     dynamics._integrate, "physical_integrate", __file__, _rk4_into=_rk4_into,

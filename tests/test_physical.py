@@ -482,3 +482,20 @@ def test_dob_needs_the_rotor_lag_in_its_observer():
     assert blind.terminated
     assert not aware.terminated
     assert np.abs(aware.position[-50:] - aware.target).max() < 0.02
+
+
+def test_the_same_code_runs_without_numba():
+    """NUMBA_DISABLE_JIT=1 runs every kernel as plain Python (benchmarks/env_throughput.py)."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import numpy as np, gymnasium as gym, hauq_env\n"
+            "for s in ('paper', 'physical-sea-state-2'):\n"
+            "    e = gym.make('HAUQTakeoff-v0', scenario=s); e.reset(seed=0)\n"
+            "    for _ in range(2): e.step(np.zeros(4, np.float32))\n"
+            "print('ok')\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip().endswith("ok")
