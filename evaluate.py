@@ -32,7 +32,7 @@ import hauq_env
 from baselines import POLICIES, NominalModel, make_policy
 from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy, summarize
 from hauq_env.metrics import METRIC_UNITS
-from hauq_env.scenarios import SCENARIOS
+from hauq_env.scenarios import SCENARIOS, make_scenario
 
 if TYPE_CHECKING:
     from agents.policy import LearnedPolicy
@@ -72,6 +72,14 @@ def _check_args(parser: argparse.ArgumentParser,
         parser.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
     if args.seed < 0:
         parser.error(f"--seed={args.seed} is outside the allowed range [0, inf)")
+    gust = GUST_PROTOCOLS[args.gust]
+    if gust is not None:
+        fields = make_scenario(args.scenario).field_names()
+        missing = [k for k in gust.overrides() if k not in fields]
+        if missing:
+            parser.error(f"--gust {args.gust} needs scenario fields {', '.join(missing)}, which "
+                         f"scenario {args.scenario!r} does not have (wind gusts are for the "
+                         "physical-* scenarios)")
     learned = [p for p in args.policy if p in LEARNED_POLICIES]
     if args.model is not None:
         if not learned:

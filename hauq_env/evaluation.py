@@ -38,6 +38,7 @@ from hauq_env.scenarios import ScenarioConfig, make_scenario
 __all__ = [
     "Policy",
     "GustProtocol",
+    "WindGustProtocol",
     "GUST_PROTOCOLS",
     "DISTURBANCES_OFF",
     "run_episodes",
@@ -78,12 +79,39 @@ class GustProtocol:
         }
 
 
-#: Named gust protocols for ``evaluate.py --gust`` (``"none"`` skips the gust runs).
-GUST_PROTOCOLS: dict[str, GustProtocol | None] = {
+@dataclass(frozen=True)
+class WindGustProtocol:
+    """A 1-cosine *wind* gust (physical mode only: it acts through the air drag).
+
+    Attributes:
+        speed: peak wind speed V_m [m/s]. direction: world frame unit vector.
+        duration: T_g [s]. start: [s].
+    """
+
+    speed: float
+    direction: tuple[float, float, float]
+    duration: float
+    start: float
+
+    def overrides(self) -> dict[str, Any]:
+        return {
+            "wind_gust_speed": self.speed,
+            "wind_gust_direction": self.direction,
+            "wind_gust_duration": self.duration,
+            "wind_gust_start": self.start,
+        }
+
+
+#: Named gust protocols for ``evaluate.py --gust`` (``"none"`` skips the gust runs). The
+#: force pulses work in every scenario; ``wind-*`` only in the physical ones (V_m and T_g
+#: from the MIL-F-8785C test grid of physical-model.md section 6).
+GUST_PROTOCOLS: dict[str, GustProtocol | WindGustProtocol | None] = {
     "standard": GustProtocol(30.0, (1.0, 0.0, 0.0), 0.5, 3.0),
     "lateral-y": GustProtocol(30.0, (0.0, 1.0, 0.0), 0.5, 3.0),
     "vertical": GustProtocol(30.0, (0.0, 0.0, -1.0), 0.5, 3.0),
     "strong": GustProtocol(60.0, (1.0, 0.0, 0.0), 0.5, 3.0),
+    "wind-5ms": WindGustProtocol(5.0, (1.0, 0.0, 0.0), 1.0, 3.0),
+    "wind-5ms-vertical": WindGustProtocol(5.0, (0.0, 0.0, -1.0), 0.5, 3.0),
     "none": None,
 }
 
@@ -178,7 +206,7 @@ def evaluate_policy(
     scenario: str,
     n_episodes: int,
     seed: int = 0,
-    gust: GustProtocol | None = GUST_PROTOCOLS["standard"],
+    gust: GustProtocol | WindGustProtocol | None = GUST_PROTOCOLS["standard"],
     env_kwargs: dict[str, Any] | None = None,
     on_episode_end: Callable[[], None] | None = None,
 ) -> tuple[list[dict[str, float]], list[Trajectory]]:

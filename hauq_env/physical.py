@@ -257,6 +257,17 @@ def _cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float):
 
 
 @njit(**INLINE_OPTIONS)
+def _buoyancy(fb: float, area: float, moment: float, px: float, pz: float, ny: float,
+              nz: float, e3x: float, e3y: float, e3z: float):
+    """Body force and moment about O of ``fb area`` up (world) acting at the centroid
+    ``(px, 0, pz) + (moment / area) n`` of a submerged section (``fb = rho g dx``)."""
+    t0, t1, t2 = _cross(px, 0.0, pz, e3x, e3y, e3z)
+    u0, u1, u2 = _cross(0.0, ny, nz, e3x, e3y, e3z)
+    return (fb * area * e3x, fb * area * e3y, fb * area * e3z, fb * (area * t0 + moment * u0),
+            fb * (area * t1 + moment * u1), fb * (area * t2 + moment * u2))
+
+
+@njit(**INLINE_OPTIONS)
 def _rotor_thrust_factor(th: np.ndarray, t: float, x: np.ndarray, r: np.ndarray, i: int,
                          ) -> float:
     """Thrust factor of rotor ``i``: immersion loss (smoothstep over 2 delta) times the
@@ -366,15 +377,14 @@ def _derivative_into(
             s = ae / area_full
             ssum += s
             # buoyancy rho g (A dx) e3 at the strip's centre of buoyancy p + ybar n
-            fb = rho * g * dxs
-            fx += fb * ad * e3x
-            fy += fb * ad * e3y
-            fz += fb * ad * e3z
-            t0, t1, t2 = _cross(xj, 0.0, -dh, e3x, e3y, e3z)
-            u0, u1, u2 = _cross(0.0, ny, nz, e3x, e3y, e3z)
-            mx += fb * (ad * t0 + m1d * u0)
-            my += fb * (ad * t1 + m1d * u1)
-            mz += fb * (ad * t2 + m1d * u2)
+            b0, b1, b2, b3, b4, b5 = _buoyancy(rho * g * dxs, ad, m1d, xj, -dh, ny, nz,
+                                               e3x, e3y, e3z)
+            fx += b0
+            fy += b1
+            fz += b2
+            mx += b3
+            my += b4
+            mz += b5
             # relative flow at the strip (body)
             uwx = r[0, 0] * wave[1] + r[1, 0] * wave[2] + r[2, 0] * wave[3]
             uwy = r[0, 1] * wave[1] + r[1, 1] * wave[2] + r[2, 1] * wave[3]
@@ -445,15 +455,14 @@ def _derivative_into(
             eta = wave_elevation_at(th, _WAVES, n_waves, t, bwx, bwy)
             y_ext = (eta - bwz) / cth
         ab, m1b, _ = segment_area_into(min(y_in, y_ext), ri)
-        fb = rho * g * th[_LB]
-        fx += fb * ab * e3x
-        fy += fb * ab * e3y
-        fz += fb * ab * e3z
-        t0, t1, t2 = _cross(xk, 0.0, -dh, e3x, e3y, e3z)
-        u0, u1, u2 = _cross(0.0, ny, nz, e3x, e3y, e3z)
-        mx += fb * (ab * t0 + m1b * u0)
-        my += fb * (ab * t1 + m1b * u1)
-        mz += fb * (ab * t2 + m1b * u2)
+        b0, b1, b2, b3, b4, b5 = _buoyancy(rho * g * th[_LB], ab, m1b, xk, -dh, ny, nz,
+                                           e3x, e3y, e3z)
+        fx += b0
+        fy += b1
+        fz += b2
+        mx += b3
+        my += b4
+        mz += b5
         head = cth * (y_in - max(y_ext, -ri))
         eps = th[_EPS]
         q = th[_CD] * th[_AH + k] * math.sqrt(2.0 * g) * head / (head * head + eps * eps) ** 0.25
@@ -592,18 +601,12 @@ integrate_parallel = njit(parallel=True, **JIT_OPTIONS)(rebind(
     DIST_DIM=_SCRATCH_DIM))
 
 
-@njit(**JIT_OPTIONS)
-def state_derivative(t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray,
-                     noise: np.ndarray) -> np.ndarray:
-    """Time derivative ``(n, STATE_DIM)`` (arguments as :func:`dynamics.state_derivative`)."""
-    n = x.shape[0]
-    dx = np.empty_like(x)
-    r = np.empty((3, 3))
-    wr = np.empty(4)
-    sc = np.empty(_SCRATCH_DIM)
-    for i in range(n):
-        _derivative_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, sc, dx[i])
-    return dx
+#: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``: the paper
+#: model's wrapper rebound to this derivative.
+state_derivative = njit(**JIT_OPTIONS)(rebind(
+    getattr(dynamics.state_derivative, "py_func", dynamics.state_derivative),
+    "physical_state_derivative", __file__, _derivative_into=_derivative_into,
+    DIST_DIM=_SCRATCH_DIM))
 
 
 @njit(**JIT_OPTIONS)

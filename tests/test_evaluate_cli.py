@@ -63,6 +63,7 @@ def test_evaluate_rejects_bad_arguments(tmp_path):
         (["--policy", "ppo", "sac", "--model", "evaluate.py"], "--model is for one learned"),
         (["--policy", "dob", "--gust", "tornado"], "invalid choice: 'tornado'"),
         (["--policy", "dob", "dob"], "lists a name twice"),
+        (["--policy", "pid", "--gust", "wind-5ms"], "wind gusts are for the physical-*"),
     ]
     for args, msg in cases:
         res = _run(*args, "--out", str(tmp_path / "x"))

@@ -499,3 +499,16 @@ def test_the_same_code_runs_without_numba():
                          env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, timeout=300)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip().endswith("ok")
+
+
+def test_wind_gust_protocol_pushes_through_the_air_drag():
+    """evaluate_policy with the 5 m/s 1-cosine wind gust: a measurable, survivable push."""
+    from baselines import NominalModel, make_policy
+    from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy
+
+    model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="physical-calm"))
+    rows, _ = evaluate_policy(make_policy("pid", model), "physical-calm", 1,
+                              gust=GUST_PROTOCOLS["wind-5ms"])
+    # Peak drag 0.5 rho_a CdA V^2 = 1.8 N on 9 kg for 1 s: millimetres to centimetres.
+    assert 1e-3 < rows[0]["gust_peak_deviation_m"] < 0.05
+    assert rows[0]["gust_crashed"] == 0.0
