@@ -55,7 +55,14 @@ from hauq_env.gusts import dryden_coefficient, dryden_step, one_minus_cosine
 from hauq_env.hull import level_from_area, segment_area_into
 from hauq_env.mixer import ROTOR_POSITIONS, wrench_into
 from hauq_env.rotations import quat_derivative_into, rotmat_into
-from hauq_env.waves import MAX_COMPONENTS, WAVE_COLUMNS, wave_elevation_at, wave_point_into
+from hauq_env.waves import (
+    MAX_COMPONENTS,
+    WAVE_COLUMNS,
+    wave_elevation_at,
+    wave_line_advance,
+    wave_line_point_into,
+    wave_line_start,
+)
 
 __all__ = [
     "STATE_DIM",
@@ -161,8 +168,8 @@ _FULL_TAPER = 1e-3
 ROTOR_IMMERSED_CODE = 6
 
 # Scratch layout of the derivative (one row of ``dist`` in the RK4 kernel).
-_S_MA, _S_AUG, _S_WAVE, _S_MP, _S_NU, _S_AV = 0, 36, 78, 85, 100, 106
-_SCRATCH_DIM = 112
+_S_MA, _S_AUG, _S_WAVE, _S_MP, _S_NU, _S_AV, _S_CS = 0, 36, 78, 85, 100, 106, 112
+_SCRATCH_DIM = _S_CS + 4 * MAX_COMPONENTS
 _DIST_DIM = 6
 
 
@@ -353,13 +360,18 @@ def _derivative_into(
     area_full = math.pi * radius * radius
     if wet:
         bay_lo0, bay_hi0 = th[_XB] - 0.5 * th[_LB], th[_XB] + 0.5 * th[_LB]
+        # The strips lie on a line along b1: their wave phases advance by a rotation.
+        x0 = -0.5 * th[_L] + 0.5 * dxs
+        phases = sc[_S_CS:_S_CS + 4 * n_waves]
+        wave_line_start(th, _WAVES, n_waves, t, x[_POS] + r[0, 0] * x0 - r[0, 2] * dh,
+                        x[_POS + 1] + r[1, 0] * x0 - r[1, 2] * dh, r[0, 0], r[1, 0], dxs, phases)
         for j in range(n_strips):
-            xj = -0.5 * th[_L] + dxs * (j + 0.5)
+            xj = x0 + dxs * j
+            if j > 0:
+                wave_line_advance(n_waves, phases)
             # strip axis point, world
-            pwx = x[_POS] + r[0, 0] * xj - r[0, 2] * dh
-            pwy = x[_POS + 1] + r[1, 0] * xj - r[1, 2] * dh
             pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
-            wave_point_into(th, _WAVES, n_waves, t, pwx, pwy, pwz, wave)
+            wave_line_point_into(th, _WAVES, n_waves, pwz, phases, wave)
             yj = (wave[0] - pwz) / cth
             ae, m1e, _ = segment_area_into(yj, radius)
             if ae == 0.0:

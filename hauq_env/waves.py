@@ -38,6 +38,9 @@ __all__ = [
     "sample_components",
     "wave_point_into",
     "wave_elevation_at",
+    "wave_line_start",
+    "wave_line_point_into",
+    "wave_line_advance",
     "wave_elevation",
 ]
 
@@ -184,6 +187,62 @@ def wave_point_into(th: np.ndarray, off: int, n: int, t: float, px: float, py: f
         out[4] += duh * th[c + 3]
         out[5] += duh * th[c + 4]
         out[6] -= decay * w * cs
+
+
+@njit(**INLINE_OPTIONS)
+def wave_line_start(th: np.ndarray, off: int, n: int, t: float, px: float, py: float,
+                    ux: float, uy: float, step: float, cs: np.ndarray) -> None:
+    """Phases along a line of equally spaced points ``(px, py) + j step (ux, uy)``.
+
+    Writes ``cos, sin`` of each component's phase at point 0 into ``cs[0:2n]`` and of its
+    increment per point into ``cs[2n:4n]``; :func:`wave_line_point_into` then evaluates
+    a point and :func:`wave_line_advance` moves to the next one by a rotation, so the hull's
+    strips cost one exponential per component instead of four transcendentals.
+    """
+    for i in range(n):
+        c = off + WAVE_COLUMNS * i
+        k = th[c + 2]
+        arg = k * (px * th[c + 3] + py * th[c + 4]) - th[c + 1] * t + th[c + 5]
+        darg = k * step * (ux * th[c + 3] + uy * th[c + 4])
+        cs[2 * i], cs[2 * i + 1] = math.cos(arg), math.sin(arg)
+        cs[2 * n + 2 * i], cs[2 * n + 2 * i + 1] = math.cos(darg), math.sin(darg)
+
+
+@njit(**INLINE_OPTIONS)
+def wave_line_point_into(th: np.ndarray, off: int, n: int, pz: float, cs: np.ndarray,
+                         out: np.ndarray) -> None:
+    """:func:`wave_point_into` at the line's current point (height ``pz``) from ``cs``."""
+    eta = 0.0
+    for i in range(n):
+        eta += th[off + WAVE_COLUMNS * i] * cs[2 * i]
+    zs = min(pz - eta, 0.0)
+    out[0] = eta
+    for k in range(1, 7):
+        out[k] = 0.0
+    for i in range(n):
+        c = off + WAVE_COLUMNS * i
+        a = th[c]
+        if a == 0.0:
+            continue
+        w, kk = th[c + 1], th[c + 2]
+        decay = a * w * math.exp(kk * zs)
+        cs_, sn = cs[2 * i], cs[2 * i + 1]
+        uh, duh = decay * cs_, decay * w * sn
+        out[1] += uh * th[c + 3]
+        out[2] += uh * th[c + 4]
+        out[3] += decay * sn
+        out[4] += duh * th[c + 3]
+        out[5] += duh * th[c + 4]
+        out[6] -= decay * w * cs_
+
+
+@njit(**INLINE_OPTIONS)
+def wave_line_advance(n: int, cs: np.ndarray) -> None:
+    """Rotate every component's phase by its per-point increment."""
+    for i in range(n):
+        c, s = cs[2 * i], cs[2 * i + 1]
+        dc, ds = cs[2 * n + 2 * i], cs[2 * n + 2 * i + 1]
+        cs[2 * i], cs[2 * i + 1] = c * dc - s * ds, s * dc + c * ds
 
 
 def wave_elevation(components: np.ndarray, t: np.ndarray | float, x: np.ndarray | float,

@@ -512,3 +512,45 @@ def test_wind_gust_protocol_pushes_through_the_air_drag():
     # Peak drag 0.5 rho_a CdA V^2 = 1.8 N on 9 kg for 1 s: millimetres to centimetres.
     assert 1e-3 < rows[0]["gust_peak_deviation_m"] < 0.05
     assert rows[0]["gust_crashed"] == 0.0
+
+
+def test_wave_phase_recurrence_along_the_hull_matches_direct_evaluation():
+    rng = np.random.default_rng(2)
+    comps = waves.sample_components(rng, 0.3, 2.7, 40, 0.4, math.pi / 6)
+    th = np.zeros(physical.PARAM_DIM)
+    off = SL["waves"].start
+    th[off:off + comps.size] = comps.ravel()
+    cs = np.empty(4 * 40)
+    ux, uy, step = math.cos(0.7), math.sin(0.7), 0.05
+    waves.wave_line_start(th, off, 40, 1.3, 0.2, -0.1, ux, uy, step, cs)
+    line, point = np.empty(7), np.empty(7)
+    for j in range(16):
+        if j:
+            waves.wave_line_advance(40, cs)
+        z = -0.3 + 0.01 * j
+        waves.wave_line_point_into(th, off, 40, z, cs, line)
+        waves.wave_point_into(th, off, 40, 1.3, 0.2 + j * step * ux, -0.1 + j * step * uy, z,
+                              point)
+        np.testing.assert_allclose(line, point, rtol=0, atol=1e-13)
+
+
+def test_spec_hydrostatic_stiffnesses():
+    """Section 1 and 8: capsizing moment W BG ~ 15 N m/rad submerged (CoM 0.224 m above the
+    centre of buoyancy), waterplane heave stiffness rho g 2 R L = 942 N/m at half draft."""
+    theta, state = _episode(fill_fraction=0.0)
+    up, tilted = (physical.hydrostatics(np.zeros(1), _deep(theta, state, z=-2.0,
+                                                               attitude=(0.0, a, 0.0)), theta)[0]
+                  for a in (0.0, 0.01))
+    # Buoyancy B acts on the hull axis d_h below O: a pitch of +a moves it to x = -d_h sin(a)
+    # and gives +B d_h sin(a) about O, which increases the pitch (capsizing).
+    slope = (tilted[4] - up[4]) / 0.01
+    weight = PHYSICAL_VEHICLE.dry_mass * G
+    assert slope == pytest.approx(1.007 * weight * HULL.axis_depth, rel=0.01)  # 15.5 N m/rad
+    z_half = HULL.axis_depth  # axis on the surface
+    lo, hi = (physical.hydrostatics(np.zeros(1), _deep(theta, state, z=z_half + dz), theta)[0, 2]
+              for dz in (-0.001, 0.001))
+    solid_scale = theta[0, SL["solid_scale"]]
+    waterplane = 2 * HULL.radius * (HULL.length - 2 * HULL.bay_length * HULL.bay_radius
+                                    / HULL.radius)
+    assert (lo - hi) / 0.002 == pytest.approx(RHO * G * solid_scale * waterplane, rel=1e-3)
+    assert RHO * G * 2 * HULL.radius * HULL.length == pytest.approx(942, abs=1)
