@@ -146,7 +146,7 @@ class TakeoffSimulation:
         """
         idx = np.arange(self.n_envs) if mask is None else np.flatnonzero(mask)
         if idx.size == 0:
-            return self._sensed(task.observe(self.state, self.target, self.prev_action), None)
+            return task.observe(self.state, self.target, self.prev_action)
         draw = sample_episodes(self.scenario, self.vehicle, [rngs[i] for i in idx])
         if self.theta.shape[1] != draw.theta.shape[1]:
             self.theta = np.zeros((self.n_envs, draw.theta.shape[1]))
@@ -172,9 +172,9 @@ class TakeoffSimulation:
         self._noise_pos[idx] = 1
         return obs
 
-    def _sensed(self, obs: np.ndarray, noise: np.ndarray | None) -> np.ndarray:
+    def _sensed(self, obs: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """Apply the model's sensor noise to ``obs`` in place (if it has one)."""
-        if self.model.sense is not None and noise is not None:
+        if self.model.sense is not None:
             self.model.sense(obs, self.theta, noise, self._obs_high)
         return obs
 

@@ -103,7 +103,11 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     (mass ``M + m0 b^t``, inertia ``J + J_Delta(t)``, arm changes
     ``L_Delta(t)``) and unknown velocity-coupling, wave, gust and noise terms
     push the vehicle. The model is the paper's eq. (3)/(12) rewritten with z up
-    (see ``hauq_env.dynamics`` and the README's deviations table).
+    (see ``hauq_env.dynamics`` and the README's deviations table). The
+    ``physical-*`` scenarios replace the lumped terms with a first-principles
+    water exit (``hauq_env.physical``: hull strips against the wave surface,
+    Torricelli-drained bays, added mass, drag, waves, Dryden gusts, rotor lag,
+    sensor noise on the observation).
 
     ## Action Space
 
@@ -130,7 +134,8 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     | 18-21 | previous (clipped) action                     | -1   | 1   | -     |
 
     Only the observation of a terminating (crash) step is clipped to these
-    bounds; ``info`` always carries the true state.
+    bounds (in the physical mode, also a noisy one); ``info`` always carries the
+    true state.
 
     ## Rewards
 
@@ -160,7 +165,9 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
       z below ``z_min`` (-2 m, ``"too_deep"``), speed above ``max_speed``
       (20 m/s) or body rate above ``max_body_rate`` (30 rad/s) (``"overspeed"``),
       or a non-finite state (``"non_finite"``; the last finite state is
-      reported). The reason is in ``info["termination"]`` (``None`` otherwise).
+      reported); in the physical mode also a rotor under the water for more than
+      0.1 s (``"rotor_immersed"``). The reason is in ``info["termination"]``
+      (``None`` otherwise).
     - Truncation: 500 steps (5 s at the default 100 Hz), through the registered
       ``max_episode_steps``.
 
@@ -184,7 +191,9 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Version History
 
-    - v0: initial release (the paper's lumped model, three scenarios).
+    - v0: initial release (the paper's lumped model; the physical mode's scenarios
+      added without changing the paper scenarios' dynamics beyond the 2 ms RK4
+      sub-step, < 3e-8 m of trajectory difference).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": _RENDER_FPS}

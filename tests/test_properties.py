@@ -67,3 +67,40 @@ def test_random_valid_parameters_and_actions_stay_finite(data, scenario, seed, c
         if term or trunc:
             obs, info = env.reset()
             assert np.all(np.isfinite(obs))
+
+
+@st.composite
+def physical_overrides(draw):
+    return {
+        "buoyancy_ratio": draw(st.floats(0.6, 1.4)),
+        "hole_area_front": draw(st.floats(1e-5, 0.01)),
+        "hole_area_rear": draw(st.floats(1e-5, 0.01)),
+        "fill_fraction": draw(st.floats(0.0, 1.0)),
+        "fill_split": draw(st.floats(-1.0, 1.0)),
+        "cross_drag_coefficient": draw(st.floats(0.0, 5.0)),
+        "motor_time_constant_up": draw(st.floats(1e-3, 0.2)),
+        "motor_time_constant_down": draw(st.floats(1e-3, 0.2)),
+        "yaw_coefficient": draw(st.floats(1e-3, 0.1)),
+        "turbulence_w20": draw(st.floats(0.0, 30.0)),
+        "mean_wind_speed": draw(st.floats(0.0, 20.0)),
+        "wind_gust_speed": draw(st.floats(0.0, 30.0)),
+        "water_effect": draw(st.floats(0.0, 1.0)),
+        "attitude_noise_std": draw(st.floats(0.0, 0.5)),
+    }
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data(), scenario=st.sampled_from(["physical", "physical-sea-state-2"]),
+       seed=st.integers(0, 2**31 - 1))
+def test_physical_mode_stays_finite_for_any_valid_parameters(data, scenario, seed):
+    env = gym.make("HAUQTakeoff-v0", scenario=scenario, **data.draw(physical_overrides()))
+    obs, info = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    for _ in range(80):
+        obs, r, term, trunc, info = env.step(rng.uniform(-1.5, 1.5, size=4))
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        assert np.isfinite(r)
+        for key in ("position", "velocity", "water_mass", "rotor_forces", "disturbance"):
+            assert np.all(np.isfinite(info[key])), key
+        if term or trunc:
+            obs, info = env.reset()
