@@ -241,6 +241,19 @@ def _add_point_mass(ma: np.ndarray, mass: float, px: float, py: float, pz: float
 
 
 @njit(**INLINE_OPTIONS)
+def _add_cross_flow_mass(ma: np.ndarray, m0: float, m1: float, m2: float, dh: float) -> None:
+    """``M_A += sum_j m_j (h_y h_y^T + h_z h_z^T)`` for points ``(x_j, 0, -dh)``, with
+    ``h_y = (0, 1, 0, dh, 0, x_j)``, ``h_z = (0, 0, 1, 0, -x_j, 0)`` and the moments
+    ``m0 = sum m_j``, ``m1 = sum m_j x_j``, ``m2 = sum m_j x_j^2``."""
+    entries = ((1, 1, m0), (1, 3, m0 * dh), (1, 5, m1), (3, 3, m0 * dh * dh), (3, 5, m1 * dh),
+               (5, 5, m2), (2, 2, m0), (2, 4, -m1), (4, 4, m2))
+    for a, b, v in entries:
+        ma[6 * a + b] += v
+        if a != b:
+            ma[6 * b + a] += v
+
+
+@njit(**INLINE_OPTIONS)
 def _solve6_into(aug: np.ndarray, out: np.ndarray) -> None:
     """Solve the 6 x 7 augmented system ``aug`` (row-major, SPD left block) in place."""
     for k in range(6):
@@ -348,6 +361,7 @@ def _derivative_into(
     fx = fy = fz = 0.0  # body force on O [N]
     mx = my = mz = 0.0  # body moment about O [N m]
     ssum = 0.0
+    mc0 = mc1 = mc2 = 0.0  # cross-flow added mass and its first and second x moments
     urx = ury = urz = 0.0  # s-weighted relative flow
     awx_s = 0.0
     uwbx = uwby = uwbz = 0.0  # s-weighted water velocity (body)
@@ -429,8 +443,9 @@ def _derivative_into(
             mx += t0
             my += t1
             mz += t2
-            _add_point_mass(ma, mc, xj, 0.0, -dh, 0.0, 1.0, 0.0)
-            _add_point_mass(ma, mc, xj, 0.0, -dh, 0.0, 0.0, 1.0)
+            mc0 += mc
+            mc1 += mc * xj
+            mc2 += mc * xj * xj
     sbar = ssum / n_strips
     if ssum > 0.0:
         urx, ury, urz = urx / ssum, ury / ssum, urz / ssum
@@ -442,6 +457,9 @@ def _derivative_into(
         fax = fa + mass_a * awx_s
         fx += fax
         my += -dh * fax
+        # Cross-flow added mass of the strips at (x_j, 0, -dh), summed by moments of x_j:
+        # sum_j m_j h h^T for the body y and z directions (h = [d, p x d]).
+        _add_cross_flow_mass(ma, mc0, mc1, mc2, dh)
         _add_point_mass(ma, mass_a, 0.0, 0.0, -dh, 1.0, 0.0, 0.0)
         # linear damping
         kl = -th[_DLIN] * sbar
