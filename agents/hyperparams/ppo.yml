@@ -3,7 +3,7 @@
 # Loaded with yaml.safe_load; activation_fn is a name from agents.config.ACTIVATIONS.
 HAUQTakeoff-v0:
   n_envs: 32
-  n_timesteps: 5000000
+  n_timesteps: 3000000
   normalize:
     norm_obs: true
     norm_reward: true
@@ -22,6 +22,8 @@ HAUQTakeoff-v0:
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.0
+  # An entropy bonus: without it seed 1 stayed in a hover 0.3 m off target for 6 M steps;
+  # with it seeds 0, 1, 2 (and 3) pass 90 % held-out success by 2 M (README).
+  ent_coef: 0.005
   vf_coef: 0.5
   max_grad_norm: 0.5

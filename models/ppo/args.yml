@@ -1,13 +1,14 @@
 algo: ppo
-total_timesteps: null
+total_timesteps: 3000000
 n_envs: null
-seed: 0
+seed: 2
 scenario: randomized
-run_dir: runs/ppo/exp1
+run_dir: runs/ppo/s2_ent005
 resume: null
 device: cpu
 hyperparams: null
-set: []
+set:
+- ent_coef=0.005
 progress: false
 force: true
 threads: 1

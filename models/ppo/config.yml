@@ -3,7 +3,7 @@ env_id: HAUQTakeoff-v0
 scenario: randomized
 hyperparams:
   n_envs: 32
-  n_timesteps: 5000000
+  n_timesteps: 3000000
   normalize:
     norm_obs: true
     norm_reward: true
@@ -26,6 +26,6 @@ hyperparams:
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.0
+  ent_coef: 0.005
   vf_coef: 0.5
   max_grad_norm: 0.5
