@@ -159,6 +159,22 @@ def wave_elevation_at(th: np.ndarray, off: int, n: int, t: float, px: float, py:
 
 
 @njit(**INLINE_OPTIONS)
+def _add_component_kinematics(th: np.ndarray, c: int, zs: float, cs: float, sn: float,
+                              out: np.ndarray) -> None:
+    """Add component ``c``'s orbital velocity and acceleration at stretched depth ``zs``
+    (``cs, sn``: cosine and sine of its phase) to ``out[1:7]``."""
+    a, w, kk = th[c], th[c + 1], th[c + 2]
+    decay = a * w * math.exp(kk * zs)
+    uh, duh = decay * cs, decay * w * sn
+    out[1] += uh * th[c + 3]
+    out[2] += uh * th[c + 4]
+    out[3] += decay * sn
+    out[4] += duh * th[c + 3]
+    out[5] += duh * th[c + 4]
+    out[6] -= decay * w * cs
+
+
+@njit(**INLINE_OPTIONS)
 def wave_point_into(th: np.ndarray, off: int, n: int, t: float, px: float, py: float,
                     pz: float, out: np.ndarray) -> None:
     """Elevation, orbital velocity and acceleration at a world point.
@@ -176,17 +192,8 @@ def wave_point_into(th: np.ndarray, off: int, n: int, t: float, px: float, py: f
         a = th[c]
         if a == 0.0:
             continue
-        w, kk = th[c + 1], th[c + 2]
-        arg = kk * (px * th[c + 3] + py * th[c + 4]) - w * t + th[c + 5]
-        decay = a * w * math.exp(kk * zs)
-        cs, sn = math.cos(arg), math.sin(arg)
-        uh, duh = decay * cs, decay * w * sn
-        out[1] += uh * th[c + 3]
-        out[2] += uh * th[c + 4]
-        out[3] += decay * sn
-        out[4] += duh * th[c + 3]
-        out[5] += duh * th[c + 4]
-        out[6] -= decay * w * cs
+        arg = th[c + 2] * (px * th[c + 3] + py * th[c + 4]) - th[c + 1] * t + th[c + 5]
+        _add_component_kinematics(th, c, zs, math.cos(arg), math.sin(arg), out)
 
 
 @njit(**INLINE_OPTIONS)
@@ -224,16 +231,7 @@ def wave_line_point_into(th: np.ndarray, off: int, n: int, pz: float, cs: np.nda
         a = th[c]
         if a == 0.0:
             continue
-        w, kk = th[c + 1], th[c + 2]
-        decay = a * w * math.exp(kk * zs)
-        cs_, sn = cs[2 * i], cs[2 * i + 1]
-        uh, duh = decay * cs_, decay * w * sn
-        out[1] += uh * th[c + 3]
-        out[2] += uh * th[c + 4]
-        out[3] += decay * sn
-        out[4] += duh * th[c + 3]
-        out[5] += duh * th[c + 4]
-        out[6] -= decay * w * cs_
+        _add_component_kinematics(th, c, zs, cs[2 * i], cs[2 * i + 1], out)
 
 
 @njit(**INLINE_OPTIONS)
