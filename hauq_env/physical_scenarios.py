@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -134,11 +134,14 @@ class PhysicalScenarioConfig(DistributionConfig):
             rate_noise_std [rad/s]: white sensor noise on the observation.
         start_position: initial position of the dry centre of mass [m].
         start_attitude: roll, pitch, yaw [rad]. target: [m].
+        hull: the fixed geometry and constants (:class:`HullParams`; not drawn), e.g.
+            ``gym.make(..., scenario="physical", hull=HullParams(n_strips=32))``.
     """
 
     SCALAR_RANGES: ClassVar[dict[str, tuple[float, float, bool, bool]]] = _SCALAR_RANGES
     VECTOR_FIELDS: ClassVar[tuple[str, ...]] = _VECTOR_FIELDS
     DIRECTION_FIELDS: ClassVar[tuple[str, ...]] = _DIRECTION_FIELDS
+    FIXED_FIELDS: ClassVar[dict[str, type]] = {"hull": HullParams}
     DISTURBANCES_OFF: ClassVar[dict[str, Any]] = {
         "significant_wave_height": 0.0,
         "turbulence_w20": 0.0,
@@ -187,6 +190,7 @@ class PhysicalScenarioConfig(DistributionConfig):
     start_position: Vector = (0.0, 0.0, -0.5)
     start_attitude: Vector = (0.0, 0.0, 0.0)
     target: Vector = (0.0, 0.0, 0.5)
+    hull: HullParams = field(default_factory=HullParams)
     #: Number of wave components (fixed per scenario, not drawn).
     wave_components: ClassVar[int] = 40
 
@@ -207,13 +211,13 @@ class PhysicalScenarioConfig(DistributionConfig):
         ``max_water_mass`` (what controllers are told)."""
         rho = self.water_density
         top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform)) else float(rho)
-        bays = 2.0 * HullParams().bay_volume * top
+        bays = 2.0 * self.hull.bay_volume * top
         check_range("max_water_mass", vehicle.max_water_mass, 0.999 * bays)
 
-    def sample(self, vehicle: VehicleParams, rngs: Sequence[np.random.Generator],
-               hull: HullParams | None = None) -> EpisodeDraw:
+    def sample(self, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
+               ) -> EpisodeDraw:
         """One episode per generator (see :func:`hauq_env.scenarios.sample_episodes`)."""
-        return _sample_physical(self, vehicle, hull or HullParams(), rngs)
+        return _sample_physical(self, vehicle, self.hull, rngs)
 
 
 def _sample_physical(config: PhysicalScenarioConfig, vehicle: VehicleParams, hull: HullParams,

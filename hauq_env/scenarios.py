@@ -195,8 +195,14 @@ class DistributionConfig:
     VECTOR_FIELDS: ClassVar[tuple[str, ...]] = ()
     DIRECTION_FIELDS: ClassVar[tuple[str, ...]] = ()
     DISTURBANCES_OFF: ClassVar[dict[str, Any]] = {}
+    #: Fields that hold a fixed parameter object (not drawn, not in the record), with the
+    #: class they must be an instance of (a dict of its fields is converted).
+    FIXED_FIELDS: ClassVar[dict[str, type]] = {}
 
     def _check_fields(self) -> None:
+        for name, cls in self.FIXED_FIELDS.items():
+            if not isinstance(getattr(self, name), cls):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a {cls.__name__}")
         for name, (lo, hi, li, hi_incl) in self.SCALAR_RANGES.items():
             value = getattr(self, name)
             if isinstance(value, (Uniform, LogUniform)):
@@ -220,8 +226,9 @@ class DistributionConfig:
 
     @classmethod
     def field_names(cls) -> list[str]:
-        """Names of the per-episode fields (all but ``name``)."""
-        return [f.name for f in dataclasses.fields(cls) if f.name != "name"]
+        """Names of the per-episode fields (all but ``name`` and the fixed ones)."""
+        return [f.name for f in dataclasses.fields(cls)
+                if f.name != "name" and f.name not in cls.FIXED_FIELDS]
 
     def with_overrides(self, **overrides: Any) -> Any:
         """A copy with fields replaced.
@@ -237,10 +244,18 @@ class DistributionConfig:
         names = self.field_names()
         changes: dict[str, Any] = {}
         for key, value in overrides.items():
+            if key in self.FIXED_FIELDS:
+                cls = self.FIXED_FIELDS[key]
+                if isinstance(value, dict):
+                    value = cls(**value)
+                if not isinstance(value, cls):
+                    raise ValueError(f"{key}={value!r} must be a {cls.__name__} or a dict of "
+                                     "its fields")
+                changes[key] = value
+                continue
             if key not in names:
-                raise ValueError(
-                    f"unknown scenario parameter {key!r}; valid names: {', '.join(names)}"
-                )
+                valid = ", ".join([*names, *self.FIXED_FIELDS])
+                raise ValueError(f"unknown scenario parameter {key!r}; valid names: {valid}")
             changes[key] = _coerce(key, value, getattr(self, key), key in self.VECTOR_FIELDS)
         return dataclasses.replace(self, **changes)
 

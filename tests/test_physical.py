@@ -554,3 +554,21 @@ def test_spec_hydrostatic_stiffnesses():
                                     / HULL.radius)
     assert (lo - hi) / 0.002 == pytest.approx(RHO * G * solid_scale * waterplane, rel=1e-3)
     assert RHO * G * 2 * HULL.radius * HULL.length == pytest.approx(942, abs=1)
+
+
+@pytest.mark.parametrize("n_strips", [8, 32])
+def test_hull_parameters_pass_through_the_env(n_strips):
+    """``hull=HullParams(...)`` (or a dict) reaches the physics; the strip count changes
+    the discretisation, not the submerged buoyancy."""
+    env = gym.make("HAUQTakeoff-v0", scenario="physical-calm", hull={"n_strips": n_strips})
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    assert sim.theta[0, SL["n_strips"]] == n_strips
+    x = _deep(sim.theta, sim.state)
+    wrench = physical.hydrostatics(np.zeros(1), x, sim.theta)[0]
+    assert wrench[2] == pytest.approx(RHO * G * (1.007 * 7.0 / RHO + 2 * HULL.bay_volume),
+                                      rel=1e-12)
+    with pytest.raises(ValueError, match="hull=3 must be a HullParams"):
+        gym.make("HAUQTakeoff-v0", scenario="physical", hull=3)
+    with pytest.raises(ValueError, match="n_strips=1 is outside"):
+        gym.make("HAUQTakeoff-v0", scenario="physical", hull={"n_strips": 1})
