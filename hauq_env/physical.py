@@ -117,6 +117,7 @@ _LAYOUT = (
     ("discharge_coefficient", 1), ("hole_area", 2), ("drain_smoothing", 1),
     ("motor_tau_up", 1), ("motor_tau_down", 1), ("immersion_band", 1), ("water_effect", 1),
     ("rotor_radius", 1), ("max_immersion_time", 1), ("min_section_cos", 1),
+    ("added_mass_rate", 1),
     ("mean_wind", 2), ("wind_axis", 2), ("turbulence_sigma", 3), ("turbulence_length", 3),
     ("wind_gust_speed", 1), ("wind_gust_direction", 3), ("wind_gust_start", 1),
     ("wind_gust_duration", 1),
@@ -157,6 +158,7 @@ _WG_V, _WG_D, _WG_T0, _WG_T = (_c(k) for k in (
 _GP_A, _GP_D, _GP_T0, _GP_T = (_c(k) for k in (
     "gust_pulse_amplitude", "gust_pulse_direction", "gust_pulse_start", "gust_pulse_duration"))
 _SENS, _CREST, _NW, _WAVES = (_c(k) for k in ("sensor_std", "crest_bound", "n_waves", "waves"))
+_MDOT = _c("added_mass_rate")
 
 #: Standard normal draws per env and control step: 3 Dryden, then 12 sensor noise
 #: (position, velocity, attitude, body rates).
@@ -362,6 +364,7 @@ def _derivative_into(
     mx = my = mz = 0.0  # body moment about O [N m]
     ssum = 0.0
     mc0 = mc1 = mc2 = 0.0  # cross-flow added mass and its first and second x moments
+    sdot_sum = 0.0  # sum of the strips' submerged-fraction rates (exit term)
     urx = ury = urz = 0.0  # s-weighted relative flow
     awx_s = 0.0
     uwbx = uwby = uwbz = 0.0  # s-weighted water velocity (body)
@@ -387,7 +390,7 @@ def _derivative_into(
             pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
             wave_line_point_into(th, _WAVES, n_waves, pwz, phases, wave)
             yj = (wave[0] - pwz) / cth
-            ae, m1e, _ = segment_area_into(yj, radius)
+            ae, m1e, dae = segment_area_into(yj, radius)
             if ae == 0.0:
                 continue
             lo, hi = xj - 0.5 * dxs, xj + 0.5 * dxs
@@ -436,6 +439,16 @@ def _derivative_into(
             sfx = fvol * awbx
             sfy = kd * uy + (fvol + mc) * awby
             sfz = kd * uz + (fvol + mc) * awbz
+            if th[_MDOT] != 0.0:
+                # Exit term -m_A' nu_r: m_c' = k_c rho dx A'(y) y', y' = (w - z') / c_theta
+                # with w the water's and z' the strip's vertical speed (world).
+                zdot = (r[2, 0] * (vbx + cwx) + r[2, 1] * (vby + cwy)
+                        + r[2, 2] * (vbz + cwz))
+                sdot = dae * (wave[3] - zdot) / cth / area_full
+                mdot = th[_KC] * rho * area_full * dxs * sdot
+                sfy -= mdot * uy
+                sfz -= mdot * uz
+                sdot_sum += sdot
             fx += sfx
             fy += sfy
             fz += sfz
@@ -455,6 +468,8 @@ def _derivative_into(
         fa = -0.5 * rho * th[_CDA] * area_full * sbar * abs(urx) * urx
         mass_a = th[_KA] * rho * area_full * th[_L] * sbar
         fax = fa + mass_a * awx_s
+        if th[_MDOT] != 0.0:  # axial part of the exit term
+            fax -= th[_KA] * rho * area_full * th[_L] * (sdot_sum / n_strips) * urx
         fx += fax
         my += -dh * fax
         # Cross-flow added mass of the strips at (x_j, 0, -dh), summed by moments of x_j:

@@ -55,6 +55,8 @@ class HullParams:
             episode [s].
         min_section_cos: floor of c_theta, the cosine that converts vertical
             distances into section-plane ones [-].
+        added_mass_rate: include the exit term ``-m_A' nu_r`` of the changing added
+            mass (the spec leaves it off by default).
     """
 
     radius: float = 0.06
@@ -76,6 +78,7 @@ class HullParams:
     rotor_radius: float = 0.2
     max_immersion_time: float = 0.1
     min_section_cos: float = 0.2
+    added_mass_rate: bool = False
 
     def __post_init__(self) -> None:
         pos = {"low_inclusive": False}
@@ -98,6 +101,8 @@ class HullParams:
         check_range("rotor_radius", self.rotor_radius, 0.0, 1.0, **pos)
         check_range("max_immersion_time", self.max_immersion_time, 0.0, **pos)
         check_range("min_section_cos", self.min_section_cos, 0.0, 1.0, **pos)
+        if not isinstance(self.added_mass_rate, bool):
+            raise ValueError(f"added_mass_rate={self.added_mass_rate!r} must be True or False")
 
     @property
     def envelope_volume(self) -> float:

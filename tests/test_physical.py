@@ -572,3 +572,20 @@ def test_hull_parameters_pass_through_the_env(n_strips):
         gym.make("HAUQTakeoff-v0", scenario="physical", hull=3)
     with pytest.raises(ValueError, match="n_strips=1 is outside"):
         gym.make("HAUQTakeoff-v0", scenario="physical", hull={"n_strips": 1})
+
+
+def test_exit_term_of_the_changing_added_mass():
+    """hull.added_mass_rate adds -m_A' nu: a level hull leaving calm water at 0.5 m/s with its
+    axis on the surface loses cross-flow added mass at rho (2R) L * 0.5 kg/s, a 24 N push."""
+    def generalised_force(flag: bool) -> np.ndarray:
+        theta, state = _episode(hull=HullParams(added_mass_rate=flag))
+        x = _deep(theta, state, z=HULL.axis_depth)
+        x[0, physical.VEL] = (0.0, 0.0, 0.5)
+        x[0, physical.ROTORS] = 0.0
+        d = physical.state_derivative(np.zeros(1), x, np.zeros((1, 4)), theta, _noise())
+        mm = physical.mass_matrix(np.zeros(1), x, theta)[0]
+        return mm @ np.concatenate([d[0, physical.VEL], d[0, physical.RATE]])  # level, w = 0
+
+    push = generalised_force(True) - generalised_force(False)
+    expected = RHO * 2 * HULL.radius * HULL.length * 0.5 * 0.5
+    np.testing.assert_allclose(push, [0, 0, expected, 0, 0, 0], atol=1e-9)
