@@ -36,10 +36,11 @@ velocity of ``O``) with the bay volumes, the rotor forces, the Dryden state and
 the rotor-immersion timer; the last two change only between control steps
 (:func:`after_step`).
 
-Not modelled (documented in the README): the jet thrust of the draining water,
-``c'`` terms of the moving water, the ``m_A'`` exit term (off, as the spec
-recommends), the acceleration-dependent ``g_eff`` of the drainage, sensor
-latency and dropouts.
+The exit term ``-m_A' nu_r`` of the changing added mass is optional
+(``HullParams.added_mass_rate``, off by default as the spec recommends). Not
+modelled (documented in the README): the jet thrust of the draining water,
+``c'`` terms of the moving water, the acceleration-dependent ``g_eff`` of the
+drainage, sensor latency and dropouts.
 """
 
 from __future__ import annotations
