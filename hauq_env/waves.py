@@ -15,9 +15,12 @@ Wheeler-type stretching ``z' = min(z - eta, 0)``::
     u_h = sum a omega e^{k z'} cos(theta),    w = sum a omega e^{k z'} sin(theta)
     du_h/dt = sum a omega^2 e^{k z'} sin(theta),   dw/dt = -sum a omega^2 e^{k z'} cos(theta)
 
-Drawing the components uses the caller's generator (the env's ``np_random``);
-:func:`wave_point_into` is the compiled kernel the dynamics call at every
-stage time.
+Drawing the components uses the caller's generator (the env's ``np_random``).
+The dynamics evaluate the hull's strips with :func:`wave_line_start`,
+:func:`wave_line_point_into` and :func:`wave_line_advance` (phases advanced by a
+rotation along the hull) and single points (bays, rotors) with
+:func:`wave_elevation_at`; :func:`wave_point_into` is the direct per-point form
+they are tested against.
 """
 
 from __future__ import annotations
