@@ -5,8 +5,9 @@ Every policy follows stable-baselines3's protocol
 (action, state)`` and sees only the env's observation and the nominal model.
 
 Registry (:data:`POLICIES`): ``dob`` (the paper's controller), its ablations and
-paper-literal variants, ``pid`` (cascaded PID), ``zero`` (all rotors off) and
-``random`` (uniform actions), the last two as sanity floors.
+paper-literal variants, ``dob-physical`` (its redesign for the physical mode), ``pid``
+(cascaded PID), ``zero`` (all rotors off) and ``random`` (uniform actions), the last two
+as sanity floors.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from baselines.common import Controller, NominalModel
-from baselines.dob import LAG_AWARE_DOB_GAINS, DOBController, DOBGains
+from baselines.dob import PHYSICAL_DOB_GAINS, DOBController, DOBGains
 from baselines.pid import PIDController, PIDGains
 
 __all__ = [
@@ -75,7 +76,7 @@ POLICIES: dict[str, Callable[..., Any]] = {
     "dob-printed-gains": _dob(printed_observer_gains=True),
     "dob-literal-basis": _dob(literal_basis=True),
     "dob-step-reference": _dob(reference_duration=0.0),
-    "dob-lag-aware": lambda model, **_: DOBController(model, LAG_AWARE_DOB_GAINS),
+    "dob-physical": lambda model, **_: DOBController(model, PHYSICAL_DOB_GAINS),
     "pid": lambda model, **_: PIDController(model),
     "zero": lambda model, **_: ZeroPolicy(model),
     "random": lambda model, seed=0, **_: RandomPolicy(model, seed),

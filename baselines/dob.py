@@ -66,6 +66,7 @@ from hauq_env.params import check_range
 __all__ = [
     "DOBGains",
     "DOBController",
+    "PHYSICAL_DOB_GAINS",
     "PRINTED_OBSERVER_GAINS",
     "bandwidth_gains",
     "observer_matrix",
@@ -239,13 +240,24 @@ class DOBGains:
         return bandwidth_gains(self.observer_bandwidth)
 
 
-#: ``dob-lag-aware``: the variant that survived the physical mode best in this work
-#: (README, "Physical mode"; it survives, but settles poorly). The observer predicts with
-#: a 35 ms first-order rotor lag (mid-range of the mode's 20-50 ms), the attitude adaptive
-#: law is off (it estimates the same lumped torque as the observer and winds up on sensor
-#: noise), and the attitude and observer bandwidths are lowered towards 1/(2 tau) = 14 rad/s.
-LAG_AWARE_DOB_GAINS = DOBGains(actuator_time_constant=0.035, gamma_attitude=0.0, a1=10.0,
-                              a2=15.0, observer_bandwidth=15.0)
+#: ``dob-physical``: the paper's controller redesigned for the physical mode (README,
+#: "Physical mode"), the smallest change that flies it; every change is a design
+#: decision made from nominal knowledge (rotor lag range, inertia range), none reads
+#: the simulator:
+#:
+#: - the observer predicts with a 35 ms first-order rotor lag (the middle of the mode's
+#:   20-50 ms; with ideal rotors in its model the loop is unstable for every lag);
+#: - attitude poles lowered to a1 = a2 = 5 rad/s and the observer raised to 50 rad/s:
+#:   :func:`baselines.loop_analysis.pitch_decay_rate` finds the paper's gains unstable
+#:   at any lag of 20-50 ms, these stable for true/nominal inertia 1-5 (the submerged
+#:   hull's pitch inertia is ~3.7x the dry one) and every lag of the range;
+#: - no attitude adaptive law (it estimates the same lumped torque as the observer and
+#:   winds up on sensor noise);
+#: - position gains K1 = 3, K2 = 6 (the position loop must stay below the slower
+#:   attitude loop), and a 10x smaller leak k3 = 1e-4 (the steady height offset of the
+#:   bias estimate is about k3 Omega_hat / K1).
+PHYSICAL_DOB_GAINS = DOBGains(actuator_time_constant=0.035, gamma_attitude=0.0, a1=5.0,
+                              a2=5.0, observer_bandwidth=50.0, k1=3.0, k2=6.0, k3=1e-4)
 
 
 class DOBController(Controller):
@@ -296,6 +308,7 @@ class DOBController(Controller):
         self._prev_euler = np.zeros((n, 3))
         self._prev_b_hat = np.zeros((n, 3))
         self._dist_hat = np.zeros((n, 3))
+        self._lag_torque = np.zeros((n, 3))
         self._f_hat = np.zeros((n, 4))
 
     def _start(self, rows: np.ndarray, obs: Observation) -> None:
@@ -309,6 +322,7 @@ class DOBController(Controller):
         rate = np.einsum("nij,nj->ni", euler_rate_matrix(euler), obs.rates[rows])
         self._xobs[rows, :, 0] = rate
         self._dist_hat[rows] = 0.0
+        self._lag_torque[rows] = 0.0
         self._f_hat[rows] = 0.0
 
     def _nominal_euler_acc(self, euler, w, forces_torque, e_mat, e_rate):
@@ -384,10 +398,15 @@ class DOBController(Controller):
                             + self._gain_a * wb[:, :, None] * e_z[:, None, :])
 
         forces = self._allocate_forces(thrust, torque)
+        if g.use_observer and g.actuator_time_constant > 0.0:  # modelled state minus command
+            self._lag_torque = self._applied_torque(self._f_hat - forces)
         self._prev_euler, self._prev_w, self._prev_b_hat = euler, w.copy(), b_hat
-        # Lumped torque estimate (body frame, N m), for scoring against the truth.
+        # Lumped torque estimate (body frame, N m), for scoring against the truth, which
+        # is relative to ideal rotors at the step's start: the torque the modelled lag
+        # takes from this command is part of it.
         lumped = b_hat + delta_hat
-        self._dist_hat = np.linalg.solve(e_mat, lumped[..., None])[..., 0] @ self._j.T
+        self._dist_hat = (np.linalg.solve(e_mat, lumped[..., None])[..., 0] @ self._j.T
+                          + self._lag_torque)
         self._cmd = cmd
         self._k += 1
         return forces
@@ -398,7 +417,9 @@ class DOBController(Controller):
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         """``attitude_command`` (n, 3) [rad] and ``disturbance_estimate`` (n, 3): the
-        lumped body torque the controller compensated in its last step [N m]."""
+        lumped body torque the controller compensated in its last step [N m], relative
+        to ideal rotors like the env's ``info["disturbance"]`` (with a rotor-lag model,
+        the torque its modelled lag takes from the command is included)."""
         return {"attitude_command": self._cmd.copy(),
                 "disturbance_estimate": self._dist_hat.copy()}
 
