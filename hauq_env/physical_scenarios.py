@@ -12,7 +12,10 @@
 - ``"physical-sea-state-1"``: ``physical`` on a JONSWAP sea of Hs 0.05-0.1 m.
 - ``"physical-sea-state-2"``: Hs 0.1-0.3 m with the hover target raised to
   1.2 m so the hull clears the crests (the spec's P(crest > 0.22 m) is 0.22 per
-  wave at the paper's 0.5 m).
+  wave at the paper's 0.5 m), and the start 0.1 m shallower (centre of mass at
+  -0.4 m, hull still under the troughs): from the paper's -0.5 m the rotors sit
+  only 0.13 m above the mean water and a crest drowns them before any policy can
+  act in about 9 % of the episodes (ended at 0.11 s, whatever the policy).
 - ``"physical-gusty"``: ``physical`` with Dryden "light" turbulence (W20 = 15 kt)
   and a mean wind of up to 3 m/s.
 - ``"physical-asymmetric-drainage"``: front holes 25-30 cm^2, rear 3-4 cm^2: the
@@ -324,18 +327,21 @@ def _physical() -> PhysicalScenarioConfig:
     )
 
 
-def _sea_state(hs: Uniform, target_z: float, name: str) -> PhysicalScenarioConfig:
+def _sea_state(hs: Uniform, target_z: float, name: str, start_z: float = -0.5
+               ) -> PhysicalScenarioConfig:
     return replace(
         _physical(), name=name, water_density=1025.0, significant_wave_height=hs,
         peak_period_ratio=Uniform(3.6, 5.0), wave_heading=Uniform(0.0, 2.0 * math.pi),
-        target=(0.0, 0.0, target_z))
+        target=(0.0, 0.0, target_z),
+        start_position=UniformVector((-0.05, -0.05, start_z - 0.05), (0.05, 0.05, start_z + 0.05)))
 
 
 PHYSICAL_SCENARIOS = {
     "physical": _physical,
     "physical-calm": lambda: PhysicalScenarioConfig(name="physical-calm"),
     "physical-sea-state-1": lambda: _sea_state(Uniform(0.05, 0.1), 0.5, "physical-sea-state-1"),
-    "physical-sea-state-2": lambda: _sea_state(Uniform(0.1, 0.3), 1.2, "physical-sea-state-2"),
+    "physical-sea-state-2": lambda: _sea_state(Uniform(0.1, 0.3), 1.2, "physical-sea-state-2",
+                                               start_z=-0.4),
     "physical-gusty": lambda: replace(_physical(), name="physical-gusty",
                                       turbulence_w20=_LIGHT, mean_wind_speed=Uniform(0.0, 3.0)),
     "physical-asymmetric-drainage": lambda: replace(

@@ -484,6 +484,24 @@ def test_dob_needs_the_rotor_lag_in_its_observer():
     assert np.abs(aware.position[-50:] - aware.target).max() < 0.02
 
 
+def test_no_sea_state_2_episode_is_lost_before_the_policy_can_act():
+    """From the paper's -0.5 m start a crest drowned the rotors (0.13 m above the mean
+    water) within 0.11 s in ~9 % of the episodes, whatever the policy; the scenario
+    starts 0.1 m shallower so that no draw is decided before the first climb."""
+    from baselines import NominalModel
+    from baselines.pid import PIDController
+    from hauq_env.evaluation import run_episodes
+
+    def make(i):
+        return gym.make("HAUQTakeoff-v0", scenario="physical-sea-state-2")
+
+    trajectories = run_episodes(PIDController(NominalModel.from_env(make(0))), make,
+                                list(range(40)))
+    assert min(t.time[-1] for t in trajectories) > 1.0
+    starts = [t.start[2] for t in trajectories]
+    assert -0.45 <= min(starts) and max(starts) <= -0.35
+
+
 def test_the_same_code_runs_without_numba():
     """NUMBA_DISABLE_JIT=1 runs every kernel as plain Python (benchmarks/env_throughput.py)."""
     import os
