@@ -241,9 +241,9 @@ class DOBGains:
 
 
 #: ``dob-physical``: the paper's controller redesigned for the physical mode (README,
-#: "Physical mode"), the smallest change that flies it; every change is a design
-#: decision made from nominal knowledge (rotor lag range, inertia range), none reads
-#: the simulator:
+#: "Physical mode"), the smallest change found that flies it; each change is a design
+#: decision from nominal knowledge (the rotor-lag range, the inertia range), none reads
+#: the simulator (``benchmarks/physical_dob.py`` undoes them one at a time):
 #:
 #: - the observer predicts with a 35 ms first-order rotor lag (the middle of the mode's
 #:   20-50 ms; with ideal rotors in its model the loop is unstable for every lag);
@@ -251,13 +251,11 @@ class DOBGains:
 #:   :func:`baselines.loop_analysis.pitch_decay_rate` finds the paper's gains unstable
 #:   at any lag of 20-50 ms, these stable for true/nominal inertia 1-5 (the submerged
 #:   hull's pitch inertia is ~3.7x the dry one) and every lag of the range;
-#: - no attitude adaptive law (it estimates the same lumped torque as the observer and
-#:   winds up on sensor noise);
 #: - position gains K1 = 3, K2 = 6 (the position loop must stay below the slower
 #:   attitude loop), and a 10x smaller leak k3 = 1e-4 (the steady height offset of the
-#:   bias estimate is about k3 Omega_hat / K1).
-PHYSICAL_DOB_GAINS = DOBGains(actuator_time_constant=0.035, gamma_attitude=0.0, a1=5.0,
-                              a2=5.0, observer_bandwidth=50.0, k1=3.0, k2=6.0, k3=1e-4)
+#:   bias estimate is about k3 Omega_hat / K1: ~1 cm with the paper's leak).
+PHYSICAL_DOB_GAINS = DOBGains(actuator_time_constant=0.035, a1=5.0, a2=5.0,
+                              observer_bandwidth=50.0, k1=3.0, k2=6.0, k3=1e-4)
 
 
 class DOBController(Controller):

@@ -1,6 +1,7 @@
-"""Why the DOB controller (tuned on the paper scenarios) fails in the physical mode:
-survival of seeded take-offs for controller ablations and for the physical effects
-switched off one at a time.
+"""Why the DOB controller (tuned on the paper scenarios) fails in the physical mode,
+and what its redesign ``dob-physical`` needs: survival (and success) of seeded
+take-offs for controller ablations, for the physical effects switched off one at a
+time, and for ``dob-physical`` with each of its changes undone.
 
     python benchmarks/physical_dob.py                      # 20 episodes of "physical"
     python benchmarks/physical_dob.py --episodes 50 --scenario physical-asymmetric-drainage
@@ -9,13 +10,15 @@ switched off one at a time.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 import gymnasium as gym
 
 import hauq_env
 from baselines import NominalModel
-from baselines.dob import DOBController, DOBGains
+from baselines.dob import PHYSICAL_DOB_GAINS, DOBController, DOBGains
 from baselines.pid import PIDController
+from hauq_env import metrics
 from hauq_env.evaluation import run_episodes
 
 NOISE_OFF = {"position_noise_std": 0.0, "velocity_noise_std": 0.0, "attitude_noise_std": 0.0,
@@ -34,7 +37,7 @@ CASES: dict[str, tuple[dict, dict]] = {
     "observer predicts a 35 ms rotor lag": ({"actuator_time_constant": 0.035}, {}),
     "lag-aware, no attitude adaptation": ({"actuator_time_constant": 0.035,
                                            "gamma_attitude": 0.0}, {}),
-    "dob-lag-aware (lag-aware, softer, no attitude adaptation)": (
+    "lag-aware, softer, no attitude adaptation": (
         {"actuator_time_constant": 0.035, "gamma_attitude": 0.0, "a1": 10.0, "a2": 15.0,
          "observer_bandwidth": 15.0}, {}),
     "env: sensor noise off": ({}, NOISE_OFF),
@@ -45,11 +48,26 @@ CASES: dict[str, tuple[dict, dict]] = {
 }
 
 
-def survival(policy, scenario: str, episodes: int, overrides: dict) -> int:
+#: label -> the DOBGains fields of dob-physical put back to the paper tuning (or, for
+#: the attitude adaptation it keeps, switched off).
+UNDONE: dict[str, dict] = {
+    "dob-physical": {},
+    "  observer without the rotor lag": {"actuator_time_constant": 0.0},
+    "  attitude adaptation off": {"gamma_attitude": 0.0},
+    "  paper attitude/observer gains (a1=a2=20, w_o=30)": {"a1": 20.0, "a2": 20.0,
+                                                          "observer_bandwidth": 30.0},
+    "  paper position gains (K1=6, K2=12)": {"k1": 6.0, "k2": 12.0},
+    "  paper leak k3 = 1e-3": {"k3": DOBGains().k3},
+}
+
+
+def survival(policy, scenario: str, episodes: int, overrides: dict) -> tuple[int, int]:
+    """(survived, succeeded) of seeded episodes 0 .. episodes - 1."""
     trajectories = run_episodes(
         policy, lambda i: gym.make(hauq_env.ENV_ID, scenario=scenario, **overrides),
         list(range(episodes)))
-    return sum(not t.terminated for t in trajectories)
+    ok = sum(not t.terminated for t in trajectories)
+    return ok, sum(int(metrics.episode_metrics(t)["success"]) for t in trajectories)
 
 
 def main() -> None:
@@ -58,13 +76,17 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=20)
     args = p.parse_args()
     model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
-    print(f"survived / {args.episodes} seeded episodes of {args.scenario!r}")
-    ok = survival(PIDController(model), args.scenario, args.episodes, {})
-    print(f"  {'PID (reference)':58s} {ok:3d}")
+    print(f"survived, succeeded / {args.episodes} seeded episodes of {args.scenario!r}")
+    ok, won = survival(PIDController(model), args.scenario, args.episodes, {})
+    print(f"  {'PID (reference)':58s} {ok:3d} {won:3d}")
     for label, (gains, overrides) in CASES.items():
-        ok = survival(DOBController(model, DOBGains(**gains)), args.scenario, args.episodes,
-                         overrides)
-        print(f"  {label:58s} {ok:3d}", flush=True)
+        ok, won = survival(DOBController(model, DOBGains(**gains)), args.scenario,
+                           args.episodes, overrides)
+        print(f"  {label:58s} {ok:3d} {won:3d}", flush=True)
+    for label, back in UNDONE.items():
+        gains = replace(PHYSICAL_DOB_GAINS, **back)
+        ok, won = survival(DOBController(model, gains), args.scenario, args.episodes, {})
+        print(f"  {label:58s} {ok:3d} {won:3d}", flush=True)
 
 
 if __name__ == "__main__":
