@@ -55,6 +55,12 @@ def test_dob_physical_flies_the_physical_take_offs(scenario):
     rows = [metrics.episode_metrics(t) for t in fly]
     assert sum(r["success"] for r in rows) >= 5
     assert np.nanmedian([r["steady_state_error_m"] for r in rows]) < 0.02
+    # Its lumped-torque estimate is scored on the same basis as info["disturbance"]
+    # (ideal rotors): in roll and pitch the error is a small part of the true torque.
+    for t in fly:
+        err = np.sqrt(np.mean((t.disturbance_estimate - t.disturbance[:, 3:]) ** 2, axis=0))
+        true = np.sqrt(np.mean(t.disturbance[:, 3:] ** 2, axis=0))
+        assert (err[:2] < 0.25 * true[:2]).all()
     paper = run_episodes(POLICIES["dob"](MODEL), make, seeds)
     assert sum(t.terminated for t in paper) >= 5
 
