@@ -1,0 +1,16 @@
+algo: ppo
+total_timesteps: null
+n_envs: null
+seed: 0
+scenario: physical
+run_dir: null
+resume: null
+device: cpu
+hyperparams: null
+set: []
+progress: false
+force: false
+threads: 1
+eval_freq: 250000
+eval_episodes: 20
+checkpoint_freq: 200000
