@@ -10,6 +10,10 @@ n, n_nan}), the same as a Markdown table in ``summary.md``, ``episodes.csv`` (on
 row per policy and episode, with the episode's scenario parameters) and PNG figures
 (unless ``--no-plots``). The protocol and the metric definitions are in
 ``hauq_env/evaluation.py`` and ``hauq_env/metrics.py``.
+
+``--gust-grid`` (physical scenarios) also flies the wind-gust test grid (step-form
+1-cosine gusts, V_m x T_g x axis, on the same seeds): ``gust_grid.csv`` and
+``figures/gust_grid.png``.
 """
 
 from __future__ import annotations
@@ -30,7 +34,13 @@ from rich.table import Table
 
 import hauq_env
 from baselines import POLICIES, NominalModel, make_policy
-from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy, summarize
+from hauq_env.evaluation import (
+    GUST_GRID,
+    GUST_PROTOCOLS,
+    evaluate_gust_grid,
+    evaluate_policy,
+    summarize,
+)
 from hauq_env.metrics import METRIC_UNITS
 from hauq_env.scenarios import SCENARIOS, make_scenario
 
@@ -61,6 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--gust", default="standard", choices=list(GUST_PROTOCOLS),
                    help="disturbance-rejection gust protocol ('none' skips the gust runs)")
+    p.add_argument("--gust-grid", action="store_true",
+                   help="also fly the wind-gust test grid (physical-* scenarios): "
+                        f"{len(GUST_GRID.cells())} step-form 1-cosine gusts per episode")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -80,6 +93,11 @@ def _check_args(parser: argparse.ArgumentParser,
             parser.error(f"--gust {args.gust} needs scenario fields {', '.join(missing)}, which "
                          f"scenario {args.scenario!r} does not have (wind gusts are for the "
                          "physical-* scenarios)")
+    if args.gust_grid:
+        fields = make_scenario(args.scenario).field_names()
+        if "wind_gust_step" not in fields:
+            parser.error(f"--gust-grid is for the physical-* scenarios (wind acts through the "
+                         f"air drag); scenario {args.scenario!r} has no wind")
     learned = [p for p in args.policy if p in LEARNED_POLICIES]
     if args.model is not None:
         if not learned:
@@ -164,6 +182,34 @@ def _write_csv(path: Path, rows: dict[str, list[dict]], params: dict[str, list[d
                             *(p.get(k, math.nan) for k in param_cols)])
 
 
+def _grid_table(grid: dict[str, list[dict]]) -> Table:
+    """Per policy and gust axis: the worst cell's mean peak deviation, the mean
+    recovery time and the crashed share over the grid."""
+    table = Table(title="wind-gust test grid (step-form 1-cosine, V_m x T_g per axis)")
+    for col in ("policy", "axis", "worst mean peak [mm]", "mean recovery [s]", "crashed"):
+        table.add_column(col, justify="right")
+    for name, rows in grid.items():
+        for axis in dict.fromkeys(r["axis"] for r in rows):
+            cells = [r for r in rows if r["axis"] == axis]
+            peak = max((r["gust_peak_deviation_m"] for r in cells), default=math.nan)
+            rec = [r["gust_recovery_time_s"] for r in cells if not math.isnan(
+                r["gust_recovery_time_s"])]
+            table.add_row(name, axis, f"{1000 * peak:.1f}",
+                          f"{sum(rec) / len(rec):.2f}" if rec else "nan",
+                          f"{sum(r['gust_crashed'] for r in cells) / len(cells):.0%}")
+    return table
+
+
+def _write_grid_csv(path: Path, grid: dict[str, list[dict]]) -> None:
+    cols = list(next(iter(grid.values()))[0])
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["policy", *cols])
+        for name, rows in grid.items():
+            for r in rows:
+                w.writerow([name, *(r[c] for c in cols)])
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -176,24 +222,34 @@ def main(argv: list[str] | None = None) -> int:
     model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
     gust = GUST_PROTOCOLS[args.gust]
     runs = 2 + (gust is not None)
+    grid_runs = 1 + len(GUST_GRID.cells()) if args.gust_grid else 0
     rows: dict[str, list[dict]] = {}
+    grid: dict[str, list[dict]] = {}
     params: dict[str, list[dict]] = {}
     trajs = {}
     t0 = time.perf_counter()
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
         for name in args.policy:
-            task = progress.add_task(f"{name:>18}", total=args.episodes * runs)
+            task = progress.add_task(f"{name:>18}", total=args.episodes * (runs + grid_runs))
             policy = learned.get(name) or make_policy(name, model, seed=args.seed)
             r, base = evaluate_policy(policy, args.scenario, args.episodes, args.seed, gust,
                                       on_episode_end=lambda t=task: progress.advance(t))
             rows[name], trajs[name] = r, base
             params[name] = [b.scenario_params for b in base]
+            if args.gust_grid:
+                grid[name] = evaluate_gust_grid(
+                    policy, args.scenario, args.episodes, args.seed,
+                    on_episode_end=lambda t=task: progress.advance(t))
     wall = time.perf_counter() - t0
     summary = {name: summarize(r) for name, r in rows.items()}
     console.print(_table(summary, args.scenario, args.episodes))
+    if grid:
+        console.print(_grid_table(grid))
+        _write_grid_csv(out / "gust_grid.csv", grid)
     meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
-            "gust": args.gust, "policies": args.policy, "wall_time_s": wall,
+            "gust": args.gust, "gust_grid": args.gust_grid, "policies": args.policy,
+            "wall_time_s": wall,
             "command": " ".join(["python", "evaluate.py", *(argv or sys.argv[1:])])}
     (out / "summary.json").write_text(json.dumps({"meta": meta, "policies": summary},
                                                  indent=2, allow_nan=True))
@@ -205,8 +261,11 @@ def main(argv: list[str] | None = None) -> int:
         for name, base in trajs.items():
             episode_figures(base[0], name, out / "figures")
         metric_boxplots(rows, out / "figures" / "metrics_boxplot.png")
-    console.print(f"{args.episodes} episodes x {len(args.policy)} policies x {runs} runs in "
-                  f"{wall:.1f} s; results in {out}/")
+        if grid:
+            from hauq_env.plots import gust_grid_heatmaps
+            gust_grid_heatmaps(grid, out / "figures" / "gust_grid.png")
+    console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "
+                  f"{runs + grid_runs} runs in {wall:.1f} s; results in {out}/")
     return 0
 
 

@@ -19,6 +19,10 @@ Protocol, per episode and policy (three runs of the same seed):
    rate coupling, waves, gusts, noise; water and drainage kept) ->
    ``disturbance_rejection_ratio`` = hover RMS error (t in [2, 5] s) of base
    over that of quiet.
+
+Physical mode only, :func:`evaluate_gust_grid`: the wind-gust test grid
+(:data:`GUST_GRID`, step-form 1-cosine gusts over peak speed x rise time x axis),
+each cell against the same episodes without the gust, on 8 s episodes.
 """
 
 from __future__ import annotations
@@ -40,6 +44,9 @@ __all__ = [
     "GustProtocol",
     "WindGustProtocol",
     "GUST_PROTOCOLS",
+    "GUST_GRID",
+    "GustGrid",
+    "evaluate_gust_grid",
     "DISTURBANCES_OFF",
     "run_episodes",
     "evaluate_policy",
@@ -86,12 +93,14 @@ class WindGustProtocol:
     Attributes:
         speed: peak wind speed V_m [m/s]. direction: world frame unit vector.
         duration: T_g [s]. start: [s].
+        step: the step form (rises over T_g, then holds V_m) instead of the pulse.
     """
 
     speed: float
     direction: tuple[float, float, float]
     duration: float
     start: float
+    step: bool = False
 
     def overrides(self) -> dict[str, Any]:
         return {
@@ -99,6 +108,7 @@ class WindGustProtocol:
             "wind_gust_direction": self.direction,
             "wind_gust_duration": self.duration,
             "wind_gust_start": self.start,
+            "wind_gust_step": 1.0 if self.step else 0.0,
         }
 
 
@@ -114,6 +124,36 @@ GUST_PROTOCOLS: dict[str, GustProtocol | WindGustProtocol | None] = {
     "wind-5ms-vertical": WindGustProtocol(5.0, (0.0, 0.0, -1.0), 0.5, 3.0),
     "none": None,
 }
+
+@dataclass(frozen=True)
+class GustGrid:
+    """The 1-cosine wind-gust test grid of physical-model.md section 6 (MIL-F-8785C
+    discrete gust, step form): every peak speed x rise time x axis, one gust per run.
+
+    Attributes:
+        speeds: V_m [m/s]. durations: T_g [s].
+        axes: label -> world unit vector (``z`` blows down, towards the water).
+        start: gust start [s] (after the climb has settled).
+        episode_steps: episode length [steps] (8 s: the slowest gust then holds its
+            peak for 3 s).
+    """
+
+    speeds: tuple[float, ...] = (1.0, 3.0, 5.0)
+    durations: tuple[float, ...] = (0.5, 1.0, 2.0)
+    axes: tuple[tuple[str, tuple[float, float, float]], ...] = (
+        ("x", (1.0, 0.0, 0.0)), ("y", (0.0, 1.0, 0.0)), ("z", (0.0, 0.0, -1.0)))
+    start: float = 3.0
+    episode_steps: int = 800
+
+    def cells(self) -> list[tuple[str, WindGustProtocol]]:
+        """(axis label, protocol) of every cell, axis-major."""
+        return [(label, WindGustProtocol(v, d, t, self.start, step=True))
+                for label, d in self.axes for v in self.speeds for t in self.durations]
+
+
+#: The grid ``evaluate.py --gust-grid`` runs.
+GUST_GRID = GustGrid()
+
 
 #: Overrides that switch the paper scenarios' disturbances off (water and drainage
 #: stay); each scenario class has its own (``ScenarioConfig.DISTURBANCES_OFF``,
@@ -238,6 +278,56 @@ def evaluate_policy(
     for row, b, q in zip(rows, base, quiet, strict=True):
         row["disturbance_rejection_ratio"] = metrics.rejection_ratio(b, q)
     return rows, base
+
+
+def evaluate_gust_grid(
+    policy: Policy,
+    scenario: str,
+    n_episodes: int,
+    seed: int = 0,
+    grid: GustGrid = GUST_GRID,
+    env_kwargs: dict[str, Any] | None = None,
+    on_episode_end: Callable[[], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Every cell of ``grid`` on the same seeded episodes, each against the same
+    episodes without the gust (:func:`hauq_env.metrics.gust_metrics`).
+
+    Returns:
+        One row per cell: ``axis``, ``speed_m_s``, ``duration_s``, ``episodes``, the
+        mean ``gust_peak_deviation_m`` and its 95 % CI (``_lo``, ``_hi``), the mean
+        ``gust_recovery_time_s`` over the episodes that recovered, ``recovered`` (the
+        share back in the band to the end) and ``gust_crashed`` (share); ``base_crashed``
+        is the share of the gust-free runs that crashed.
+    """
+    kw = {**(env_kwargs or {}), "max_episode_steps": grid.episode_steps}
+    seeds = [seed + i for i in range(n_episodes)]
+
+    def make(**extra: Any) -> Callable[[int], gym.Env]:
+        return lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **extra})
+
+    base = run_episodes(policy, make(), seeds, on_episode_end)
+    base_crashed = float(np.mean([t.terminated for t in base]))
+    rows = []
+    for axis, protocol in grid.cells():
+        gusty = run_episodes(policy, make(**protocol.overrides()), seeds, on_episode_end)
+        per = [metrics.gust_metrics(g, b, protocol.start)
+               for g, b in zip(gusty, base, strict=True)]
+        peak = np.array([m["gust_peak_deviation_m"] for m in per])
+        rec = np.array([m["gust_recovery_time_s"] for m in per])
+        lo, hi = bootstrap_ci(peak)
+        rows.append({
+            "axis": axis, "speed_m_s": protocol.speed, "duration_s": protocol.duration,
+            "episodes": n_episodes,
+            "gust_peak_deviation_m": float(np.nanmean(peak)) if np.isfinite(peak).any()
+            else math.nan,
+            "gust_peak_deviation_m_lo": lo, "gust_peak_deviation_m_hi": hi,
+            "gust_recovery_time_s": float(np.nanmean(rec)) if np.isfinite(rec).any()
+            else math.nan,
+            "recovered": float(np.mean(np.isfinite(rec))),
+            "gust_crashed": float(np.mean([m["gust_crashed"] for m in per])),
+            "base_crashed": base_crashed,
+        })
+    return rows
 
 
 def bootstrap_ci(values: np.ndarray, n_resamples: int = 2000, seed: int = 0,

@@ -38,6 +38,7 @@ __all__ = [
     "dryden_coefficient",
     "dryden_step",
     "one_minus_cosine",
+    "one_minus_cosine_step",
 ]
 
 KNOT = 0.514444  # m/s
@@ -86,3 +87,15 @@ def one_minus_cosine(t: float, start: float, duration: float, peak: float) -> fl
     if peak == 0.0 or tau < 0.0 or tau > duration:
         return 0.0
     return 0.5 * peak * (1.0 - math.cos(2.0 * math.pi * tau / duration))
+
+
+@njit(**INLINE_OPTIONS)
+def one_minus_cosine_step(t: float, start: float, rise: float, peak: float) -> float:
+    """The 1-cosine gust in its step form (MIL-F-8785C discrete gust): rises as
+    ``(peak / 2) (1 - cos(pi (t - start) / rise))`` over ``rise`` and holds ``peak``."""
+    tau = t - start
+    if peak == 0.0 or tau < 0.0:
+        return 0.0
+    if tau >= rise:
+        return peak
+    return 0.5 * peak * (1.0 - math.cos(math.pi * tau / rise))

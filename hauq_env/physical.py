@@ -52,7 +52,12 @@ from numba import njit
 
 from hauq_env import dynamics
 from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS, rebind
-from hauq_env.gusts import dryden_coefficient, dryden_step, one_minus_cosine
+from hauq_env.gusts import (
+    dryden_coefficient,
+    dryden_step,
+    one_minus_cosine,
+    one_minus_cosine_step,
+)
 from hauq_env.hull import level_from_area, segment_area_into
 from hauq_env.mixer import ROTOR_POSITIONS, wrench_into
 from hauq_env.rotations import quat_derivative_into, rotmat_into
@@ -121,7 +126,7 @@ _LAYOUT = (
     ("added_mass_rate", 1),
     ("mean_wind", 2), ("wind_axis", 2), ("turbulence_sigma", 3), ("turbulence_length", 3),
     ("wind_gust_speed", 1), ("wind_gust_direction", 3), ("wind_gust_start", 1),
-    ("wind_gust_duration", 1),
+    ("wind_gust_duration", 1), ("wind_gust_step", 1),
     ("gust_pulse_amplitude", 1), ("gust_pulse_direction", 3), ("gust_pulse_start", 1),
     ("gust_pulse_duration", 1),
     ("sensor_std", 4),
@@ -154,8 +159,9 @@ _TAU_UP, _TAU_DN, _DELTA, _KW, _RP, _TIMM, _CMIN = (_c(k) for k in (
     "max_immersion_time", "min_section_cos"))
 _UMEAN, _WAXIS, _TSIG, _TLEN = (_c(k) for k in (
     "mean_wind", "wind_axis", "turbulence_sigma", "turbulence_length"))
-_WG_V, _WG_D, _WG_T0, _WG_T = (_c(k) for k in (
-    "wind_gust_speed", "wind_gust_direction", "wind_gust_start", "wind_gust_duration"))
+_WG_V, _WG_D, _WG_T0, _WG_T, _WG_STEP = (_c(k) for k in (
+    "wind_gust_speed", "wind_gust_direction", "wind_gust_start", "wind_gust_duration",
+    "wind_gust_step"))
 _GP_A, _GP_D, _GP_T0, _GP_T = (_c(k) for k in (
     "gust_pulse_amplitude", "gust_pulse_direction", "gust_pulse_start", "gust_pulse_duration"))
 _SENS, _CREST, _NW, _WAVES = (_c(k) for k in ("sensor_std", "crest_bound", "n_waves", "waves"))
@@ -534,7 +540,10 @@ def _derivative_into(
     # Air drag relative to the wind, and the force pulse of the rejection protocol (world).
     ca, sa = th[_WAXIS], th[_WAXIS + 1]
     tu, tv, tw = x[_TURB], x[_TURB + 1], x[_TURB + 2]
-    gust = one_minus_cosine(t, th[_WG_T0], th[_WG_T], th[_WG_V])
+    if th[_WG_STEP] > 0.0:
+        gust = one_minus_cosine_step(t, th[_WG_T0], th[_WG_T], th[_WG_V])
+    else:
+        gust = one_minus_cosine(t, th[_WG_T0], th[_WG_T], th[_WG_V])
     windx = th[_UMEAN] + ca * tu - sa * tv + gust * th[_WG_D]
     windy = th[_UMEAN + 1] + sa * tu + ca * tv + gust * th[_WG_D + 1]
     windz = tw + gust * th[_WG_D + 2]

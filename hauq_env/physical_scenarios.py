@@ -85,6 +85,7 @@ _SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "wind_gust_speed": (0.0, 30.0, True, True),
     "wind_gust_start": (0.0, _INF, True, True),
     "wind_gust_duration": (0.0, _INF, False, True),
+    "wind_gust_step": (0.0, 1.0, True, True),
     "gust_pulse_amplitude": (0.0, _INF, True, True),
     "gust_pulse_start": (0.0, _INF, True, True),
     "gust_pulse_duration": (0.0, _INF, False, True),
@@ -124,8 +125,11 @@ class PhysicalScenarioConfig(DistributionConfig):
         water_depth: [m] (1000: deep water for every wave of interest).
         turbulence_w20: W20 of the Dryden model [m/s] (0: off; light 7.7).
         mean_wind_speed: [m/s]. mean_wind_heading: direction the wind blows to [rad].
-        wind_gust_speed: V_m of a 1-cosine wind gust (pulse form) [m/s] (0: off).
+        wind_gust_speed: V_m of a 1-cosine wind gust [m/s] (0: off).
         wind_gust_direction: world unit vector. wind_gust_start, wind_gust_duration: [s].
+        wind_gust_step: 0 for the pulse form (one full 1-cosine period over the
+            duration, back to calm), 1 for the step form (rises over the duration, then
+            holds V_m: MIL-F-8785C's discrete gust); only 0 and 1 are allowed.
         gust_pulse_amplitude: peak of the 1-cosine force pulse of the
             disturbance-rejection protocol (as in the paper scenarios) [N] (0: off).
         gust_pulse_direction: world unit vector. gust_pulse_start, gust_pulse_duration: [s].
@@ -178,6 +182,7 @@ class PhysicalScenarioConfig(DistributionConfig):
     wind_gust_direction: Vector = (1.0, 0.0, 0.0)
     wind_gust_start: Scalar = 3.0
     wind_gust_duration: Scalar = 1.0
+    wind_gust_step: Scalar = 0.0
     gust_pulse_amplitude: Scalar = 0.0
     gust_pulse_direction: Vector = (1.0, 0.0, 0.0)
     gust_pulse_start: Scalar = 3.0
@@ -199,6 +204,9 @@ class PhysicalScenarioConfig(DistributionConfig):
 
     def __post_init__(self) -> None:
         self._check_fields()
+        if self.wind_gust_step not in (0, 1):  # a distribution or any other number
+            raise ValueError(f"wind_gust_step={self.wind_gust_step!r} must be 0 (pulse form) "
+                             "or 1 (step form)")
 
     @property
     def model(self) -> PhysicsModel:
@@ -261,7 +269,7 @@ def _sample_physical(config: PhysicalScenarioConfig, vehicle: VehicleParams, hul
     speed = values["mean_wind_speed"]
     theta[:, sl["mean_wind"]] = np.stack([speed * np.cos(heading), speed * np.sin(heading)], 1)
     theta[:, sl["wind_axis"]] = np.stack([np.cos(heading), np.sin(heading)], 1)
-    for key in ("wind_gust_speed", "wind_gust_start", "wind_gust_duration",
+    for key in ("wind_gust_speed", "wind_gust_start", "wind_gust_duration", "wind_gust_step",
                 "gust_pulse_amplitude", "gust_pulse_start", "gust_pulse_duration"):
         put(key, values[key])
     theta[:, sl["wind_gust_direction"]] = values["wind_gust_direction"]

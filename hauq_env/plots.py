@@ -3,7 +3,8 @@
 One episode per policy, after the paper's Section 3: Figure 2 (position and
 velocity), Figure 3 (attitude against its command), Figures 4-5 (the observer's
 disturbance estimate against the true lumped torque), Figure 6 (rotor forces),
-Figure 7 (3-D trajectory); and box plots of the main metrics across policies.
+Figure 7 (3-D trajectory); box plots of the main metrics across policies; and
+heat maps of the wind-gust test grid.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 
 from hauq_env.metrics import METRIC_UNITS, Trajectory
 
-__all__ = ["episode_figures", "metric_boxplots", "BOXPLOT_METRICS"]
+__all__ = ["episode_figures", "metric_boxplots", "gust_grid_heatmaps", "BOXPLOT_METRICS"]
 
 BOXPLOT_METRICS = (
     "settle_time_s",
@@ -119,3 +120,49 @@ def metric_boxplots(rows: dict[str, list[dict[str, float]]], path: Path) -> Path
         ax.tick_params(axis="x", labelrotation=30, labelsize=8)
     fig.suptitle("metrics across policies (NaN episodes dropped)")
     return _save(fig, path)
+
+
+def gust_grid_heatmaps(rows: dict[str, list[dict]], path: Path) -> Path:
+    """Mean peak deviation [mm] of every wind-gust grid cell (rise time x peak speed),
+    one row of panels per policy, one panel per axis; cells where a run crashed are
+    marked with the crash share.
+
+    Args:
+        rows: policy -> rows of :func:`hauq_env.evaluation.evaluate_gust_grid`.
+    """
+    names = list(rows)
+    axes_labels = list(dict.fromkeys(r["axis"] for r in rows[names[0]]))
+    speeds = sorted({r["speed_m_s"] for r in rows[names[0]]})
+    durations = sorted({r["duration_s"] for r in rows[names[0]]})
+    peak = np.full((len(names), len(axes_labels), len(speeds), len(durations)), np.nan)
+    crash = np.zeros_like(peak)
+    for p, n in enumerate(names):
+        for r in rows[n]:
+            idx = (p, axes_labels.index(r["axis"]), speeds.index(r["speed_m_s"]),
+                   durations.index(r["duration_s"]))
+            peak[idx] = 1000.0 * r["gust_peak_deviation_m"]
+            crash[idx] = r["gust_crashed"]
+    vmax = np.nanmax(peak) if np.isfinite(peak).any() else 1.0
+    fig, axs = plt.subplots(len(names), len(axes_labels), squeeze=False, layout="constrained",
+                            figsize=(3.6 * len(axes_labels), 2.9 * len(names)))
+    for p, n in enumerate(names):
+        for a, label in enumerate(axes_labels):
+            ax = axs[p, a]
+            im = ax.imshow(peak[p, a], origin="lower", cmap="viridis", vmin=0.0, vmax=vmax,
+                           aspect="auto")
+            for i in range(len(speeds)):
+                for j in range(len(durations)):
+                    txt = f"{peak[p, a, i, j]:.1f}"
+                    if crash[p, a, i, j] > 0:
+                        txt += f"\ncrash {crash[p, a, i, j]:.0%}"
+                    ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+            ax.set_xticks(range(len(durations)), [f"{d:g}" for d in durations])
+            ax.set_yticks(range(len(speeds)), [f"{v:g}" for v in speeds])
+            ax.set_xlabel("rise time T_g [s]", fontsize=8)
+            ax.set_ylabel("V_m [m/s]", fontsize=8)
+            ax.set_title(f"{n}: gust along {label}", fontsize=9)
+    fig.colorbar(im, ax=axs, shrink=0.8, label="mean peak deviation [mm]")
+    fig.suptitle("1-cosine wind gusts (step form)")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -64,6 +64,7 @@ def test_evaluate_rejects_bad_arguments(tmp_path):
         (["--policy", "dob", "--gust", "tornado"], "invalid choice: 'tornado'"),
         (["--policy", "dob", "dob"], "lists a name twice"),
         (["--policy", "pid", "--gust", "wind-5ms"], "wind gusts are for the physical-*"),
+        (["--policy", "pid", "--gust-grid"], "--gust-grid is for the physical-* scenarios"),
     ]
     for args, msg in cases:
         res = _run(*args, "--out", str(tmp_path / "x"))
@@ -72,3 +73,17 @@ def test_evaluate_rejects_bad_arguments(tmp_path):
     blocker.write_text("")
     res = _run("--policy", "dob", "--out", str(blocker / "sub"))
     assert res.returncode == 2 and "is not writable" in res.stderr
+
+
+def test_evaluate_gust_grid_on_a_physical_scenario(tmp_path):
+    out = tmp_path / "grid"
+    res = _run("--policy", "pid", "--scenario", "physical-calm", "--episodes", "1",
+               "--gust-grid", "--gust", "none", "--out", str(out), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    assert "wind-gust test grid" in res.stdout
+    rows = list(csv.DictReader((out / "gust_grid.csv").open()))
+    assert len(rows) == 27 and {r["axis"] for r in rows} == {"x", "y", "z"}
+    assert {float(r["speed_m_s"]) for r in rows} == {1.0, 3.0, 5.0}
+    assert all(float(r["gust_crashed"]) == 0.0 for r in rows)
+    assert (out / "figures" / "gust_grid.png").stat().st_size > 10_000
+    assert json.loads((out / "summary.json").read_text())["meta"]["gust_grid"] is True

@@ -532,6 +532,47 @@ def test_wind_gust_protocol_pushes_through_the_air_drag():
     assert rows[0]["gust_crashed"] == 0.0
 
 
+@pytest.mark.parametrize("step", [0.0, 1.0])
+def test_one_cosine_wind_gust_pulse_and_step_forms(step):
+    """Drag of a dry vehicle at rest in the air, 0.5 rho_a CdA v^2 along the gust: the
+    pulse form peaks at V_m half-way and is calm after T_g; the step form rises to V_m
+    over T_g (V_m / 2 half-way) and holds it."""
+    vm, t0, tg = 5.0, 1.0, 0.8
+    theta, state = _episode(fill_fraction=0.0, wind_gust_speed=vm, wind_gust_start=t0,
+                            wind_gust_duration=tg, wind_gust_direction=(0.0, 1.0, 0.0),
+                            wind_gust_step=step)
+    state[:, physical.POS] = (0.0, 0.0, 5.0)
+    k = 0.5 * HULL.air_density * HULL.air_drag_area
+    half = 1.0 if step == 0.0 else 0.5
+    after = 0.0 if step == 0.0 else 1.0
+    for t, v in ((t0 - 0.1, 0.0), (t0 + 0.5 * tg, half * vm), (t0 + tg + 0.5, after * vm)):
+        d = physical.lumped_disturbance(np.array([t]), state, np.zeros((1, 4)), theta,
+                                        _noise())[0]
+        assert d[1] == pytest.approx(k * v * v, rel=1e-9, abs=1e-12)
+        assert d[0] == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ValueError, match=r"wind_gust_step=0\.5"):
+        make_scenario("physical", wind_gust_step=0.5)
+
+
+def test_gust_grid_scores_each_cell_against_the_gust_free_runs():
+    """A two-cell grid: the stronger wind pushes further; a 5 m/s steady wind holds PID
+    off by a few millimetres (drag 1.8 N), and it comes back into the band."""
+    from baselines import NominalModel, make_policy
+    from hauq_env.evaluation import GustGrid, evaluate_gust_grid
+
+    model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="physical-calm"))
+    grid = GustGrid(speeds=(1.0, 5.0), durations=(0.5,), axes=(("y", (0.0, 1.0, 0.0)),))
+    rows = evaluate_gust_grid(make_policy("pid", model), "physical-calm", 2, grid=grid)
+    assert [(r["axis"], r["speed_m_s"], r["duration_s"]) for r in rows] == [
+        ("y", 1.0, 0.5), ("y", 5.0, 0.5)]
+    weak, strong = (r["gust_peak_deviation_m"] for r in rows)
+    assert 0.0 < weak < strong < 0.05
+    assert strong == pytest.approx(25.0 * weak, rel=0.5)  # drag ~ V^2
+    assert all(r["recovered"] == 1.0 and r["gust_crashed"] == 0.0 for r in rows)
+    assert all(r["gust_peak_deviation_m_lo"] <= r["gust_peak_deviation_m"]
+               <= r["gust_peak_deviation_m_hi"] for r in rows)
+
+
 def test_wave_phase_recurrence_along_the_hull_matches_direct_evaluation():
     rng = np.random.default_rng(2)
     comps = waves.sample_components(rng, 0.3, 2.7, 40, 0.4, math.pi / 6)
