@@ -253,7 +253,7 @@ class DOBGains:
 #:   hull's pitch inertia is ~3.7x the dry one) and every lag of the range;
 #: - position gains K1 = 3, K2 = 6 (the position loop must stay below the slower
 #:   attitude loop), and a 10x smaller leak k3 = 1e-4 (the steady height offset of the
-#:   bias estimate is about k3 Omega_hat / K1: ~1 cm with the paper's leak).
+#:   bias estimate is about k3 Omega_hat / K1: ~7 mm with the paper's leak).
 PHYSICAL_DOB_GAINS = DOBGains(actuator_time_constant=0.035, a1=5.0, a2=5.0,
                               observer_bandwidth=50.0, k1=3.0, k2=6.0, k3=1e-4)
 
