@@ -37,6 +37,7 @@ import numpy as np
 
 from hauq_env import ENV_ID, metrics
 from hauq_env.metrics import Trajectory
+from hauq_env.params import check_range
 from hauq_env.scenarios import ScenarioConfig, make_scenario
 
 __all__ = [
@@ -144,6 +145,14 @@ class GustGrid:
         ("x", (1.0, 0.0, 0.0)), ("y", (0.0, 1.0, 0.0)), ("z", (0.0, 0.0, -1.0)))
     start: float = 3.0
     episode_steps: int = 800
+
+    def __post_init__(self) -> None:
+        if not (self.speeds and self.durations and self.axes):
+            raise ValueError("a GustGrid needs at least one speed, duration and axis")
+        check_range("start", self.start, 0.0)
+        if int(self.episode_steps) != self.episode_steps or self.episode_steps < 1:
+            raise ValueError(f"episode_steps={self.episode_steps!r} is outside the allowed "
+                             "range [1, inf) (an integer)")
 
     def cells(self) -> list[tuple[str, WindGustProtocol]]:
         """(axis label, protocol) of every cell, axis-major."""

@@ -571,6 +571,10 @@ def test_gust_grid_scores_each_cell_against_the_gust_free_runs():
     assert all(r["recovered"] == 1.0 and r["gust_crashed"] == 0.0 for r in rows)
     assert all(r["gust_peak_deviation_m_lo"] <= r["gust_peak_deviation_m"]
                <= r["gust_peak_deviation_m_hi"] for r in rows)
+    for bad, msg in (({"episode_steps": 0}, "episode_steps=0"), ({"start": -1.0}, "start=-1"),
+                     ({"speeds": ()}, "at least one speed")):
+        with pytest.raises(ValueError, match=msg):
+            GustGrid(**bad)
 
 
 def test_wave_phase_recurrence_along_the_hull_matches_direct_evaluation():
