@@ -119,6 +119,7 @@ def _envelope_slope(trace: np.ndarray, dt: float, floor: float, window: float = 
     while last < n and inside[last]:
         last += 1
     if last - 1 < 2:
-        raise ValueError("the envelope left its fitting range within 0.3 s; lower initial_tilt")
+        raise ValueError("the tilt envelope left its fitting range (1e-5 x initial_tilt to "
+                         f"{_CEILING} rad) within 0.3 s; adjust initial_tilt")
     t = (np.arange(1, last) + 0.5) * per * dt
     return float(np.polyfit(t, np.log(env[1:last]), 1)[0])
