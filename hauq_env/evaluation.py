@@ -126,6 +126,7 @@ GUST_PROTOCOLS: dict[str, GustProtocol | WindGustProtocol | None] = {
     "none": None,
 }
 
+
 @dataclass(frozen=True)
 class GustGrid:
     """The 1-cosine wind-gust test grid of physical-model.md section 6 (MIL-F-8785C
