@@ -50,6 +50,8 @@ from hauq_env.scenarios import (
     Uniform,
     UniformVector,
     Vector,
+    param_writer,
+    write_vehicle,
 )
 from hauq_env.waves import sample_components
 
@@ -237,15 +239,8 @@ def _sample_physical(config: PhysicalScenarioConfig, vehicle: VehicleParams, hul
     values, rec = config.draw_fields(rngs)
     sl = physical.PARAM_SLICES
     theta = np.zeros((n, physical.PARAM_DIM))
-
-    def put(key: str, val: Any) -> None:
-        theta[:, sl[key]] = np.reshape(val, (n, -1)) if np.ndim(val) else val
-
-    put("dry_mass", vehicle.dry_mass)
-    put("gravity", vehicle.gravity)
-    put("arm_length", vehicle.arm_length)
-    put("nominal_yaw_coefficient", vehicle.yaw_coefficient)
-    theta[:, sl["inertia"]] = vehicle.inertia_matrix.ravel()
+    put = param_writer(theta, sl)
+    write_vehicle(theta, sl, vehicle, "nominal_yaw_coefficient")
     rho = values["water_density"]
     put("water_density", rho)
     # beta = rho V_s / M: the solid part of the displaced area is scaled to give it.

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, Union
 
@@ -542,6 +542,30 @@ def sample_episodes(
     return config.sample(vehicle, rngs)
 
 
+def param_writer(theta: np.ndarray, slices: dict[str, slice]
+                 ) -> Callable[[str, np.ndarray | float], None]:
+    """``put(key, value)``: write a scalar, or one value per env (``(n,)`` or ``(n, k)``),
+    into the named columns of ``theta`` (``(n, P)``)."""
+    n = theta.shape[0]
+
+    def put(key: str, val: np.ndarray | float) -> None:
+        theta[:, slices[key]] = np.reshape(val, (n, -1)) if np.ndim(val) else val
+
+    return put
+
+
+def write_vehicle(theta: np.ndarray, slices: dict[str, slice], vehicle: VehicleParams,
+                  yaw_key: str) -> None:
+    """The nominal vehicle's columns of ``theta``, the same for every env (``yaw_key``:
+    the column of its yaw coefficient)."""
+    put = param_writer(theta, slices)
+    put("dry_mass", vehicle.dry_mass)
+    put("gravity", vehicle.gravity)
+    put("arm_length", vehicle.arm_length)
+    put(yaw_key, vehicle.yaw_coefficient)
+    theta[:, slices["inertia"]] = vehicle.inertia_matrix.ravel()
+
+
 def _sample_paper(
     config: ScenarioConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
 ) -> EpisodeDraw:
@@ -549,16 +573,8 @@ def _sample_paper(
     n = len(rngs)
     values, rec = config.draw_fields(rngs)
     theta = np.zeros((n, PARAM_DIM))
-
-    def put(key: str, val: np.ndarray | float) -> None:
-        sl = PARAM_SLICES[key]
-        theta[:, sl] = np.reshape(val, (n, -1)) if np.ndim(val) else val
-
-    put("dry_mass", vehicle.dry_mass)
-    put("gravity", vehicle.gravity)
-    put("arm_length", vehicle.arm_length)
-    put("yaw_coefficient", vehicle.yaw_coefficient)
-    theta[:, PARAM_SLICES["inertia"]] = vehicle.inertia_matrix.ravel()
+    put = param_writer(theta, PARAM_SLICES)
+    write_vehicle(theta, PARAM_SLICES, vehicle, "yaw_coefficient")
     w0 = values["water_mass0"]
     put("water_mass0", w0)
     set_drain_base(theta, values["drain_base"])
