@@ -41,7 +41,7 @@ from hauq_env.evaluation import (
     evaluate_policy,
     summarize,
 )
-from hauq_env.metrics import METRIC_UNITS
+from hauq_env.evaluation.metrics import METRIC_UNITS
 from hauq_env.scenarios import SCENARIOS, make_scenario
 
 if TYPE_CHECKING:
@@ -256,13 +256,13 @@ def main(argv: list[str] | None = None) -> int:
     _write_csv(out / "episodes.csv", rows, params)
     (out / "summary.md").write_text(_markdown(summary, _title(args.scenario, args.episodes)))
     if not args.no_plots:
-        from hauq_env.plots import episode_figures, metric_boxplots
+        from hauq_env.evaluation.plots import episode_figures, metric_boxplots
 
         for name, base in trajs.items():
             episode_figures(base[0], name, out / "figures")
         metric_boxplots(rows, out / "figures" / "metrics_boxplot.png")
         if grid:
-            from hauq_env.plots import gust_grid_heatmaps
+            from hauq_env.evaluation.plots import gust_grid_heatmaps
             gust_grid_heatmaps(grid, out / "figures" / "gust_grid.png")
     console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "
                   f"{runs + grid_runs} runs in {wall:.1f} s; results in {out}/")

@@ -14,8 +14,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.policy import LearnedPolicy
-from hauq_env import ENV_ID, metrics
-from hauq_env.evaluation import run_episodes
+from hauq_env import ENV_ID
+from hauq_env.evaluation import metrics, run_episodes
 
 __all__ = ["SuccessEvalCallback", "EVAL_SEED_OFFSET", "evaluate_success", "score"]
 

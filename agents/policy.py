@@ -13,7 +13,7 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
-from hauq_env import task
+from hauq_env.envs import task
 
 __all__ = ["LearnedPolicy", "ALGORITHMS", "resolve_model_files"]
 

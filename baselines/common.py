@@ -2,7 +2,7 @@
 protocol, observation parsing, Euler kinematics, the reference trajectory, the
 command filter, thrust/attitude extraction and the force -> action map.
 
-Controllers see only the env's observation (see ``hauq_env.task``) and a
+Controllers see only the env's observation (see ``hauq_env.envs.task``) and a
 :class:`NominalModel`; never the simulator's state or ``info``.
 """
 
@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from hauq_env import task
-from hauq_env.mixer import allocate
+from hauq_env.envs import task
 from hauq_env.params import VehicleParams, check_range
+from hauq_env.sim.mixer import allocate
 
 __all__ = [
     "NominalModel",

@@ -60,8 +60,8 @@ from baselines.common import (
     euler_rate_matrix_dot,
     wrap_angle,
 )
-from hauq_env.mixer import mixer_matrix
 from hauq_env.params import check_range
+from hauq_env.sim.mixer import mixer_matrix
 
 __all__ = [
     "DOBGains",

@@ -29,9 +29,9 @@ from collections.abc import Callable
 import numpy as np
 
 from baselines.common import Controller, NominalModel
-from hauq_env import task
-from hauq_env.mixer import mixer_matrix
+from hauq_env.envs import task
 from hauq_env.params import check_range
+from hauq_env.sim.mixer import mixer_matrix
 
 __all__ = ["pitch_decay_rate"]
 

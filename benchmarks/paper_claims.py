@@ -17,8 +17,7 @@ import numpy as np
 
 import hauq_env
 from baselines import POLICIES, NominalModel, make_policy
-from hauq_env import metrics
-from hauq_env.evaluation import run_episodes
+from hauq_env.evaluation import metrics, run_episodes
 
 WITHOUT = {"velocity_coupling_offdiag_scale": 0.0, "force_noise_std": 0.0,
            "rate_noise_std": 0.0}

@@ -18,8 +18,7 @@ import hauq_env
 from baselines import NominalModel
 from baselines.dob import PHYSICAL_DOB_GAINS, DOBController, DOBGains
 from baselines.pid import PIDController
-from hauq_env import metrics
-from hauq_env.evaluation import run_episodes
+from hauq_env.evaluation import metrics, run_episodes
 
 NOISE_OFF = {"position_noise_std": 0.0, "velocity_noise_std": 0.0, "attitude_noise_std": 0.0,
              "rate_noise_std": 0.0}

@@ -23,8 +23,9 @@ import numpy as np
 
 import hauq_env
 from baselines import NominalModel, make_policy
-from hauq_env import physical, waves
-from hauq_env.physical_scenarios import PHYSICAL_SCENARIOS
+from hauq_env.scenarios.physical import PHYSICAL_SCENARIOS
+from hauq_env.sim import physical
+from hauq_env.sim.physical import waves
 
 
 def record(policy_name: str, scenario: str, seed: int, seconds: float) -> dict[str, np.ndarray]:
@@ -49,7 +50,7 @@ def record(policy_name: str, scenario: str, seed: int, seconds: float) -> dict[s
         log["t"].append(info["time"])
         log["z"].append(x[0, 2])
         # hull axis centre (0, 0, -d_h) in the world, and the surface above it
-        r = hauq_env.rotations.quat_to_rotmat(x[:, physical.QUAT])[0]
+        r = hauq_env.sim.rotations.quat_to_rotmat(x[:, physical.QUAT])[0]
         centre = x[0, physical.POS] + r @ np.array([0.0, 0.0, -th[0, sl["axis_depth"]][0]])
         log["axis_z"].append(centre[2])
         log["eta"].append(float(waves.wave_elevation(comps, info["time"], centre[0], centre[1]))

@@ -15,9 +15,8 @@ env)::
 from gymnasium.envs.registration import register, registry
 
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
-from hauq_env.physical_params import HullParams
-from hauq_env.physical_scenarios import PhysicalScenarioConfig  # registers physical-*
-from hauq_env.scenarios import SCENARIOS, ScenarioConfig, make_scenario
+from hauq_env.scenarios import SCENARIOS, PhysicalScenarioConfig, ScenarioConfig, make_scenario
+from hauq_env.sim.physical.params import HullParams
 
 __all__ = [
     "ENV_ID",
@@ -42,7 +41,7 @@ MAX_EPISODE_STEPS = 500
 if ENV_ID not in registry:
     register(
         id=ENV_ID,
-        entry_point="hauq_env.env:HAUQTakeoffEnv",
-        vector_entry_point="hauq_env.env:HAUQTakeoffVectorEnv",
+        entry_point="hauq_env.envs.takeoff:HAUQTakeoffEnv",
+        vector_entry_point="hauq_env.envs.vector:HAUQTakeoffVectorEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
     )

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import hauq_env
-from hauq_env import dynamics
 from hauq_env.params import VehicleParams
 from hauq_env.scenarios import make_scenario, sample_episodes
+from hauq_env.sim import paper
 
 SCENARIO_NAMES = sorted(hauq_env.SCENARIOS)
 
@@ -33,4 +33,4 @@ def quiet_paper_theta():
 
 
 def zero_noise(n: int = 1) -> np.ndarray:
-    return np.zeros((n, dynamics.NOISE_DIM))
+    return np.zeros((n, paper.NOISE_DIM))

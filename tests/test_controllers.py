@@ -22,11 +22,10 @@ from baselines.dob import (
     literal_basis,
     observer_matrix,
 )
-from hauq_env import metrics
-from hauq_env.evaluation import run_episodes
-from hauq_env.mixer import allocate, mixer_matrix
+from hauq_env.evaluation import metrics, run_episodes
 from hauq_env.params import VehicleParams
-from hauq_env.rotations import quat_from_euler, quat_to_rotmat
+from hauq_env.sim.mixer import allocate, mixer_matrix
+from hauq_env.sim.rotations import quat_from_euler, quat_to_rotmat
 
 MODEL = NominalModel.from_vehicle(VehicleParams(), 0.01)
 

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hauq_env import dynamics
-from hauq_env.dynamics import PARAM_SLICES, POS, QUAT, RATE, VEL
-from hauq_env.mixer import allocate, mixer_matrix
 from hauq_env.params import VehicleParams
-from hauq_env.rotations import euler_from_quat, quat_from_euler, quat_to_rotmat
+from hauq_env.sim import paper
+from hauq_env.sim.mixer import allocate, mixer_matrix
+from hauq_env.sim.paper import PARAM_SLICES, POS, QUAT, RATE, VEL
+from hauq_env.sim.rotations import euler_from_quat, quat_from_euler, quat_to_rotmat
 
 from .conftest import QUIET, draw_theta, zero_noise
 
@@ -33,14 +33,14 @@ def test_hover_thrust_of_current_mass_gives_zero_acceleration(t):
     theta, state, _ = draw_theta("paper")
     theta = _no_disturbance(theta)
     state[:, VEL] = (0.3, -0.2, 0.5)  # any velocity: no drag in this model
-    m = VehicleParams().dry_mass + dynamics.water_mass(np.array([t]), theta)[0]
+    m = VehicleParams().dry_mass + paper.water_mass(np.array([t]), theta)[0]
     forces = np.full((1, 4), m * G / 4.0)
-    dx = dynamics.state_derivative(np.array([t]), state, forces, theta, zero_noise())
+    dx = paper.state_derivative(np.array([t]), state, forces, theta, zero_noise())
     np.testing.assert_allclose(dx[0, VEL], 0.0, atol=1e-12)
     np.testing.assert_allclose(dx[0, RATE], 0.0, atol=1e-12)
     np.testing.assert_allclose(dx[0, POS], state[0, VEL])
     # 1 % less thrust: the vehicle sinks at 1 % of g.
-    dx = dynamics.state_derivative(np.array([t]), state, 0.99 * forces, theta, zero_noise())
+    dx = paper.state_derivative(np.array([t]), state, 0.99 * forces, theta, zero_noise())
     assert dx[0, VEL.start + 2] == pytest.approx(-0.01 * G, rel=1e-9)
 
 
@@ -49,10 +49,10 @@ def test_zero_thrust_is_free_fall():
     theta = _no_disturbance(theta)
     state[:, QUAT] = quat_from_euler(np.array([[0.3, -0.2, 1.0]]))  # attitude is irrelevant
     forces = np.zeros((1, 4))
-    dx = dynamics.state_derivative(np.array([0.05]), state, forces, theta, zero_noise())
+    dx = paper.state_derivative(np.array([0.05]), state, forces, theta, zero_noise())
     np.testing.assert_allclose(dx[0, VEL], (0.0, 0.0, -G), atol=1e-14)
     # RK4 is exact for constant acceleration: z = z0 - g t^2 / 2.
-    out = dynamics.integrate(np.zeros(1), state, forces, theta, zero_noise(), 0.001, 500)
+    out = paper.integrate(np.zeros(1), state, forces, theta, zero_noise(), 0.001, 500)
     assert out[0, POS.start + 2] == pytest.approx(state[0, POS.start + 2] - 0.5 * G * 0.25,
                                                   abs=1e-12)
 
@@ -61,7 +61,7 @@ def test_water_mass_follows_exponential_drainage():
     theta, _, _ = draw_theta("paper")
     t = np.linspace(0.0, 3.0, 31)
     th = np.repeat(theta, t.size, axis=0)
-    np.testing.assert_allclose(dynamics.water_mass(t, th), 2.0 * 0.005**t, rtol=1e-13)
+    np.testing.assert_allclose(paper.water_mass(t, th), 2.0 * 0.005**t, rtol=1e-13)
 
 
 def test_water_mass_changes_the_dynamics_exactly_as_m0_b_pow_t():
@@ -72,7 +72,7 @@ def test_water_mass_changes_the_dynamics_exactly_as_m0_b_pow_t():
     f = 30.0
     forces = np.full((1, 4), f)
     h, n = 1e-3, 600
-    out = dynamics.integrate(np.zeros(1), state, forces, theta, zero_noise(), h, n)
+    out = paper.integrate(np.zeros(1), state, forces, theta, zero_noise(), h, n)
     # Independent quadrature of v(t) = int (4 f / (M + m0 b^t) - g) dt, then z.
     ts = np.linspace(0.0, n * h, 60001)
     acc = 4 * f / (7.0 + 2.0 * 0.005**ts) - G
@@ -89,7 +89,7 @@ def _manoeuvre_forces(k: int, t: float, f_hover: float) -> np.ndarray:
 
 def _solve_ivp_interval(t0, x0, forces, theta, noise, dt):
     def rhs(t, x):
-        return dynamics.state_derivative(np.array([t]), x.reshape(1, -1), forces, theta,
+        return paper.state_derivative(np.array([t]), x.reshape(1, -1), forces, theta,
                                          noise)[0]
 
     sol = solve_ivp(rhs, (t0, t0 + dt), x0, method="DOP853", rtol=1e-12, atol=1e-12)
@@ -112,8 +112,8 @@ def test_rk4_matches_dop853_on_a_full_manoeuvre(quiet_paper_theta):
     for k in range(100):
         t = k * dt
         forces = _manoeuvre_forces(k, t, 22.05)
-        noise = rng.standard_normal((1, dynamics.NOISE_DIM))
-        x_rk = dynamics.integrate(np.array([t]), x_rk, forces, theta, noise, 0.001, 10)
+        noise = rng.standard_normal((1, paper.NOISE_DIM))
+        x_rk = paper.integrate(np.array([t]), x_rk, forces, theta, noise, 0.001, 10)
         x_ref = _solve_ivp_interval(t, x_ref, forces, theta, noise, dt)
         x_ref[QUAT] /= np.linalg.norm(x_ref[QUAT])
         worst = max(worst, float(np.abs(x_rk[0] - x_ref).max()))
@@ -134,7 +134,7 @@ def test_rk4_converges_at_fourth_order(quiet_paper_theta):
     ref[QUAT] /= np.linalg.norm(ref[QUAT])
     errors = []
     for n in (10, 20, 40, 80):
-        out = dynamics.integrate(np.zeros(1), state, forces, theta, zero_noise(), t_end / n, n)
+        out = paper.integrate(np.zeros(1), state, forces, theta, zero_noise(), t_end / n, n)
         errors.append(np.abs(out[0] - ref).max())
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 3.7) & (orders < 4.3)), (errors, orders)
@@ -144,11 +144,11 @@ def test_noise_held_over_the_control_step_does_not_depend_on_the_substep(quiet_p
     theta, state, _ = quiet_paper_theta
     theta = theta.copy()
     theta[:, PARAM_SLICES["force_noise_std"]] = math.sqrt(2.0)
-    noise = np.random.default_rng(1).standard_normal((1, dynamics.NOISE_DIM))
+    noise = np.random.default_rng(1).standard_normal((1, paper.NOISE_DIM))
     forces = np.full((1, 4), 22.05)
-    fine = dynamics.integrate(np.zeros(1), state, forces, theta, noise, 0.0005, 20)
-    coarse = dynamics.integrate(np.zeros(1), state, forces, theta, noise, 0.002, 5)
-    other = dynamics.integrate(np.zeros(1), state, forces, theta, -noise, 0.001, 10)
+    fine = paper.integrate(np.zeros(1), state, forces, theta, noise, 0.0005, 20)
+    coarse = paper.integrate(np.zeros(1), state, forces, theta, noise, 0.002, 5)
+    other = paper.integrate(np.zeros(1), state, forces, theta, -noise, 0.001, 10)
     assert np.abs(fine - coarse).max() < 1e-10
     assert np.abs(fine - other).max() > 1e-6  # the noise does act
 
@@ -157,17 +157,17 @@ def test_parallel_kernel_is_bit_identical_to_serial():
     theta, state, _ = draw_theta("randomized", n=100, seed=3)
     rng = np.random.default_rng(0)
     forces = rng.uniform(0.0, 44.1, size=(100, 4))
-    noise = rng.standard_normal((100, dynamics.NOISE_DIM))
+    noise = rng.standard_normal((100, paper.NOISE_DIM))
     t = rng.uniform(0.0, 2.0, size=100)
-    a = dynamics.integrate(t, state, forces, theta, noise, 0.001, 10)
-    b = dynamics.integrate_parallel(t, state, forces, theta, noise, 0.001, 10)
+    a = paper.integrate(t, state, forces, theta, noise, 0.001, 10)
+    b = paper.integrate_parallel(t, state, forces, theta, noise, 0.001, 10)
     np.testing.assert_array_equal(a, b)
 
 
 def test_quaternion_stays_unit_and_rotation_is_right_handed():
     theta, state, _ = draw_theta("paper", **QUIET)
     forces = np.array([[40.0, 5.0, 35.0, 10.0]])
-    out = dynamics.integrate(np.zeros(1), state, forces, theta, zero_noise(), 0.001, 300)
+    out = paper.integrate(np.zeros(1), state, forces, theta, zero_noise(), 0.001, 300)
     assert np.linalg.norm(out[0, QUAT]) == pytest.approx(1.0, abs=1e-14)
     r = quat_to_rotmat(out[:, QUAT])[0]
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
@@ -197,7 +197,7 @@ def test_mixer_reproduces_a_pure_torque_demand(axis):
                                atol=1e-12)
     # ... and the dynamics turn it into J^-1 tau (level, at rest, no water or disturbance).
     theta, state, _ = draw_theta("nominal")
-    dx = dynamics.state_derivative(np.zeros(1), state, forces[None], theta, zero_noise())
+    dx = paper.state_derivative(np.zeros(1), state, forces[None], theta, zero_noise())
     expected = np.linalg.solve(vp.inertia_matrix, wrench[1:])
     np.testing.assert_allclose(dx[0, RATE], expected, atol=1e-12)
     assert np.count_nonzero(np.abs(dx[0, RATE]) > 1e-9) == 1
@@ -232,7 +232,7 @@ def test_lumped_disturbance_holds_the_paper_terms(quiet_paper_theta):
     state[:, VEL] = v
     t = 0.3
     forces = np.array([[20.0, 21.0, 22.0, 23.0]])
-    d = dynamics.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
+    d = paper.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
     a_v = np.array([[0.25, 1, 3], [1, 5, 1], [1, 1, 0.1]])
     wave = 0.25 * np.array([np.sin(0.75 * np.pi * t), np.cos(0.75 * np.pi * t),
                             np.cos(0.75 * np.pi * t)])
@@ -250,7 +250,7 @@ def test_lumped_disturbance_holds_the_paper_terms(quiet_paper_theta):
     # Without the inertia change it is exactly the unknown torque.
     th = theta.copy()
     th[:, PARAM_SLICES["inertia_delta0"]] = 0.0
-    d = dynamics.lumped_disturbance(np.array([t]), state, forces, th, zero_noise())[0]
+    d = paper.lumped_disturbance(np.array([t]), state, forces, th, zero_noise())[0]
     np.testing.assert_allclose(d[3:], d_unknown, rtol=1e-10)
 
 
@@ -261,10 +261,10 @@ def test_gust_pulse_is_a_one_minus_cosine_force():
     forces = np.zeros((1, 4))
     for t, expected in [(0.99, 0.0), (1.0, 0.0), (1.1, 3.0), (1.2, 6.0), (1.3, 3.0),
                         (1.4, 0.0), (1.41, 0.0)]:
-        d = dynamics.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
+        d = paper.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
         np.testing.assert_allclose(d[:3], [0.0, expected, 0.0], atol=1e-12)
     # Its impulse is a_p T_p / 2, so the velocity it adds to a free-falling body is that / m.
-    out = dynamics.integrate(np.array([0.9]), state, forces, theta, zero_noise(), 0.001, 600)
+    out = paper.integrate(np.array([0.9]), state, forces, theta, zero_noise(), 0.001, 600)
     assert out[0, VEL.start + 1] == pytest.approx(6.0 * 0.4 / 2 / 7.0, rel=1e-9)
 
 
@@ -279,7 +279,7 @@ def test_rate_coupling_is_the_papers_euler_rate_term(quiet_paper_theta):
     th = _no_disturbance(theta)
     th[:, PARAM_SLICES["rate_coupling"]] = (0.35, 0.10, 0.50)
     th[:, PARAM_SLICES["inertia_delta0"]] = 0.0  # torque relative to J is then B_w alone
-    d = dynamics.lumped_disturbance(np.zeros(1), state, np.zeros((1, 4)), th, zero_noise())[0]
+    d = paper.lumped_disturbance(np.zeros(1), state, np.zeros((1, 4)), th, zero_noise())[0]
     phi, tht = euler[0], euler[1]
     # Body rates -> Euler rates (ZYX) and back, written out independently here.
     e = np.array([[1, np.sin(phi) * np.tan(tht), np.cos(phi) * np.tan(tht)],
@@ -298,7 +298,7 @@ def test_inertia_change_enters_the_rotational_dynamics(quiet_paper_theta):
     state[:, RATE] = w
     t = 0.1
     forces = allocate(np.array([88.0, 1.0, -0.5, 0.3]), 0.5, 1.0, 44.1)[None]
-    dx = dynamics.state_derivative(np.array([t]), state, forces, th, zero_noise())
+    dx = paper.state_derivative(np.array([t]), state, forces, th, zero_noise())
     jt = VehicleParams().inertia_matrix + 0.01 * 0.005**t * np.ones((3, 3))
     tau = np.array([1.0, -0.5, 0.3]) - np.cross(w, jt @ w)
     np.testing.assert_allclose(dx[0, RATE], np.linalg.solve(jt, tau), rtol=1e-10)
@@ -309,7 +309,7 @@ def test_centre_of_mass_offset_gives_the_moment_of_the_thrust():
                                  com_offset_per_kg=(0.02, -0.01, 0.0))
     forces = np.full((1, 4), 20.0)
     t = 0.5
-    d = dynamics.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
+    d = paper.lumped_disturbance(np.array([t]), state, forces, theta, zero_noise())[0]
     c = np.array([0.02, -0.01]) * 1.5 * 0.2**t  # c0 b^t
     np.testing.assert_allclose(d[3:], [-c[1] * 80.0, c[0] * 80.0, 0.0], rtol=1e-12)
 

@@ -11,9 +11,9 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import hauq_env
-from hauq_env.dynamics import PARAM_SLICES
 from hauq_env.params import RewardParams
 from hauq_env.scenarios import make_scenario, overrides_from_record
+from hauq_env.sim.paper import PARAM_SLICES
 
 from .conftest import SCENARIO_NAMES
 
@@ -40,8 +40,8 @@ def test_sb3_check_env_passes_without_warnings(scenario):
 def test_registration():
     spec = gym.spec("HAUQTakeoff-v0")
     assert spec.max_episode_steps == hauq_env.MAX_EPISODE_STEPS == 500
-    assert spec.entry_point == "hauq_env.env:HAUQTakeoffEnv"
-    assert spec.vector_entry_point == "hauq_env.env:HAUQTakeoffVectorEnv"
+    assert spec.entry_point == "hauq_env.envs.takeoff:HAUQTakeoffEnv"
+    assert spec.vector_entry_point == "hauq_env.envs.vector:HAUQTakeoffVectorEnv"
     env = gym.make("HAUQTakeoff-v0")
     assert env.unwrapped.sim.scenario.name == "randomized"  # the default
     assert env.action_space == gym.spaces.Box(-1, 1, (4,), np.float32)

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import hauq_env
-from hauq_env import _jit
+from hauq_env.sim import jit
 
 PACKAGE = Path(hauq_env.__file__).resolve().parent
 
@@ -19,13 +19,13 @@ _PROBE = r"""
 import json
 import numpy as np
 import hauq_env
-from hauq_env import dynamics
+from hauq_env.sim import paper
 from tests.conftest import draw_theta
 theta, x, _ = draw_theta("paper", force_noise_std=0.0, rate_noise_std=0.0)
-x[:, dynamics.RATE] = (0.3, -0.2, 0.1)
-dx = dynamics.state_derivative(np.zeros(1), x, np.full((1, 4), 20.0), theta,
-                               np.zeros((1, dynamics.NOISE_DIM)))
-stats = dynamics.state_derivative.stats
+x[:, paper.RATE] = (0.3, -0.2, 0.1)
+dx = paper.state_derivative(np.zeros(1), x, np.full((1, 4), 20.0), theta,
+                               np.zeros((1, paper.NOISE_DIM)))
+stats = paper.state_derivative.stats
 print(json.dumps({"file": hauq_env.__file__, "dx": dx[0].tolist(),
                   "hits": sum(stats.cache_hits.values()),
                   "misses": sum(stats.cache_misses.values())}))
@@ -53,7 +53,7 @@ def test_editing_a_helper_module_recompiles_the_kernels(tmp_path):
     assert again["hits"] >= 1 and again["misses"] == 0  # cached, and the cache is used
     assert again["dx"] == first["dx"]
 
-    mixer = tmp_path / "hauq_env" / "mixer.py"  # inlined into the dynamics' kernels
+    mixer = tmp_path / "hauq_env" / "sim" / "mixer.py"  # inlined into the dynamics' kernels
     text = mixer.read_text()
     assert "out[0] = f1 + f2 + f3 + f4" in text
     mixer.write_text(text.replace("out[0] = f1 + f2 + f3 + f4",
@@ -67,7 +67,8 @@ def test_editing_a_helper_module_recompiles_the_kernels(tmp_path):
 
 
 def test_kernel_sources_cover_the_helpers_and_nothing_without_compiled_code():
-    names = {p.relative_to(PACKAGE).as_posix() for p in _jit.kernel_sources()}
-    assert {"dynamics.py", "mixer.py", "rotations.py", "physical.py", "waves.py", "hull.py",
-            "gusts.py", "task.py"} <= names
-    assert "evaluation.py" not in names and "plots.py" not in names
+    names = {p.relative_to(PACKAGE).as_posix() for p in jit.kernel_sources()}
+    assert {"sim/paper.py", "sim/mixer.py", "sim/rotations.py", "sim/integrator.py",
+            "sim/state.py", "sim/layout.py", "sim/physical/dynamics.py", "sim/physical/waves.py",
+            "sim/physical/hull.py", "sim/physical/gusts.py", "envs/task.py"} <= names
+    assert not any(n.startswith("evaluation/") for n in names)

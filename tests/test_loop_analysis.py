@@ -10,8 +10,7 @@ import pytest
 import hauq_env
 from baselines import POLICIES, NominalModel
 from baselines.loop_analysis import pitch_decay_rate
-from hauq_env import metrics
-from hauq_env.evaluation import run_episodes
+from hauq_env.evaluation import metrics, run_episodes
 
 MODEL = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario="physical"))
 J = float(MODEL.inertia[1, 1])

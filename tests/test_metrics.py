@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from hauq_env import metrics
-from hauq_env.metrics import Trajectory
+from hauq_env.evaluation import metrics
+from hauq_env.evaluation.metrics import Trajectory
 
 DT = 0.001
 

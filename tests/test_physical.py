@@ -12,12 +12,13 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import hauq_env
-from hauq_env import hull, physical, waves
-from hauq_env.gusts import W20, dryden_parameters
-from hauq_env.physical_params import HullParams
-from hauq_env.physical_scenarios import PHYSICAL_VEHICLE
-from hauq_env.rotations import quat_from_euler
 from hauq_env.scenarios import make_scenario
+from hauq_env.scenarios.physical import PHYSICAL_VEHICLE
+from hauq_env.sim import physical
+from hauq_env.sim.physical import hull, waves
+from hauq_env.sim.physical.gusts import W20, dryden_parameters
+from hauq_env.sim.physical.params import HullParams
+from hauq_env.sim.rotations import quat_from_euler
 
 SL = physical.PARAM_SLICES
 HULL = HullParams()
@@ -88,7 +89,7 @@ def test_fully_submerged_buoyancy_is_rho_g_v(beta):
     # Tilted: the same force, still vertical in the world.
     x = _deep(theta, state, attitude=(0.2, -0.3, 0.5))
     w = physical.hydrostatics(np.zeros(1), x, theta)[0]
-    r = hauq_env.rotations.quat_to_rotmat(x[:, physical.QUAT])[0]
+    r = hauq_env.sim.rotations.quat_to_rotmat(x[:, physical.QUAT])[0]
     np.testing.assert_allclose(r @ w[:3], [0, 0, RHO * G * (solid + v_water)], rtol=1e-12,
                                atol=1e-9)
 
@@ -217,7 +218,7 @@ def _forces_off(theta):
 def _momenta(x, theta):
     """World linear and angular (about the world origin) impulse and kinetic energy."""
     mm = physical.mass_matrix(np.zeros(1), x, theta)[0]
-    r = hauq_env.rotations.quat_to_rotmat(x[:, physical.QUAT])[0]
+    r = hauq_env.sim.rotations.quat_to_rotmat(x[:, physical.QUAT])[0]
     nu = np.concatenate([r.T @ x[0, physical.VEL], x[0, physical.RATE]])
     h = mm @ nu
     p_world = r @ h[:3]

@@ -10,8 +10,7 @@ import pytest
 import yaml
 
 from agents.policy import LearnedPolicy
-from hauq_env import metrics
-from hauq_env.evaluation import run_episodes
+from hauq_env.evaluation import metrics, run_episodes
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 

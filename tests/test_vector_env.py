@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-from hauq_env.core import PARALLEL_MIN_ENVS
-from hauq_env.env import HAUQTakeoffVectorEnv
+from hauq_env.envs.simulation import PARALLEL_MIN_ENVS
+from hauq_env.envs.vector import HAUQTakeoffVectorEnv
 from hauq_env.scenarios import overrides_from_record
 
 QUIET = {"force_noise_std": 0.0, "rate_noise_std": 0.0}

@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env._jit import INLINE_OPTIONS
+from hauq_env.sim.jit import INLINE_OPTIONS
 
 __all__ = [
     "MAX_COMPONENTS",

@@ -2,7 +2,7 @@
 
 :class:`PhysicalScenarioConfig` works like :class:`~hauq_env.scenarios.ScenarioConfig`
 (fixed values or distributions, overrides, records) and runs on
-:data:`hauq_env.models.PHYSICAL`. Registered scenarios:
+:data:`hauq_env.sim.physical.PHYSICAL`. Registered scenarios:
 
 - ``"physical"``: calm water, randomised hull (buoyancy ratio, drag), drainage
   (hole areas, discharge coefficient, fill), motor lag, yaw coefficient, light
@@ -23,7 +23,7 @@
   shift of several centimetres (the case for a disturbance observer).
 
 Draw order per env: the fields in declaration order, then the wave components
-(:func:`hauq_env.waves.sample_components`), then the initial Dryden state.
+(:func:`hauq_env.sim.physical.waves.sample_components`), then the initial Dryden state.
 """
 
 from __future__ import annotations
@@ -35,14 +35,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from hauq_env import physical
-from hauq_env.gusts import W20, dryden_parameters
-from hauq_env.models import PHYSICAL, PhysicsModel
 from hauq_env.params import VehicleParams, check_range
-from hauq_env.physical_params import HullParams
-from hauq_env.rotations import quat_from_euler
-from hauq_env.scenarios import (
-    SCENARIOS,
+from hauq_env.scenarios.distributions import (
     DistributionConfig,
     EpisodeDraw,
     LogUniform,
@@ -53,7 +47,13 @@ from hauq_env.scenarios import (
     param_writer,
     write_vehicle,
 )
-from hauq_env.waves import sample_components
+from hauq_env.sim import physical
+from hauq_env.sim.model import PhysicsModel
+from hauq_env.sim.physical import PHYSICAL
+from hauq_env.sim.physical.gusts import W20, dryden_parameters
+from hauq_env.sim.physical.params import HullParams
+from hauq_env.sim.physical.waves import sample_components
+from hauq_env.sim.rotations import quat_from_euler
 
 __all__ = ["PhysicalScenarioConfig", "PHYSICAL_SCENARIOS", "PHYSICAL_VEHICLE"]
 
@@ -212,7 +212,7 @@ class PhysicalScenarioConfig(DistributionConfig):
 
     @property
     def model(self) -> PhysicsModel:
-        """:data:`hauq_env.models.PHYSICAL`."""
+        """:data:`hauq_env.sim.physical.PHYSICAL`."""
         return PHYSICAL
 
     def default_vehicle(self) -> VehicleParams:
@@ -352,4 +352,3 @@ PHYSICAL_SCENARIOS = {
         hole_area_front=Uniform(25e-4, 30e-4), hole_area_rear=Uniform(3e-4, 4e-4),
         fill_fraction=Uniform(0.9, 1.0), fill_split=0.0),
 }
-SCENARIOS.update(PHYSICAL_SCENARIOS)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hauq_env._jit import JIT_OPTIONS
+from hauq_env.sim.jit import JIT_OPTIONS
 
 __all__ = ["wrench_into", "mixer_matrix", "allocate", "ROTOR_POSITIONS"]
 

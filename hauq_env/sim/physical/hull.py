@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env._jit import INLINE_OPTIONS
+from hauq_env.sim.jit import INLINE_OPTIONS
 
 __all__ = [
     "segment_area",

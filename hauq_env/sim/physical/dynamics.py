@@ -1,12 +1,12 @@
 """Physical mode: first-principles water exit (``physical-model.md``).
 
 Pure functions over batched arrays, compiled with numba, integrated by the same
-RK4 code as the paper model (:mod:`hauq_env.dynamics`, rebound to this
+RK4 code as the paper model (:mod:`hauq_env.sim.paper`, rebound to this
 module's derivative). Rigid body (Fossen's form about a body reference point
 ``O``, the dry centre of mass) with:
 
 - buoyancy of ``n_strips`` hull strips cut by the local wave surface, applied at
-  each strip's centre of buoyancy (circle segments, :mod:`hauq_env.hull`);
+  each strip's centre of buoyancy (circle segments, :mod:`hauq_env.sim.physical.hull`);
 - two free-flooding bays whose water is dead weight only above the outside
   waterline, drained (or refilled) by Torricelli's law through holes of their
   own area, moving the centre of mass ``c`` and changing the inertia about ``O``;
@@ -17,8 +17,8 @@ module's derivative). Rigid body (Fossen's form about a body reference point
   (Froude-Krylov + added-mass) forcing;
 - rotors with first-order lag (separate up/down time constants), a yaw moment
   ``kappa F``, thrust lost when a rotor dips into the water;
-- Dryden turbulence and a 1-cosine wind gust (:mod:`hauq_env.gusts`), JONSWAP
-  waves (:mod:`hauq_env.waves`), the force pulse of the rejection protocol.
+- Dryden turbulence and a 1-cosine wind gust (:mod:`hauq_env.sim.physical.gusts`), JONSWAP
+  waves (:mod:`hauq_env.sim.physical.waves`), the force pulse of the rejection protocol.
 
 Equations, with ``nu = [v_b; w]`` (body velocity of ``O`` and body rates)::
 
@@ -50,18 +50,19 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env import dynamics
-from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS, rebind
-from hauq_env.gusts import (
+from hauq_env.sim.integrator import compile_integrators
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
+from hauq_env.sim.layout import Layout
+from hauq_env.sim.mixer import ROTOR_POSITIONS, wrench_into
+from hauq_env.sim.model import PhysicsModel
+from hauq_env.sim.physical.gusts import (
     dryden_coefficient,
     dryden_step,
     one_minus_cosine,
     one_minus_cosine_step,
 )
-from hauq_env.hull import level_from_area, segment_area_into
-from hauq_env.mixer import ROTOR_POSITIONS, wrench_into
-from hauq_env.rotations import quat_derivative_into, rotmat_into
-from hauq_env.waves import (
+from hauq_env.sim.physical.hull import level_from_area, segment_area_into
+from hauq_env.sim.physical.waves import (
     MAX_COMPONENTS,
     WAVE_COLUMNS,
     wave_elevation_at,
@@ -69,6 +70,8 @@ from hauq_env.waves import (
     wave_line_point_into,
     wave_line_start,
 )
+from hauq_env.sim.rotations import quat_derivative_into, rotmat_into
+from hauq_env.sim.state import POS, POS0, QUAT, QUAT0, RATE, RATE0, RIGID_BODY, VEL, VEL0
 
 __all__ = [
     "STATE_DIM",
@@ -95,21 +98,24 @@ __all__ = [
     "sense",
     "water_mass",
     "ROTOR_IMMERSED_CODE",
+    "PHYSICAL",
+    "PhysicalModel",
 ]
 
-# --- state layout (first 13 as in the paper model) ------------------------------
-_POS, _VEL, _QUAT, _RATE = dynamics._POS, dynamics._VEL, dynamics._QUAT, dynamics._RATE
-POS, VEL, QUAT, RATE = dynamics.POS, dynamics.VEL, dynamics.QUAT, dynamics.RATE
-_BAY, _ROT, _TURB, _IMM = 13, 15, 19, 22
-STATE_DIM = 23
+# --- state layout (the rigid body's 13 columns first, as in the paper model) ---------
+STATE = RIGID_BODY.extend(("bays", 2), ("rotors", 4), ("turbulence", 3),
+                          ("immersion_timer", 1))
+STATE_DIM = STATE.size
+_POS, _VEL, _QUAT, _RATE = POS0, VEL0, QUAT0, RATE0
 #: Water volume of the front (+x) and rear bay [m^3].
-BAYS = slice(_BAY, _BAY + 2)
+BAYS = STATE["bays"]
 #: Actual rotor forces (after the motor lag) [N].
-ROTORS = slice(_ROT, _ROT + 4)
+ROTORS = STATE["rotors"]
 #: Dryden turbulence (u along the mean wind, v, w up) [m/s], held over a step.
-TURBULENCE = slice(_TURB, _TURB + 3)
+TURBULENCE = STATE["turbulence"]
 #: Time a rotor has been under the surface without a break [s].
-IMMERSION_TIMER = slice(_IMM, _IMM + 1)
+IMMERSION_TIMER = STATE["immersion_timer"]
+_BAY, _ROT, _TURB, _IMM = BAYS.start, ROTORS.start, TURBULENCE.start, IMMERSION_TIMER.start
 
 # --- parameter vector ------------------------------------------------------------
 _LAYOUT = (
@@ -132,16 +138,13 @@ _LAYOUT = (
     ("sensor_std", 4),
     ("crest_bound", 1), ("n_waves", 1), ("waves", MAX_COMPONENTS * WAVE_COLUMNS),
 )
-PARAM_SLICES: dict[str, slice] = {}
-_o = 0
-for _name, _size in _LAYOUT:
-    PARAM_SLICES[_name] = slice(_o, _o + _size)
-    _o += _size
-PARAM_DIM = _o
+PARAMS = Layout(*_LAYOUT)
+PARAM_SLICES: dict[str, slice] = PARAMS.slices
+PARAM_DIM = PARAMS.size
 
 
 def _c(name: str) -> int:
-    return PARAM_SLICES[name].start
+    return PARAMS.offset(name)
 
 
 _M, _G, _ARM, _KAPPA, _KAPPA_NOM, _J = (_c(k) for k in (
@@ -644,24 +647,12 @@ def _derivative_into(
     dx[_IMM] = 0.0
 
 
-# The paper model's RK4 code, rebound to this derivative (one integrator).
-_rk4_into = njit(**INLINE_OPTIONS)(rebind(
-    getattr(dynamics._rk4_into, "py_func", dynamics._rk4_into), "physical_rk4_into", __file__,
-    _derivative_into=_derivative_into))
-integrate = njit(**JIT_OPTIONS)(rebind(
-    dynamics._integrate, "physical_integrate", __file__, _rk4_into=_rk4_into,
-    DIST_DIM=_SCRATCH_DIM))
-integrate_parallel = njit(parallel=True, **JIT_OPTIONS)(rebind(
-    dynamics._integrate, "physical_integrate_parallel", __file__, _rk4_into=_rk4_into,
-    DIST_DIM=_SCRATCH_DIM))
-
-
-#: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``: the paper
-#: model's wrapper rebound to this derivative.
-state_derivative = njit(**JIT_OPTIONS)(rebind(
-    getattr(dynamics.state_derivative, "py_func", dynamics.state_derivative),
-    "physical_state_derivative", __file__, _derivative_into=_derivative_into,
-    DIST_DIM=_SCRATCH_DIM))
+# The one RK4 code (hauq_env.sim.integrator) compiled against this derivative.
+_KERNELS = compile_integrators(_derivative_into, _SCRATCH_DIM, __file__, prefix="physical_")
+integrate = _KERNELS.integrate
+integrate_parallel = _KERNELS.integrate_parallel
+#: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
+state_derivative = _KERNELS.state_derivative
 
 
 @njit(**JIT_OPTIONS)
@@ -894,3 +885,36 @@ def sense(obs: np.ndarray, theta: np.ndarray, noise: np.ndarray, high: np.ndarra
 def water_mass(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """Water aboard, ``rho (V_front + V_rear)`` [kg], shape ``(n,)``."""
     return theta[:, _RHO] * x[:, BAYS].sum(axis=1)
+
+
+class PhysicalModel(PhysicsModel):
+    """The physical mode behind the :class:`PhysicsModel` interface."""
+
+    name = "physical"
+    state_dim = STATE_DIM
+    noise_dim = NOISE_DIM
+    noisy_observation = True
+    global_name = "PHYSICAL"
+
+    def integrate(self, t, x, forces, theta, noise, h, n_steps, parallel):
+        kernel = integrate_parallel if parallel else integrate
+        return kernel(t, x, forces, theta, noise, h, n_steps)
+
+    def disturbance(self, t, x, forces, theta, noise):
+        return lumped_disturbance(t, x, forces, theta, noise)
+
+    def water_mass(self, t, x, theta):
+        return water_mass(t, x, theta)
+
+    def after_step(self, t, x, theta, noise, dt):
+        return after_step(t, x, theta, noise, dt)
+
+    def sense(self, obs, theta, noise, high):
+        sense(obs, theta, noise, high)
+
+    def rotor_forces(self, x, commanded):
+        return x[:, ROTORS].copy()  # the lagged rotors' actual forces
+
+
+#: The physical model.
+PHYSICAL = PhysicalModel()

@@ -1,6 +1,6 @@
 """The take-off task: observation, reward and termination from the physics state.
 
-dm_control's split: :mod:`hauq_env.dynamics` is the physics, this module is the
+dm_control's split: :mod:`hauq_env.sim.paper` is the physics, this module is the
 task, the env owns time and sub-stepping. One compiled kernel,
 :func:`evaluate`, computes everything a step needs for a batch of envs.
 """
@@ -12,10 +12,10 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS
-from hauq_env.dynamics import _POS, _QUAT, _RATE, _VEL
 from hauq_env.params import TerminationParams
-from hauq_env.rotations import euler_from_quat_into, rotmat_into
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
+from hauq_env.sim.paper import _POS, _QUAT, _RATE, _VEL
+from hauq_env.sim.rotations import euler_from_quat_into, rotmat_into
 
 __all__ = [
     "OBS_DIM",

@@ -1,7 +1,7 @@
 """The batched take-off simulation shared by the single and the vector env.
 
 :class:`TakeoffSimulation` owns the batched state, time and episode draws and
-steps them with :mod:`hauq_env.dynamics` and :mod:`hauq_env.task`. It is not a
+steps them with :mod:`hauq_env.sim.paper` and :mod:`hauq_env.envs.task`. It is not a
 gym class: the envs wrap it (``n_envs = 1`` for the single env) and pass their
 own ``np_random`` to every call that draws, so no generator is ever cached.
 """
@@ -10,15 +10,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from hauq_env import dynamics, task
+from hauq_env.envs import task
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
-from hauq_env.scenarios import ScenarioConfig, UniformVector, sample_episodes
+from hauq_env.scenarios import DistributionConfig, UniformVector, make_scenario, sample_episodes
+from hauq_env.sim.state import QUAT0
 
-__all__ = ["TakeoffSimulation", "StepResult", "check_action", "PARALLEL_MIN_ENVS",
-           "NOISE_BLOCK"]
+__all__ = ["TakeoffSimulation", "StepResult", "check_action", "make_simulation",
+           "PARALLEL_MIN_ENVS", "NOISE_BLOCK"]
 
 #: Batches at least this large integrate on numba's thread pool (set its size with
 #: the ``NUMBA_NUM_THREADS`` environment variable). Training alternates env steps
@@ -52,7 +54,7 @@ def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
     return np.clip(a, -1.0, 1.0).reshape(-1, 4)
 
 
-def _check_inside(scenario: ScenarioConfig, termination: TerminationParams) -> None:
+def _check_inside(scenario: DistributionConfig, termination: TerminationParams) -> None:
     """Raise ``ValueError`` if a start or target could lie outside the allowed box."""
     for name in ("start_position", "target"):
         value = getattr(scenario, name)
@@ -95,7 +97,7 @@ class TakeoffSimulation:
     def __init__(
         self,
         n_envs: int,
-        scenario: ScenarioConfig,
+        scenario: DistributionConfig,
         vehicle: VehicleParams,
         sim: SimParams,
         reward: RewardParams,
@@ -116,19 +118,16 @@ class TakeoffSimulation:
         self._n_sub = sim.n_substeps
         self._h = sim.control_dt / self._n_sub
         # Same code either way (bit-for-bit equal); threads pay off for large batches.
+        self._parallel = n_envs >= PARALLEL_MIN_ENVS
         model = self.model
-        self._integrate = (
-            model.integrate_parallel if n_envs >= PARALLEL_MIN_ENVS else model.integrate
-        )
         self.state = np.zeros((n_envs, model.state_dim))
-        self.state[:, dynamics.QUAT.start] = 1.0
+        self.state[:, QUAT0] = 1.0
         self.time = np.zeros(n_envs)
         self.theta = np.zeros((n_envs, 0))
         self.target = np.zeros((n_envs, 3))
         self.prev_action = np.zeros((n_envs, 4))
         self.record: dict[str, np.ndarray] = {}
         self._noise = np.zeros((n_envs, NOISE_BLOCK, model.noise_dim))
-        self._no_code = np.zeros(n_envs, dtype=np.int64)
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
 
     def reset(
@@ -162,7 +161,7 @@ class TakeoffSimulation:
         for i in idx:
             self._refill_noise(i, rngs[i])
         obs = task.observe(self.state, self.target, self.prev_action)
-        if self.model.sense is None:
+        if not self.model.noisy_observation:
             return obs
         # A reset observation's sensor noise is the first row of the env's fresh block
         # (only the reset rows: the others keep their blocks and exact rows are discarded).
@@ -170,12 +169,6 @@ class TakeoffSimulation:
         self.model.sense(sensed, self.theta[idx], self._noise[idx, 0], self._obs_high)
         obs[idx] = sensed
         self._noise_pos[idx] = 1
-        return obs
-
-    def _sensed(self, obs: np.ndarray, noise: np.ndarray) -> np.ndarray:
-        """Apply the model's sensor noise to ``obs`` in place (if it has one)."""
-        if self.model.sense is not None:
-            self.model.sense(obs, self.theta, noise, self._obs_high)
         return obs
 
     def _refill_noise(self, i: int, rng: np.random.Generator) -> None:
@@ -216,16 +209,15 @@ class TakeoffSimulation:
         model = self.model
         dist = (model.disturbance(self.time, self.state, forces, self.theta, noise)
                 if disturbance else None)
-        new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
-                              self._n_sub)
+        new = model.integrate(self.time, self.state, forces, self.theta, noise, self._h,
+                              self._n_sub, self._parallel)
         time = self.time + self.sim.control_dt
-        model_code = (self._no_code if model.after_step is None else
-                      model.after_step(time, new, self.theta, noise, self.sim.control_dt))
+        model_code = model.after_step(time, new, self.theta, noise, self.sim.control_dt)
         obs, reward, terms, code, euler = task.evaluate(
             new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits,
             self._obs_high, model_code,
         )
-        self._sensed(obs, noise)
+        model.sense(obs, self.theta, noise, self._obs_high)
         self.state = new
         self.time = time
         self.prev_action = action
@@ -239,3 +231,40 @@ class TakeoffSimulation:
         """Forces the rotors produce now, ``(n_envs, 4)`` [N] (with the motor lag
         of the physical mode; the commanded ones otherwise)."""
         return self.model.rotor_forces(self.state, commanded)
+
+
+def _as(cls, value):
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, dict):
+        return cls(**value)
+    raise ValueError(f"expected {cls.__name__}, a dict of its fields or None; got {value!r}")
+
+
+def make_simulation(
+    n_envs: int,
+    scenario: str | DistributionConfig = "randomized",
+    *,
+    vehicle: VehicleParams | dict | None = None,
+    control_dt: float = SimParams.control_dt,
+    physics_dt: float = SimParams.physics_dt,
+    reward: RewardParams | dict | None = None,
+    termination: TerminationParams | dict | None = None,
+    **scenario_overrides: Any,
+) -> TakeoffSimulation:
+    """Build the batched simulation from the env's keyword arguments.
+
+    Without a ``vehicle`` the scenario's own nominal vehicle is used (the paper's;
+    the physical mode's has g = 9.81 and a realistic yaw coefficient).
+    """
+    config = make_scenario(scenario, **scenario_overrides)
+    return TakeoffSimulation(
+        n_envs,
+        config,
+        config.default_vehicle() if vehicle is None else _as(VehicleParams, vehicle),
+        SimParams(control_dt=control_dt, physics_dt=physics_dt),
+        _as(RewardParams, reward),
+        _as(TerminationParams, termination),
+    )

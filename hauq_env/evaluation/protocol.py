@@ -1,5 +1,5 @@
 """Seeded evaluation: roll a policy out on single envs, record the true state,
-and score it with :mod:`hauq_env.metrics`, including the disturbance-rejection
+and score it with :mod:`hauq_env.evaluation.metrics`, including the disturbance-rejection
 protocol.
 
 Episode ``i`` of an evaluation with seed ``s`` is ``env.reset(seed=s + i)`` of a
@@ -35,8 +35,9 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from hauq_env import ENV_ID, metrics
-from hauq_env.metrics import Trajectory
+from hauq_env import ENV_ID
+from hauq_env.evaluation import metrics
+from hauq_env.evaluation.metrics import Trajectory
 from hauq_env.params import check_range
 from hauq_env.scenarios import ScenarioConfig, make_scenario
 
@@ -187,7 +188,7 @@ def run_episodes(
         on_episode_end: called once per finished episode (progress bars).
 
     Returns:
-        One :class:`~hauq_env.metrics.Trajectory` per seed, in order.
+        One :class:`~hauq_env.evaluation.metrics.Trajectory` per seed, in order.
     """
     envs = [make_env(i) for i in range(len(seeds))]
     n = len(envs)
@@ -300,7 +301,7 @@ def evaluate_gust_grid(
     on_episode_end: Callable[[], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Every cell of ``grid`` on the same seeded episodes, each against the same
-    episodes without the gust (:func:`hauq_env.metrics.gust_metrics`).
+    episodes without the gust (:func:`hauq_env.evaluation.metrics.gust_metrics`).
 
     Returns:
         One row per cell: ``axis``, ``speed_m_s``, ``duration_s``, ``episodes``, the

@@ -7,9 +7,17 @@ Pure numpy rasterisation, no display or extra dependency: each frame is an
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-__all__ = ["render_side_view"]
+from hauq_env.sim.rotations import quat_to_rotmat
+from hauq_env.sim.state import POS, QUAT
+
+if TYPE_CHECKING:
+    from hauq_env.envs.simulation import TakeoffSimulation
+
+__all__ = ["render_side_view", "render_env"]
 
 _SKY = np.array([205, 228, 245], dtype=np.uint8)
 _WATER = np.array([40, 95, 160], dtype=np.uint8)
@@ -105,3 +113,14 @@ def render_side_view(
         _segment(img, to_px, xz(hub - _ROTOR_HALF_SPAN * b1), xz(hub + _ROTOR_HALF_SPAN * b1),
                  0.03, _ROTOR)
     return img
+
+
+def render_env(sim: TakeoffSimulation, i: int) -> np.ndarray:
+    """Side view of env ``i`` of a simulation, ``(H, W, 3)`` uint8."""
+    x = sim.state[i : i + 1]
+    rot = quat_to_rotmat(x[:, QUAT])[0]
+    max_w = sim.vehicle.max_water_mass
+    frac = float(sim.water_mass()[i] / max_w) if max_w > 0 else 0.0
+    return render_side_view(
+        x[0, POS], rot, sim.target[i], sim.vehicle.arm_length, frac
+    )

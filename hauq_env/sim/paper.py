@@ -40,11 +40,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from hauq_env._jit import INLINE_OPTIONS, JIT_OPTIONS, rebind
-from hauq_env.mixer import wrench_into
-from hauq_env.rotations import quat_derivative_into, rotmat_into
+from hauq_env.sim.integrator import compile_integrators
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
+from hauq_env.sim.layout import Layout
+from hauq_env.sim.mixer import wrench_into
+from hauq_env.sim.model import PhysicsModel
+from hauq_env.sim.rotations import quat_derivative_into, rotmat_into
+from hauq_env.sim.state import POS, POS0, QUAT, QUAT0, RATE, RATE0, RIGID_BODY_DIM, VEL, VEL0
 
 __all__ = [
     "STATE_DIM",
@@ -62,63 +66,64 @@ __all__ = [
     "set_drain_base",
     "lumped_disturbance",
     "water_mass",
+    "PAPER",
+    "PaperModel",
 ]
 
-# --- state layout ------------------------------------------------------------
-_POS, _VEL, _QUAT, _RATE = 0, 3, 6, 10
-STATE_DIM = 13
-#: Named state slices: position [m] and velocity [m/s] in the world frame,
-#: quaternion body->world, body rates [rad/s] in the body frame.
-POS = slice(_POS, _POS + 3)
-VEL = slice(_VEL, _VEL + 3)
-QUAT = slice(_QUAT, _QUAT + 4)
-RATE = slice(_RATE, _RATE + 3)
+STATE_DIM = RIGID_BODY_DIM
+_POS, _VEL, _QUAT, _RATE = POS0, VEL0, QUAT0, RATE0
 
-# --- per-env model parameter vector --------------------------------------------
-# Column offsets of ``theta`` (shape (n, PARAM_DIM)); names and sizes in PARAM_SLICES.
-_M, _G, _ARM, _YAWC, _J = 0, 1, 2, 3, 4  # J: 9 entries, row-major
-_W0, _B, _JD0, _LD0 = 13, 14, 15, 16
-_AV = 17  # 9 entries, row-major, [N/(m/s)]
-_DW = 26  # 3 entries, [1/s]
-_WAVE_A, _WAVE_W, _WAVE_P = 29, 30, 31
-_GF_A, _GF_D, _GT_A, _GT_D, _G_W, _G_P = 32, 33, 36, 37, 40, 41
-_SIG_F, _SIG_R = 42, 43
-_LOGB = 44  # log(b), derived from drain_base
-_GP_A, _GP_D, _GP_T0, _GP_T = 45, 46, 49, 50  # 1-cosine gust pulse (world frame)
-_COM = 51  # 2 entries: centre-of-mass offset (x, y) at t = 0 [m], decaying like the water
-PARAM_DIM = 53
-
+#: Per-env model parameter vector ``theta`` (shape ``(n, PARAM_DIM)``), one declaration
+#: for the kernels' column constants and the samplers' named writes.
+PARAMS = Layout(
+    ("dry_mass", 1),  # M [kg]
+    ("gravity", 1),  # g [m/s^2]
+    ("arm_length", 1),  # l [m]
+    ("yaw_coefficient", 1),  # C [m]
+    ("inertia", 9),  # J [kg m^2], row-major
+    ("water_mass0", 1),  # m0 [kg]
+    ("drain_base", 1),  # b [-], water mass m0 b^t
+    ("inertia_delta0", 1),  # j0 [kg m^2]
+    ("arm_delta0", 1),  # e0 [m]
+    ("velocity_coupling", 9),  # A_v [N s/m], row-major
+    ("rate_coupling", 3),  # D [1/s]
+    ("wave_amplitude", 1),  # a_w [N]
+    ("wave_frequency", 1),  # w_w [rad/s]
+    ("wave_phase", 1),  # phi_w [rad]
+    ("gust_force_amplitude", 1),  # a_g [N]
+    ("gust_force_direction", 3),  # d_f [-], body frame
+    ("gust_torque_amplitude", 1),  # a_t [N m]
+    ("gust_torque_direction", 3),  # d_t [-], body frame
+    ("gust_frequency", 1),  # w_g [rad/s]
+    ("gust_phase", 1),  # phi_g [rad]
+    ("force_noise_std", 1),  # sigma_f [N]
+    ("rate_noise_std", 1),  # sigma_r [rad/s^2]
+    ("log_drain_base", 1),  # ln b, kept consistent by set_drain_base
+    ("gust_pulse_amplitude", 1),  # a_p [N], peak of the pulse
+    ("gust_pulse_direction", 3),  # d_p [-], world frame
+    ("gust_pulse_start", 1),  # t_p [s]
+    ("gust_pulse_duration", 1),  # T_p [s]
+    ("com_offset0", 2),  # c0 [m], body (x, y), decaying like the water
+)
+PARAM_DIM = PARAMS.size
 #: Name -> slice of the model parameter vector ``theta``.
-PARAM_SLICES: dict[str, slice] = {
-    "dry_mass": slice(_M, _M + 1),  # M [kg]
-    "gravity": slice(_G, _G + 1),  # g [m/s^2]
-    "arm_length": slice(_ARM, _ARM + 1),  # l [m]
-    "yaw_coefficient": slice(_YAWC, _YAWC + 1),  # C [m]
-    "inertia": slice(_J, _J + 9),  # J [kg m^2]
-    "water_mass0": slice(_W0, _W0 + 1),  # m0 [kg]
-    "drain_base": slice(_B, _B + 1),  # b [-], water mass m0 b^t
-    "inertia_delta0": slice(_JD0, _JD0 + 1),  # j0 [kg m^2]
-    "arm_delta0": slice(_LD0, _LD0 + 1),  # e0 [m]
-    "velocity_coupling": slice(_AV, _AV + 9),  # A_v [N s/m]
-    "rate_coupling": slice(_DW, _DW + 3),  # D [1/s]
-    "wave_amplitude": slice(_WAVE_A, _WAVE_A + 1),  # a_w [N]
-    "wave_frequency": slice(_WAVE_W, _WAVE_W + 1),  # w_w [rad/s]
-    "wave_phase": slice(_WAVE_P, _WAVE_P + 1),  # phi_w [rad]
-    "gust_force_amplitude": slice(_GF_A, _GF_A + 1),  # a_g [N]
-    "gust_force_direction": slice(_GF_D, _GF_D + 3),  # d_f [-], body frame
-    "gust_torque_amplitude": slice(_GT_A, _GT_A + 1),  # a_t [N m]
-    "gust_torque_direction": slice(_GT_D, _GT_D + 3),  # d_t [-], body frame
-    "gust_frequency": slice(_G_W, _G_W + 1),  # w_g [rad/s]
-    "gust_phase": slice(_G_P, _G_P + 1),  # phi_g [rad]
-    "force_noise_std": slice(_SIG_F, _SIG_F + 1),  # sigma_f [N]
-    "rate_noise_std": slice(_SIG_R, _SIG_R + 1),  # sigma_r [rad/s^2]
-    "log_drain_base": slice(_LOGB, _LOGB + 1),  # ln b, kept consistent by set_drain_base
-    "gust_pulse_amplitude": slice(_GP_A, _GP_A + 1),  # a_p [N], peak of the pulse
-    "gust_pulse_direction": slice(_GP_D, _GP_D + 3),  # d_p [-], world frame
-    "gust_pulse_start": slice(_GP_T0, _GP_T0 + 1),  # t_p [s]
-    "gust_pulse_duration": slice(_GP_T, _GP_T + 1),  # T_p [s]
-    "com_offset0": slice(_COM, _COM + 2),  # c0 [m], body (x, y)
-}
+PARAM_SLICES: dict[str, slice] = PARAMS.slices
+_M, _G, _ARM, _YAWC, _J = (PARAMS.offset(k) for k in (
+    "dry_mass", "gravity", "arm_length", "yaw_coefficient", "inertia"))
+_W0, _B, _JD0, _LD0 = (PARAMS.offset(k) for k in (
+    "water_mass0", "drain_base", "inertia_delta0", "arm_delta0"))
+_AV, _DW = PARAMS.offset("velocity_coupling"), PARAMS.offset("rate_coupling")
+_WAVE_A, _WAVE_W, _WAVE_P = (PARAMS.offset(k) for k in (
+    "wave_amplitude", "wave_frequency", "wave_phase"))
+_GF_A, _GF_D, _GT_A, _GT_D, _G_W, _G_P = (PARAMS.offset(k) for k in (
+    "gust_force_amplitude", "gust_force_direction", "gust_torque_amplitude",
+    "gust_torque_direction", "gust_frequency", "gust_phase"))
+_SIG_F, _SIG_R = PARAMS.offset("force_noise_std"), PARAMS.offset("rate_noise_std")
+_LOGB = PARAMS.offset("log_drain_base")
+_GP_A, _GP_D, _GP_T0, _GP_T = (PARAMS.offset(k) for k in (
+    "gust_pulse_amplitude", "gust_pulse_direction", "gust_pulse_start",
+    "gust_pulse_duration"))
+_COM = PARAMS.offset("com_offset0")
 
 #: Standard normal draws per env and control step: 3 force, 3 rate noise.
 NOISE_DIM = 6
@@ -242,72 +247,6 @@ def _derivative_into(
     dx[_RATE + 2] = (c20 * t0 + c21 * t1 + c22 * t2) * inv_det
 
 
-@njit(**INLINE_OPTIONS)
-def _rk4_into(
-    t: float,
-    x: np.ndarray,
-    forces: np.ndarray,
-    th: np.ndarray,
-    nz: np.ndarray,
-    h: float,
-    k1: np.ndarray,
-    k2: np.ndarray,
-    k3: np.ndarray,
-    k4: np.ndarray,
-    tmp: np.ndarray,
-    r: np.ndarray,
-    wr: np.ndarray,
-    dist: np.ndarray,
-) -> None:
-    """One classical RK4 step of one env in place, quaternion renormalised."""
-    n = x.shape[0]
-    _derivative_into(t, x, forces, th, nz, r, wr, dist, k1)
-    for j in range(n):
-        tmp[j] = x[j] + 0.5 * h * k1[j]
-    _derivative_into(t + 0.5 * h, tmp, forces, th, nz, r, wr, dist, k2)
-    for j in range(n):
-        tmp[j] = x[j] + 0.5 * h * k2[j]
-    _derivative_into(t + 0.5 * h, tmp, forces, th, nz, r, wr, dist, k3)
-    for j in range(n):
-        tmp[j] = x[j] + h * k3[j]
-    _derivative_into(t + h, tmp, forces, th, nz, r, wr, dist, k4)
-    for j in range(n):
-        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    qn = 0.0
-    for j in range(_QUAT, _QUAT + 4):
-        qn += x[j] * x[j]
-    qn = math.sqrt(qn)
-    if qn > 0.0:
-        for j in range(_QUAT, _QUAT + 4):
-            x[j] /= qn
-
-
-@njit(**JIT_OPTIONS)
-def state_derivative(
-    t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
-) -> np.ndarray:
-    """Time derivative of the state.
-
-    Args:
-        t: ``(n,)`` time since the episode start [s].
-        x: ``(n, STATE_DIM)`` states.
-        forces: ``(n, 4)`` rotor forces, already within limits [N].
-        theta: ``(n, PARAM_DIM)`` model parameters (see ``PARAM_SLICES``).
-        noise: ``(n, NOISE_DIM)`` standard normal draws held over the step.
-
-    Returns:
-        ``(n, STATE_DIM)`` derivatives.
-    """
-    n = x.shape[0]
-    dx = np.empty_like(x)
-    r = np.empty((3, 3))
-    wr = np.empty(4)
-    dist = np.empty(DIST_DIM)
-    for i in range(n):
-        _derivative_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, dist, dx[i])
-    return dx
-
-
 @njit(**JIT_OPTIONS)
 def lumped_disturbance(
     t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
@@ -347,52 +286,14 @@ def lumped_disturbance(
     return out
 
 
-def _integrate(
-    t: np.ndarray,
-    x: np.ndarray,
-    forces: np.ndarray,
-    theta: np.ndarray,
-    noise: np.ndarray,
-    h: float,
-    n_steps: int,
-) -> np.ndarray:
-    """``n_steps`` RK4 sub-steps of size ``h`` with forces and noise held (ZOH).
-
-    Args:
-        t: ``(n,)`` start times [s].
-        x: ``(n, STATE_DIM)`` start states (not modified).
-        forces: ``(n, 4)`` rotor forces [N].
-        theta: ``(n, PARAM_DIM)`` model parameters.
-        noise: ``(n, NOISE_DIM)`` standard normal draws.
-        h: sub-step [s].
-        n_steps: number of sub-steps.
-
-    Returns:
-        ``(n, STATE_DIM)`` states at ``t + n_steps h``.
-    """
-    n, d = x.shape
-    out = x.copy()
-    stages = np.empty((n, 5, d))
-    r = np.empty((n, 3, 3))
-    wr = np.empty((n, 4))
-    dist = np.empty((n, DIST_DIM))
-    for i in prange(n):
-        st = stages[i]
-        for s in range(n_steps):
-            _rk4_into(
-                t[i] + s * h, out[i], forces[i], theta[i], noise[i], h,
-                st[0], st[1], st[2], st[3], st[4], r[i], wr[i], dist[i],
-            )
-    return out
-
-
-#: Serial kernel (the reference; used for small batches and in tests).
-integrate = njit(**JIT_OPTIONS)(rebind(_integrate, "integrate"))
-#: The same code compiled with numba's ``parallel=True`` over envs: bit-for-bit the
-#: same results (envs are independent), faster for large batches.
-integrate_parallel = njit(parallel=True, **JIT_OPTIONS)(
-    rebind(_integrate, "integrate_parallel")
-)
+_KERNELS = compile_integrators(_derivative_into, DIST_DIM, __file__)
+#: Serial kernel ``(t, x, forces, theta, noise, h, n_steps) -> x`` (the reference).
+integrate = _KERNELS.integrate
+#: The same code on numba's thread pool: bit-for-bit the same results, faster for
+#: large batches.
+integrate_parallel = _KERNELS.integrate_parallel
+#: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
+state_derivative = _KERNELS.state_derivative
 
 
 def set_drain_base(theta: np.ndarray, drain_base: np.ndarray | float) -> None:
@@ -404,3 +305,36 @@ def set_drain_base(theta: np.ndarray, drain_base: np.ndarray | float) -> None:
 def water_mass(t: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """Water aboard, ``m0 b^t`` [kg], shape ``(n,)``."""
     return theta[:, _W0] * np.exp(theta[:, _LOGB] * t)
+
+
+class PaperModel(PhysicsModel):
+    """The paper's lumped model behind the :class:`PhysicsModel` interface."""
+
+    name = "paper"
+    state_dim = STATE_DIM
+    noise_dim = NOISE_DIM
+    noisy_observation = False
+    global_name = "PAPER"
+
+    def integrate(self, t, x, forces, theta, noise, h, n_steps, parallel):
+        kernel = integrate_parallel if parallel else integrate
+        return kernel(t, x, forces, theta, noise, h, n_steps)
+
+    def disturbance(self, t, x, forces, theta, noise):
+        return lumped_disturbance(t, x, forces, theta, noise)
+
+    def water_mass(self, t, x, theta):
+        return water_mass(t, theta)
+
+    def after_step(self, t, x, theta, noise, dt):
+        return np.zeros(x.shape[0], dtype=np.int64)
+
+    def sense(self, obs, theta, noise, high):
+        return None  # exact observations
+
+    def rotor_forces(self, x, commanded):
+        return commanded  # ideal rotors: the commanded forces
+
+
+#: The paper model.
+PAPER = PaperModel()

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hauq_env.metrics import METRIC_UNITS, Trajectory
+from hauq_env.evaluation.metrics import METRIC_UNITS, Trajectory
 
 __all__ = ["episode_figures", "metric_boxplots", "gust_grid_heatmaps", "BOXPLOT_METRICS"]
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env._jit import JIT_OPTIONS
+from hauq_env.sim.jit import JIT_OPTIONS
 
 __all__ = [
     "quat_to_rotmat",

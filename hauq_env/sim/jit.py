@@ -40,7 +40,7 @@ JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
 #: (measured: 9.2 -> 2.8 us per env-step at 10 sub-steps).
 INLINE_OPTIONS = {**JIT_OPTIONS, "inline": "always"}
 
-_PACKAGE_DIR = Path(__file__).resolve().parent
+_PACKAGE_DIR = Path(__file__).resolve().parents[1]
 _PACKAGE = _PACKAGE_DIR.name
 
 

@@ -2,7 +2,7 @@
 constants (frozen, validated, SI units). ``physical-model.md`` sections 1-3, 7.
 
 What varies per episode (buoyancy ratio, drag coefficients, hole areas, sea
-state, gusts, motor lag, ...) is in :mod:`hauq_env.physical_scenarios`.
+state, gusts, motor lag, ...) is in :mod:`hauq_env.scenarios.physical`.
 """
 
 from __future__ import annotations

@@ -1,0 +1,219 @@
+"""The native vector env of ``HAUQTakeoff-v0`` (:class:`HAUQTakeoffVectorEnv`):
+``num_envs`` take-offs as one batched state, the same simulation as the single env."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils.seeding import np_random
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from hauq_env.envs.info import (
+    STEP_ONLY_KEYS,
+    euler_of,
+    mask_all,
+    masked_record,
+    state_info,
+    step_info,
+)
+from hauq_env.envs.rendering import render_env
+from hauq_env.envs.simulation import check_action, make_simulation
+from hauq_env.envs.spaces import env_spaces
+from hauq_env.envs.takeoff import RENDER_FPS
+from hauq_env.scenarios import DistributionConfig
+
+__all__ = ["HAUQTakeoffVectorEnv"]
+
+
+class HAUQTakeoffVectorEnv(VectorEnv):
+    """Native vector version of :class:`HAUQTakeoffEnv`: ``num_envs`` take-offs as one
+    batched state, same paper. Each env has its own generator (seeded ``seed + i``
+    by ``reset(seed=seed)``) for its episode draws and noise, so env ``i`` is the
+    single env reset with ``seed + i``, bit for bit.
+
+    Infos are dicts of arrays over envs (with ``_key`` masks, Gymnasium's
+    convention); ``"scenario_params"`` appears for the envs that were (auto-)
+    reset in that call.
+
+    Args:
+        num_envs: Number of envs.
+        scenario: As for :class:`HAUQTakeoffEnv`.
+        max_episode_steps: Truncation length (steps).
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default: the
+            step after a done returns the reset observation) or
+            ``AutoresetMode.SAME_STEP`` (reset at once; the final observation
+            and info are in ``info["final_obs"]`` and ``info["final_info"]``).
+        render_mode: ``"rgb_array"`` renders env 0.
+        **kwargs: As for :class:`HAUQTakeoffEnv`.
+    """
+
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": RENDER_FPS,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        scenario: str | DistributionConfig = "randomized",
+        *,
+        max_episode_steps: int = 500,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} is outside the allowed range [1, inf)")
+        if int(max_episode_steps) != max_episode_steps or max_episode_steps < 1:
+            raise ValueError(
+                f"max_episode_steps={max_episode_steps!r} is outside the allowed range [1, inf)"
+            )
+        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            mode = None
+        if mode not in modes:
+            raise ValueError(
+                f"autoreset_mode={autoreset_mode!r} is not supported; valid: "
+                f"{[m.value for m in modes]}"
+            )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode={render_mode!r} is not supported; valid: "
+                f"{self.metadata['render_modes'] + [None]}"
+            )
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.autoreset_mode = mode
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.render_mode = render_mode
+        self.sim = make_simulation(self.num_envs, scenario, **kwargs)
+        self.single_action_space, self.single_observation_space = env_spaces(
+            self.sim.termination
+        )
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._needs_reset = np.zeros(self.num_envs, dtype=bool)
+        self._rngs: list[np.random.Generator] | None = None
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every env.
+
+        Args:
+            seed: an int seeds env ``i`` with ``seed + i`` (as gymnasium's
+                ``SyncVectorEnv`` does, so env ``i`` replays
+                ``gym.make(...).reset(seed=seed + i)``); a list gives one seed (or
+                ``None``) per env; ``None`` keeps the envs' generators going (they are
+                created unseeded on the first reset).
+            options: unused.
+        """
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed has {len(seeds)} entries; expected num_envs="
+                                 f"{self.num_envs}")
+        if self._rngs is None or any(s_ is not None for s_ in seeds):
+            old = self._rngs
+            self._rngs = [
+                np_random(s_)[0] if (s_ is not None or old is None) else old[i]
+                for i, s_ in enumerate(seeds)
+            ]
+        obs = self.sim.reset(self._rngs)
+        self._steps[:] = 0
+        self._needs_reset[:] = False
+        info = state_info(self.sim, euler_of(self.sim.state))
+        all_envs = np.ones(self.num_envs, dtype=bool)
+        mask_all(info, all_envs)
+        info["scenario_params"] = masked_record(self.sim, all_envs)
+        info["_scenario_params"] = all_envs.copy()
+        return obs, info
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.advance(actions, with_info=True)
+        return obs, reward, terminated, truncated, info
+
+    def advance(self, actions: np.ndarray, with_info: bool = True):
+        """:meth:`step`, optionally without building the info dicts.
+
+        With ``with_info=False`` (the SB3 adapter's fast path) the fifth element is
+        ``(final_obs, final_codes)``: for the envs that ended this step (SAME_STEP mode)
+        their last observation and termination code, else ``(None, None)``.
+        """
+        if self._rngs is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        a = check_action(actions, self.num_envs)
+        restart = self._needs_reset.copy()
+        res = self.sim.step(a, self._rngs, active=~restart, disturbance=with_info)
+        self._steps += 1
+        terminated = res.terminated
+        truncated = (self._steps >= self.max_episode_steps) & ~terminated
+        reward = res.reward
+        obs = res.obs
+        info = step_info(self.sim, res) if with_info else None
+        if restart.any():
+            # NEXT_STEP: envs done last step ignore this action and start anew.
+            obs = self._restart(restart, obs, info)
+            reward = np.where(restart, 0.0, reward)
+            terminated = terminated & ~restart
+            truncated = truncated & ~restart
+        done = terminated | truncated
+        final: tuple[Any, Any] = (None, None)
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(done):
+                final_obs[i] = obs[i].copy()
+            final = (final_obs, np.where(done, res.code, 0))
+            if info is not None:
+                final_info = {k: dict(v) if isinstance(v, dict) else v for k, v in info.items()}
+                mask_all(final_info, done)
+                info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+                info["final_info"], info["_final_info"] = final_info, done.copy()
+            obs = self._restart(done, obs.copy(), info)
+        else:
+            self._needs_reset = done
+        if info is None:
+            return obs, reward, terminated, truncated, final
+        mask_all(info, np.ones(self.num_envs, dtype=bool))
+        return obs, reward, terminated, truncated, info
+
+    def _restart(self, mask: np.ndarray, obs: np.ndarray,
+                 info: dict[str, Any] | None) -> np.ndarray:
+        """Reset the envs in ``mask`` and overwrite their rows of ``obs`` and ``info``."""
+        new_obs = self.sim.reset(self._rngs, mask)
+        obs[mask] = new_obs[mask]
+        self._steps[mask] = 0
+        self._needs_reset[mask] = False
+        if info is None:
+            return obs
+        fresh = state_info(self.sim, euler_of(self.sim.state))
+        for k, v in fresh.items():
+            info[k] = info[k].copy()
+            info[k][mask] = v[mask]
+        for k in STEP_ONLY_KEYS:
+            info["_" + k] = ~mask
+        info["scenario_params"] = masked_record(self.sim, mask)
+        info["_scenario_params"] = mask.copy()
+        return obs
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() was called without a render_mode")
+            return None
+        return render_env(self.sim, 0)

@@ -1,0 +1,46 @@
+"""Scenarios: what is drawn for each episode, and how.
+
+- :mod:`~hauq_env.scenarios.distributions`: fixed values and distributions, validation,
+  overrides, per-env draws, replay records (shared by every model's configs);
+- :mod:`~hauq_env.scenarios.paper`: :class:`ScenarioConfig` (the paper model) and the
+  ``paper``, ``randomized``, ``nominal`` and ``uneven-drainage`` scenarios;
+- :mod:`~hauq_env.scenarios.physical`: :class:`PhysicalScenarioConfig` and the
+  ``physical-*`` scenarios;
+- :mod:`~hauq_env.scenarios.registry`: :data:`SCENARIOS` and :func:`make_scenario`.
+"""
+
+from hauq_env.scenarios.distributions import (
+    DistributionConfig,
+    EpisodeDraw,
+    LogUniform,
+    Uniform,
+    UniformVector,
+    UnitVector,
+    vector_suffixes,
+)
+from hauq_env.scenarios.paper import PAPER_VELOCITY_COUPLING, ScenarioConfig
+from hauq_env.scenarios.physical import PHYSICAL_VEHICLE, PhysicalScenarioConfig
+from hauq_env.scenarios.registry import (
+    SCENARIOS,
+    make_scenario,
+    overrides_from_record,
+    sample_episodes,
+)
+
+__all__ = [
+    "Uniform",
+    "LogUniform",
+    "UniformVector",
+    "UnitVector",
+    "DistributionConfig",
+    "EpisodeDraw",
+    "ScenarioConfig",
+    "PhysicalScenarioConfig",
+    "PHYSICAL_VEHICLE",
+    "PAPER_VELOCITY_COUPLING",
+    "SCENARIOS",
+    "make_scenario",
+    "sample_episodes",
+    "overrides_from_record",
+    "vector_suffixes",
+]

@@ -1,0 +1,327 @@
+"""Distribution machinery shared by every scenario config: what a field may be (a fixed
+value or a distribution), validation, overrides, per-env draws and replay records.
+
+A scenario config is a frozen dataclass deriving from :class:`DistributionConfig`;
+its fields are fixed values or distributions (:class:`Uniform`, :class:`LogUniform`,
+:class:`UniformVector`, :class:`UnitVector`). Drawing an episode draws the fields in
+declaration order from the env's own generator.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar, Union
+
+import numpy as np
+
+from hauq_env.params import VehicleParams, check_finite, check_range
+from hauq_env.sim.model import PhysicsModel
+
+__all__ = [
+    "Uniform",
+    "LogUniform",
+    "UniformVector",
+    "UnitVector",
+    "Scalar",
+    "Vector",
+    "DistributionConfig",
+    "EpisodeDraw",
+    "param_writer",
+    "write_vehicle",
+    "vector_suffixes",
+]
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """Uniform on ``[low, high]``."""
+
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        check_range("Uniform.low", self.low)
+        check_range("Uniform.high", self.high, self.low)
+
+    def support(self) -> tuple[float, float]:
+        return float(self.low), float(self.high)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return rng.uniform(self.low, self.high, size=n)
+
+
+@dataclass(frozen=True)
+class LogUniform:
+    """Log-uniform on ``[low, high]``, ``0 < low <= high``."""
+
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        check_range("LogUniform.low", self.low, 0.0, low_inclusive=False)
+        check_range("LogUniform.high", self.high, self.low)
+
+    def support(self) -> tuple[float, float]:
+        return float(self.low), float(self.high)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return np.exp(rng.uniform(math.log(self.low), math.log(self.high), size=n))
+
+
+@dataclass(frozen=True)
+class UniformVector:
+    """Independent uniforms per component on ``[low_i, high_i]``."""
+
+    low: tuple[float, float, float]
+    high: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        check_finite("UniformVector.low", self.low, 3)
+        check_finite("UniformVector.high", self.high, 3)
+        for k in range(3):
+            check_range(f"UniformVector.high[{k}]", self.high[k], self.low[k])
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return rng.uniform(self.low, self.high, size=(n, 3))
+
+
+@dataclass(frozen=True)
+class UnitVector:
+    """Random unit vectors: azimuth uniform, elevation uniform in ``[-e, e]``.
+
+    ``max_elevation = pi/2`` spans all directions (not area-uniform); 0 gives
+    horizontal directions.
+    """
+
+    max_elevation: float = math.pi / 2
+
+    def __post_init__(self) -> None:
+        check_range("UnitVector.max_elevation", self.max_elevation, 0.0, math.pi / 2)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        az = rng.uniform(0.0, 2.0 * math.pi, size=n)
+        el = rng.uniform(-self.max_elevation, self.max_elevation, size=n)
+        return np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], axis=-1)
+
+
+Scalar = Union[float, Uniform, LogUniform]
+Vector = Union[tuple[float, float, float], UniformVector, UnitVector]
+
+
+class DistributionConfig:
+    """Base of every scenario config: field validation, overrides, per-env drawing and
+    replay records, and the interface the simulation reads (:attr:`model`,
+    :meth:`default_vehicle`, :meth:`check_vehicle`, :meth:`sample`).
+
+    Subclasses are frozen dataclasses and set the class attributes:
+    ``SCALAR_RANGES`` (field -> (low, high, low_inclusive, high_inclusive)),
+    ``VECTOR_FIELDS``, ``DIRECTION_FIELDS`` (vector fields that may be a
+    :class:`UnitVector`) and ``DISTURBANCES_OFF`` (overrides that switch the
+    disturbances off and keep water and drainage: the quiet run of the
+    disturbance-rejection ratio).
+    """
+
+    SCALAR_RANGES: ClassVar[dict[str, tuple[float, float, bool, bool]]] = {}
+    VECTOR_FIELDS: ClassVar[tuple[str, ...]] = ()
+    DIRECTION_FIELDS: ClassVar[tuple[str, ...]] = ()
+    DISTURBANCES_OFF: ClassVar[dict[str, Any]] = {}
+    #: Fields that hold a fixed parameter object (not drawn, not in the record), with the
+    #: class they must be an instance of (a dict of its fields is converted).
+    FIXED_FIELDS: ClassVar[dict[str, type]] = {}
+
+    @property
+    def model(self) -> PhysicsModel:
+        """The physics model this scenario runs on."""
+        raise NotImplementedError
+
+    def default_vehicle(self) -> VehicleParams:
+        """The nominal vehicle when the env is given none."""
+        raise NotImplementedError
+
+    def check_vehicle(self, vehicle: VehicleParams) -> None:
+        """Raise ``ValueError`` if the scenario cannot run with ``vehicle``."""
+        raise NotImplementedError
+
+    def sample(self, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
+               ) -> EpisodeDraw:
+        """One episode per generator: env ``i`` draws from ``rngs[i]`` only."""
+        raise NotImplementedError
+
+    def _check_fields(self) -> None:
+        for name, cls in self.FIXED_FIELDS.items():
+            if not isinstance(getattr(self, name), cls):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a {cls.__name__}")
+        for name, (lo, hi, li, hi_incl) in self.SCALAR_RANGES.items():
+            value = getattr(self, name)
+            if isinstance(value, (Uniform, LogUniform)):
+                for bound in value.support():
+                    check_range(name, bound, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
+            elif isinstance(value, (int, float)) and not isinstance(value, bool):
+                check_range(name, value, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
+            else:
+                raise ValueError(
+                    f"{name}={value!r} must be a number, Uniform or LogUniform"
+                )
+        for name in self.VECTOR_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, UniformVector):
+                continue
+            if isinstance(value, UnitVector):
+                if name not in self.DIRECTION_FIELDS:
+                    raise ValueError(f"{name}={value!r}: a UnitVector is only for directions")
+                continue
+            check_finite(name, value, 3)
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        """Names of the per-episode fields (all but ``name`` and the fixed ones)."""
+        return [f.name for f in dataclasses.fields(cls)
+                if f.name != "name" and f.name not in cls.FIXED_FIELDS]
+
+    def with_overrides(self, **overrides: Any) -> Any:
+        """A copy with fields replaced.
+
+        A number (or a 3-tuple for vector fields) fixes a field; a 2-tuple
+        ``(low, high)`` for a scalar field draws it uniformly (log-uniformly if
+        the field was log-uniform); a pair of 3-tuples draws a vector field
+        uniformly; a distribution object is used as given.
+
+        Raises:
+            ValueError: for an unknown field name, listing the valid ones.
+        """
+        names = self.field_names()
+        changes: dict[str, Any] = {}
+        for key, value in overrides.items():
+            if key in self.FIXED_FIELDS:
+                cls = self.FIXED_FIELDS[key]
+                if isinstance(value, dict):
+                    value = cls(**value)
+                if not isinstance(value, cls):
+                    raise ValueError(f"{key}={value!r} must be a {cls.__name__} or a dict of "
+                                     "its fields")
+                changes[key] = value
+                continue
+            if key not in names:
+                valid = ", ".join([*names, *self.FIXED_FIELDS])
+                raise ValueError(f"unknown scenario parameter {key!r}; valid names: {valid}")
+            changes[key] = _coerce(key, value, getattr(self, key), key in self.VECTOR_FIELDS)
+        return dataclasses.replace(self, **changes)
+
+    def draw_fields(self, rngs: Sequence[np.random.Generator]
+                    ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """Every field for every env, in declaration order, env ``i`` from ``rngs[i]``.
+
+        Returns:
+            ``(values, record)``: field -> ``(n,)`` or ``(n, 3)`` values, and the flat
+            record (vector fields split with :func:`vector_suffixes`).
+        """
+        rec: dict[str, np.ndarray] = {}
+        values: dict[str, np.ndarray] = {}
+        for name in self.field_names():
+            vec = name in self.VECTOR_FIELDS
+            v = _draw(getattr(self, name), rngs, vec)
+            values[name] = v
+            if vec:
+                for k, s in enumerate(vector_suffixes(name)):
+                    rec[name + s] = v[:, k]
+            else:
+                rec[name] = v
+        return values, rec
+
+    @classmethod
+    def overrides_from_record(cls, record: dict[str, float]) -> dict[str, Any]:
+        """Keyword overrides that fix every field to the values of one episode's record.
+
+        ``make_scenario(name, **cls.overrides_from_record(info["scenario_params"]))``
+        replays that episode's draw (what follows the seed, such as noise, still
+        follows it).
+        """
+        out: dict[str, Any] = {}
+        for name in cls.field_names():
+            if name in cls.VECTOR_FIELDS:
+                out[name] = tuple(float(record[name + s]) for s in vector_suffixes(name))
+            else:
+                out[name] = float(record[name])
+        return out
+
+
+def _coerce(name: str, value: Any, current: Any, vector: bool) -> Any:
+    if isinstance(value, (Uniform, LogUniform, UniformVector, UnitVector)):
+        return value
+    if vector:
+        arr = np.asarray(value, dtype=float)
+        if arr.shape == (2, 3):
+            return UniformVector(tuple(arr[0]), tuple(arr[1]))
+        if arr.shape == (3,):
+            return tuple(float(v) for v in arr)
+        raise ValueError(f"{name}={value!r} must be 3 numbers or a (low, high) pair of 3")
+    if isinstance(value, (tuple, list)):
+        if len(value) != 2:
+            raise ValueError(f"{name}={value!r} must be a number or a (low, high) pair")
+        cls = LogUniform if isinstance(current, LogUniform) else Uniform
+        return cls(float(value[0]), float(value[1]))
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r} is not a number") from None
+
+
+@dataclass(frozen=True)
+class EpisodeDraw:
+    """What :func:`sample_episodes` drew for ``n`` episodes.
+
+    Attributes:
+        theta: ``(n, PARAM_DIM)`` model parameters for :mod:`hauq_env.sim.paper`.
+        state: ``(n, STATE_DIM)`` initial states.
+        target: ``(n, 3)`` targets [m].
+        record: field name (vector fields with ``_x/_y/_z`` or
+            ``_roll/_pitch/_yaw`` suffixes) -> ``(n,)`` values.
+    """
+
+    theta: np.ndarray
+    state: np.ndarray
+    target: np.ndarray
+    record: dict[str, np.ndarray]
+
+
+_DISTRIBUTIONS = (Uniform, LogUniform, UniformVector, UnitVector)
+
+
+def _draw(value: Any, rngs: Sequence[np.random.Generator], vector: bool) -> np.ndarray:
+    """One field for every env: env ``i`` draws from ``rngs[i]`` only."""
+    n = len(rngs)
+    if isinstance(value, _DISTRIBUTIONS):
+        return np.concatenate([value.sample(rng, 1) for rng in rngs])
+    return np.tile(np.asarray(value, dtype=float), (n, 1) if vector else n)
+
+
+def param_writer(theta: np.ndarray, slices: dict[str, slice]
+                 ) -> Callable[[str, np.ndarray | float], None]:
+    """``put(key, value)``: write a scalar, or one value per env (``(n,)`` or ``(n, k)``),
+    into the named columns of ``theta`` (``(n, P)``)."""
+    n = theta.shape[0]
+
+    def put(key: str, val: np.ndarray | float) -> None:
+        theta[:, slices[key]] = np.reshape(val, (n, -1)) if np.ndim(val) else val
+
+    return put
+
+
+def write_vehicle(theta: np.ndarray, slices: dict[str, slice], vehicle: VehicleParams,
+                  yaw_key: str) -> None:
+    """The nominal vehicle's columns of ``theta``, the same for every env (``yaw_key``:
+    the column of its yaw coefficient)."""
+    put = param_writer(theta, slices)
+    put("dry_mass", vehicle.dry_mass)
+    put("gravity", vehicle.gravity)
+    put("arm_length", vehicle.arm_length)
+    put(yaw_key, vehicle.yaw_coefficient)
+    theta[:, slices["inertia"]] = vehicle.inertia_matrix.ravel()
+
+
+def vector_suffixes(name: str) -> tuple[str, str, str]:
+    """Record suffixes of a vector field's components."""
+    return ("_roll", "_pitch", "_yaw") if name == "start_attitude" else ("_x", "_y", "_z")

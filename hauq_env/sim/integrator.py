@@ -1,0 +1,172 @@
+"""The one integrator: fixed-step classical RK4 over batched envs, compiled per model.
+
+A physics model supplies a per-env derivative kernel
+``derivative_into(t, x, forces, th, nz, r, wr, scratch, dx)`` (numba-compiled) and the
+length of its scratch row; :func:`compile_integrators` compiles this module's RK4 code
+against it (serial and threaded) plus the batched derivative. Forces and noise are held
+over each call (zero-order hold); the quaternion is renormalised after every sub-step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS, rebind
+from hauq_env.sim.state import QUAT0
+
+__all__ = ["Integrators", "compile_integrators"]
+
+# Replaced per model by ``rebind`` (see compile_integrators).
+_derivative_into: Callable = None  # type: ignore[assignment]
+_rk4_into: Callable = None  # type: ignore[assignment]
+SCRATCH_DIM = 0
+
+
+def _rk4_step(
+    t: float,
+    x: np.ndarray,
+    forces: np.ndarray,
+    th: np.ndarray,
+    nz: np.ndarray,
+    h: float,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    k3: np.ndarray,
+    k4: np.ndarray,
+    tmp: np.ndarray,
+    r: np.ndarray,
+    wr: np.ndarray,
+    dist: np.ndarray,
+) -> None:
+    """One classical RK4 step of one env in place, quaternion renormalised."""
+    n = x.shape[0]
+    _derivative_into(t, x, forces, th, nz, r, wr, dist, k1)
+    for j in range(n):
+        tmp[j] = x[j] + 0.5 * h * k1[j]
+    _derivative_into(t + 0.5 * h, tmp, forces, th, nz, r, wr, dist, k2)
+    for j in range(n):
+        tmp[j] = x[j] + 0.5 * h * k2[j]
+    _derivative_into(t + 0.5 * h, tmp, forces, th, nz, r, wr, dist, k3)
+    for j in range(n):
+        tmp[j] = x[j] + h * k3[j]
+    _derivative_into(t + h, tmp, forces, th, nz, r, wr, dist, k4)
+    for j in range(n):
+        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    qn = 0.0
+    for j in range(QUAT0, QUAT0 + 4):
+        qn += x[j] * x[j]
+    qn = math.sqrt(qn)
+    if qn > 0.0:
+        for j in range(QUAT0, QUAT0 + 4):
+            x[j] /= qn
+
+
+def _integrate(
+    t: np.ndarray,
+    x: np.ndarray,
+    forces: np.ndarray,
+    theta: np.ndarray,
+    noise: np.ndarray,
+    h: float,
+    n_steps: int,
+) -> np.ndarray:
+    """``n_steps`` RK4 sub-steps of size ``h`` with forces and noise held (ZOH).
+
+    Args:
+        t: ``(n,)`` start times [s].
+        x: ``(n, state_dim)`` start states (not modified).
+        forces: ``(n, 4)`` rotor forces [N].
+        theta: ``(n, param_dim)`` model parameters.
+        noise: ``(n, noise_dim)`` standard normal draws.
+        h: sub-step [s].
+        n_steps: number of sub-steps.
+
+    Returns:
+        ``(n, state_dim)`` states at ``t + n_steps h``.
+    """
+    n, d = x.shape
+    out = x.copy()
+    stages = np.empty((n, 5, d))
+    r = np.empty((n, 3, 3))
+    wr = np.empty((n, 4))
+    dist = np.empty((n, SCRATCH_DIM))
+    for i in prange(n):
+        st = stages[i]
+        for s in range(n_steps):
+            _rk4_into(
+                t[i] + s * h, out[i], forces[i], theta[i], noise[i], h,
+                st[0], st[1], st[2], st[3], st[4], r[i], wr[i], dist[i],
+            )
+    return out
+
+
+def _state_derivative(
+    t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
+) -> np.ndarray:
+    """Time derivative of the state.
+
+    Args:
+        t: ``(n,)`` time since the episode start [s].
+        x: ``(n, state_dim)`` states.
+        forces: ``(n, 4)`` rotor forces [N].
+        theta: ``(n, param_dim)`` model parameters.
+        noise: ``(n, noise_dim)`` standard normal draws held over the step.
+
+    Returns:
+        ``(n, state_dim)`` derivatives.
+    """
+    n = x.shape[0]
+    dx = np.empty_like(x)
+    r = np.empty((3, 3))
+    wr = np.empty(4)
+    dist = np.empty(SCRATCH_DIM)
+    for i in range(n):
+        _derivative_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, dist, dx[i])
+    return dx
+
+
+@dataclass(frozen=True)
+class Integrators:
+    """The compiled kernels of one model.
+
+    Attributes:
+        rk4_into: one RK4 sub-step of one env in place (inlined into the loops).
+        integrate: ``(t, x, forces, theta, noise, h, n_steps) -> x`` (serial).
+        integrate_parallel: the same code on numba's thread pool (bit-for-bit equal).
+        state_derivative: ``(t, x, forces, theta, noise) -> dx``, batched.
+    """
+
+    rk4_into: Callable
+    integrate: Callable
+    integrate_parallel: Callable
+    state_derivative: Callable
+
+
+def compile_integrators(derivative_into: Callable, scratch_dim: int, filename: str,
+                        prefix: str = "") -> Integrators:
+    """This module's RK4 code compiled against one model's derivative.
+
+    Args:
+        derivative_into: the model's per-env derivative kernel (numba-compiled).
+        scratch_dim: length of the scratch row the derivative needs.
+        filename: the model module's ``__file__`` (names the cache entries).
+        prefix: prefix of the compiled functions' names (unique per model).
+    """
+    rk4 = njit(**INLINE_OPTIONS)(rebind(_rk4_step, f"{prefix}rk4_into", filename,
+                                        _derivative_into=derivative_into))
+    loop = {"_rk4_into": rk4, "SCRATCH_DIM": scratch_dim}
+    return Integrators(
+        rk4_into=rk4,
+        integrate=njit(**JIT_OPTIONS)(rebind(_integrate, f"{prefix}integrate", filename,
+                                             **loop)),
+        integrate_parallel=njit(parallel=True, **JIT_OPTIONS)(
+            rebind(_integrate, f"{prefix}integrate_parallel", filename, **loop)),
+        state_derivative=njit(**JIT_OPTIONS)(rebind(
+            _state_derivative, f"{prefix}state_derivative", filename,
+            _derivative_into=derivative_into, SCRATCH_DIM=scratch_dim)),
+    )

@@ -1,0 +1,79 @@
+"""The interface every physics model implements.
+
+:class:`~hauq_env.envs.simulation.TakeoffSimulation` (and with it the single env, the
+vector env and the SB3 adapter) runs any :class:`PhysicsModel` without a branch on
+which one it is. A scenario config names its model (its ``model`` property). A new
+model is one kernel module that defines a subclass and its instance, plus one line in
+:data:`hauq_env.sim.registry.MODELS`, and a scenario config class that draws its
+parameters (:mod:`hauq_env.scenarios`).
+
+All arrays are batched over envs (leading axis ``n``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import ClassVar
+
+import numpy as np
+
+__all__ = ["PhysicsModel"]
+
+
+class PhysicsModel(ABC):
+    """Kernels of one model.
+
+    Class attributes:
+        name: registry name (``"paper"``, ``"physical"``).
+        state_dim: columns of the state; the first 13 are
+            :data:`hauq_env.sim.state.RIGID_BODY` in every model.
+        noise_dim: standard normal draws per env and control step.
+        noisy_observation: whether :meth:`sense` adds sensor noise (the reset
+            observation then uses the first row of the env's fresh noise block).
+        global_name: the instance's name in its module (instances pickle by reference).
+    """
+
+    name: ClassVar[str]
+    state_dim: ClassVar[int]
+    noise_dim: ClassVar[int]
+    noisy_observation: ClassVar[bool]
+    global_name: ClassVar[str]
+
+    @abstractmethod
+    def integrate(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray,
+                  noise: np.ndarray, h: float, n_steps: int, parallel: bool) -> np.ndarray:
+        """``n_steps`` RK4 sub-steps of ``h`` [s] with forces and noise held; returns the
+        new ``(n, state_dim)`` states (``x`` is not modified). ``parallel`` runs the same
+        code on numba's thread pool (bit-for-bit equal)."""
+
+    @abstractmethod
+    def disturbance(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray,
+                    theta: np.ndarray, noise: np.ndarray) -> np.ndarray:
+        """``(n, 6)`` true lumped disturbance (world force [N], body torque [N m]) that
+        ``info["disturbance"]`` reports."""
+
+    @abstractmethod
+    def water_mass(self, t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """``(n,)`` water aboard [kg]."""
+
+    @abstractmethod
+    def after_step(self, t: np.ndarray, x: np.ndarray, theta: np.ndarray, noise: np.ndarray,
+                   dt: float) -> np.ndarray:
+        """Between-step updates of ``x`` in place; returns ``(n,)`` int64 termination
+        codes the model raises (0: none; see :mod:`hauq_env.envs.task`)."""
+
+    @abstractmethod
+    def sense(self, obs: np.ndarray, theta: np.ndarray, noise: np.ndarray,
+              high: np.ndarray) -> None:
+        """Sensor noise on ``(n, OBS_DIM)`` observations in place (clipped to
+        ``[-high, high]``); a no-op for a model with exact observations."""
+
+    @abstractmethod
+    def rotor_forces(self, x: np.ndarray, commanded: np.ndarray) -> np.ndarray:
+        """``(n, 4)`` forces the rotors produce now [N]."""
+
+    def __reduce__(self) -> str:
+        return self.global_name
+
+    def __repr__(self) -> str:
+        return f"<PhysicsModel {self.name!r}>"
