@@ -266,3 +266,63 @@ def test_render_works_with_gymnasium_frame_wrappers():
         env.step(np.zeros(4, dtype=np.float32))
     frames = env.render()
     assert len(frames) == 6 and all(f.shape == (360, 480, 3) for f in frames)
+
+
+@pytest.mark.parametrize("scenario", SCENARIO_NAMES)
+def test_env_pickles_and_the_copy_continues_the_same_trajectory(scenario):
+    import pickle
+
+    env = gym.make("HAUQTakeoff-v0", scenario=scenario)
+    env.reset(seed=4)
+    action = np.full(4, 0.1, dtype=np.float32)
+    env.step(action)
+    twin = pickle.loads(pickle.dumps(env))
+    for _ in range(5):
+        a, b = env.step(action), twin.step(action)
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1] == b[1]
+    assert twin.unwrapped.sim.model is env.unwrapped.sim.model  # models pickle by reference
+
+
+def test_vector_env_pickles():
+    import pickle
+
+    envs = gym.make_vec("HAUQTakeoff-v0", num_envs=3, vectorization_mode="vector_entry_point",
+                        scenario="physical")
+    envs.reset(seed=0)
+    twin = pickle.loads(pickle.dumps(envs))
+    actions = np.zeros((3, 4), dtype=np.float32)
+    np.testing.assert_array_equal(envs.step(actions)[0], twin.step(actions)[0])
+
+
+def test_subproc_vec_env_worker_returns_the_unwrapped_env():
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    envs = SubprocVecEnv([lambda: gym.make("hauq_env:HAUQTakeoff-v0", scenario="paper"),
+                          lambda: gym.make("hauq_env:HAUQTakeoff-v0", scenario="physical")],
+                         start_method="spawn")
+    try:
+        envs.seed(3)
+        envs.reset()
+        unwrapped = envs.get_attr("unwrapped")
+        assert [u.sim.scenario.name for u in unwrapped] == ["paper", "physical"]
+        assert [u.sim.model.name for u in unwrapped] == ["paper", "physical"]
+    finally:
+        envs.close()
+
+
+def test_gym_make_accepts_any_scenario_config_object():
+    from hauq_env import HullParams, PhysicalScenarioConfig, ScenarioConfig
+
+    physical = PhysicalScenarioConfig(name="mine", hull=HullParams(n_strips=8),
+                                      significant_wave_height=0.05)
+    env = gym.make("HAUQTakeoff-v0", scenario=physical, fill_fraction=0.5)
+    obs, info = env.reset(seed=0)
+    assert env.unwrapped.sim.model.name == "physical"
+    assert info["scenario_params"]["fill_fraction"] == 0.5
+    assert info["scenario_params"]["significant_wave_height"] == 0.05
+    paper = ScenarioConfig(name="custom", drain_base=0.1)
+    env = gym.make("HAUQTakeoff-v0", scenario=paper)
+    assert env.reset(seed=0)[1]["scenario_params"]["drain_base"] == 0.1
+    with pytest.raises(ValueError, match="or a scenario config object"):
+        gym.make("HAUQTakeoff-v0", scenario=3)
