@@ -25,7 +25,7 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import gymnasium as gym
 from rich.console import Console
@@ -33,7 +33,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 import hauq_env
-from baselines import POLICIES, NominalModel, make_policy
+from baselines import POLICIES, NominalModel, policy_spec
 from hauq_env.evaluation import (
     GUST_GRID,
     GUST_PROTOCOLS,
@@ -44,22 +44,15 @@ from hauq_env.evaluation import (
 from hauq_env.evaluation.metrics import METRIC_UNITS
 from hauq_env.scenarios import SCENARIOS, make_scenario
 
-if TYPE_CHECKING:
-    from agents.policy import LearnedPolicy
-
-#: Policies that load a trained model: ``--model`` (a run folder or ``.zip``), or the
-#: model shipped in ``models/<name>/``.
-LEARNED_POLICIES = ("ppo", "sac")
-SHIPPED_MODELS = Path(__file__).resolve().parent / "models"
-ALL_POLICIES = [*POLICIES, *LEARNED_POLICIES]
-
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="evaluate.py", description=__doc__.splitlines()[0],
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", nargs="+", required=True, choices=ALL_POLICIES,
-                   metavar="NAME", help=f"one or more of: {', '.join(ALL_POLICIES)}")
+    p.add_argument("--policy", nargs="+", required=True, metavar="NAME",
+                   help=f"one or more of: {', '.join(POLICIES)}; or a plug-in "
+                        "'package.module:factory' (factory(nominal_model) -> an object with "
+                        "SB3's predict)")
     p.add_argument("--scenario", default="paper", choices=sorted(SCENARIOS))
     p.add_argument("--episodes", type=int, default=10, help="episodes per policy (>= 1)")
     p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
@@ -79,8 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _check_args(parser: argparse.ArgumentParser,
-                args: argparse.Namespace) -> tuple[Path, dict[str, LearnedPolicy]]:
-    """Validate the arguments; returns the output folder and the loaded learned policies."""
+                args: argparse.Namespace) -> tuple[Path, dict[str, Any]]:
+    """Validate the arguments and build every policy; returns the output folder and the
+    policies by name."""
     if args.episodes < 1:
         parser.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
     if args.seed < 0:
@@ -98,27 +92,32 @@ def _check_args(parser: argparse.ArgumentParser,
         if "wind_gust_step" not in fields:
             parser.error(f"--gust-grid is for the physical-* scenarios (wind acts through the "
                          f"air drag); scenario {args.scenario!r} has no wind")
-    learned = [p for p in args.policy if p in LEARNED_POLICIES]
+    if len(set(args.policy)) != len(args.policy):
+        parser.error(f"--policy lists a name twice: {' '.join(args.policy)}")
+    specs = {}
+    for name in args.policy:
+        try:
+            specs[name] = policy_spec(name)
+        except ValueError as exc:
+            parser.error(f"--policy: {exc}")
+    learned = [name for name, spec in specs.items() if spec.learned]
     if args.model is not None:
         if not learned:
-            parser.error("--model applies to learned policies (ppo, sac), and none was selected "
-                         f"(selected: {', '.join(args.policy)})")
+            parser.error("--model applies to learned policies "
+                         f"({', '.join(n for n, s in POLICIES.items() if s.learned)}), and none "
+                         f"was selected (selected: {', '.join(args.policy)})")
         if len(learned) > 1:
             parser.error(f"--model is for one learned policy; {', '.join(learned)} selected")
         if not args.model.exists():
             parser.error(f"--model {args.model} does not exist")
-    loaded: dict[str, LearnedPolicy] = {}
-    if learned:  # stable-baselines3 and torch load only when a learned policy is asked for
-        from agents.policy import LearnedPolicy
-    for name in learned:
-        path = args.model or SHIPPED_MODELS / name
+    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
+    policies: dict[str, Any] = {}
+    for name, spec in specs.items():
         try:
-            loaded[name] = LearnedPolicy.load(path, algo=name)
+            policies[name] = spec(model, seed=args.seed,
+                                  path=args.model if spec.learned else None)
         except ValueError as exc:
-            hint = "" if args.model else f" (train one with: python train.py --algo {name})"
-            parser.error(f"--policy {name}: {exc}{hint}")
-    if len(set(args.policy)) != len(args.policy):
-        parser.error(f"--policy lists a name twice: {' '.join(args.policy)}")
+            parser.error(f"--policy {name}: {exc}")
     out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -127,7 +126,7 @@ def _check_args(parser: argparse.ArgumentParser,
         probe.unlink()
     except OSError as exc:
         parser.error(f"--out {out} is not writable: {exc}")
-    return out, loaded
+    return out, policies
 
 
 def _fmt(stats: dict, sep: str = "\n") -> str:
@@ -213,13 +212,12 @@ def _write_grid_csv(path: Path, grid: dict[str, list[dict]]) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    out, learned = _check_args(parser, args)
-    if learned:
+    if any(policy_spec(n).learned for n in args.policy if n in POLICIES):
         import torch
 
-        torch.set_num_threads(1)  # faster and steadier than 2 on this kind of machine
+        torch.set_num_threads(1)  # one thread: faster and steadier on a 2-core machine
+    out, policies = _check_args(parser, args)
     console = Console()
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
     gust = GUST_PROTOCOLS[args.gust]
     runs = 2 + (gust is not None)
     grid_runs = 1 + len(GUST_GRID.cells()) if args.gust_grid else 0
@@ -232,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
                   TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
         for name in args.policy:
             task = progress.add_task(f"{name:>18}", total=args.episodes * (runs + grid_runs))
-            policy = learned.get(name) or make_policy(name, model, seed=args.seed)
+            policy = policies[name]
             r, base = evaluate_policy(policy, args.scenario, args.episodes, args.seed, gust,
                                       on_episode_end=lambda t=task: progress.advance(t))
             rows[name], trajs[name] = r, base

@@ -15,11 +15,14 @@ from typing import Any
 import yaml
 from torch import nn
 
+from agents.algorithms import ALGORITHM_NAMES
+
 __all__ = ["ALGOS", "ACTIVATIONS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
            "split_hyperparams"]
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
-ALGOS = ("ppo", "sac")
+#: The algorithms with a hyperparameter file (:data:`agents.algorithms.ALGORITHM_NAMES`).
+ALGOS = ALGORITHM_NAMES
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
                                             "leaky_relu": nn.LeakyReLU}
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy")

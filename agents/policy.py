@@ -9,15 +9,16 @@ from typing import Any
 
 import numpy as np
 import yaml
-from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
+from agents.algorithms import ALGORITHM_NAMES, algorithm_class
 from hauq_env.envs import task
 
-__all__ = ["LearnedPolicy", "ALGORITHMS", "resolve_model_files"]
+__all__ = ["LearnedPolicy", "resolve_model_files", "SHIPPED_MODELS", "load_learned"]
 
-ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
+#: The models shipped with the repository, one folder per policy name.
+SHIPPED_MODELS = Path(__file__).resolve().parents[1] / "models"
 
 
 def resolve_model_files(path: Path, which: str = "best") -> tuple[Path, Path | None, str | None]:
@@ -89,11 +90,11 @@ class LearnedPolicy:
         if algo is not None and folder_algo is not None and algo != folder_algo:
             raise ValueError(f"{path} holds a {folder_algo} model, not {algo}")
         name = algo or folder_algo
-        if name not in ALGORITHMS:
+        if name not in ALGORITHM_NAMES:
             raise ValueError(f"cannot tell the algorithm of {zip_path}; pass one of "
-                             f"{', '.join(ALGORITHMS)}")
+                             f"{', '.join(ALGORITHM_NAMES)}")
         try:
-            model = ALGORITHMS[name].load(zip_path, device=device)
+            model = algorithm_class(name).load(zip_path, device=device)
         except Exception as exc:  # a corrupt or foreign zip
             raise ValueError(f"{zip_path} is not a loadable {name} model: {exc}") from None
         if model.observation_space.shape != (task.OBS_DIM,) or model.action_space.shape != (4,):
@@ -125,3 +126,27 @@ class LearnedPolicy:
                                            episode_start=episode_start,
                                            deterministic=deterministic)
         return np.asarray(action, dtype=np.float32), state  # SB3 already bounds it
+
+
+def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None,
+                 name: str | None = None, **_: Any) -> LearnedPolicy:
+    """The policy registry's factory of learned policies.
+
+    Args:
+        model: the nominal model (unused: a trained policy brings its own knowledge).
+        algo: the algorithm (``ALGORITHM_NAMES``).
+        path: a run folder, a model folder or a ``.zip``; default the model shipped in
+            ``models/<name>/``.
+        name: the registry name (the shipped folder's name).
+
+    Raises:
+        ValueError: as :meth:`LearnedPolicy.load`; a missing shipped model names the
+            ``train.py`` command that makes one.
+    """
+    if path is not None:
+        return LearnedPolicy.load(path, algo=algo)
+    folder = SHIPPED_MODELS / (name or algo)
+    try:
+        return LearnedPolicy.load(folder, algo=algo)
+    except ValueError as exc:
+        raise ValueError(f"{exc} (train one with: python train.py --algo {algo})") from None

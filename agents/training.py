@@ -23,9 +23,9 @@ import yaml
 from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from agents.algorithms import algorithm_class
 from agents.callbacks import SuccessEvalCallback
 from agents.config import apply_overrides, load_hyperparams, split_hyperparams
-from agents.policy import ALGORITHMS
 from agents.vec_env import HAUQVecEnv
 from hauq_env import ENV_ID
 
@@ -100,8 +100,7 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
         ValueError: bad arguments, an existing run folder without ``force``, an
             incompatible or empty resume folder.
     """
-    if args.algo not in ALGORITHMS:
-        raise ValueError(f"unknown algorithm {args.algo!r}; valid: {', '.join(ALGORITHMS)}")
+    algo_cls = algorithm_class(args.algo)
     torch.set_num_threads(args.threads)
     resume = Path(args.resume) if args.resume else None
     if resume is not None:
@@ -133,7 +132,6 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     if n_envs < 1 or total < 1:
         raise ValueError(f"n_envs={n_envs} and n_timesteps={total} must be >= 1")
     run_dir.mkdir(parents=True, exist_ok=True)
-    algo_cls = ALGORITHMS[args.algo]
     start = time.time()
     callbacks = [
         CheckpointCallback(max(1, args.checkpoint_freq // n_envs), str(run_dir / "checkpoints"),

@@ -20,8 +20,8 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from hauq_env import MAX_EPISODE_STEPS
-from hauq_env.envs.task import TERMINATION_REASONS
 from hauq_env.envs.vector import HAUQTakeoffVectorEnv
+from hauq_env.sim.termination import TERMINATION_REASONS
 
 __all__ = ["HAUQVecEnv"]
 

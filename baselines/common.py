@@ -17,7 +17,7 @@ import scipy.linalg
 
 from hauq_env.envs import task
 from hauq_env.params import VehicleParams, check_range
-from hauq_env.sim.mixer import allocate
+from hauq_env.sim.mixer import allocate, force_to_action
 
 __all__ = [
     "NominalModel",
@@ -30,7 +30,6 @@ __all__ = [
     "MinimumJerkReference",
     "CommandFilter",
     "attitude_command",
-    "forces_to_action",
     "wrap_angle",
 ]
 
@@ -249,11 +248,6 @@ def attitude_command(
     return np.minimum(thrust, max_thrust), np.stack([roll, pitch, yaw], axis=-1)
 
 
-def forces_to_action(forces: np.ndarray, max_force: float) -> np.ndarray:
-    """Inverse of the env's action map: rotor forces [N] -> actions in [-1, 1] (float32)."""
-    return np.clip(2.0 * forces / max_force - 1.0, -1.0, 1.0).astype(np.float32)
-
-
 class Controller:
     """Base of the reference controllers: stable-baselines3's prediction protocol.
 
@@ -308,7 +302,7 @@ class Controller:
         if starts.any():
             self._start(starts, parsed)
         forces = self._forces(parsed)
-        action = forces_to_action(forces, self.model.max_rotor_force)
+        action = force_to_action(forces, self.model.max_rotor_force).astype(np.float32)
         return (action[0] if single else action), state
 
     def diagnostics(self) -> dict[str, np.ndarray]:

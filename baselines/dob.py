@@ -45,8 +45,9 @@ unstable (paper-notes 5).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations_with_replacement
+from typing import Any
 
 import numpy as np
 
@@ -61,7 +62,7 @@ from baselines.common import (
     wrap_angle,
 )
 from hauq_env.params import check_range
-from hauq_env.sim.mixer import mixer_matrix
+from hauq_env.sim.mixer import action_to_force, mixer_matrix
 
 __all__ = [
     "DOBGains",
@@ -73,6 +74,7 @@ __all__ = [
     "discrete_observer",
     "clean_basis",
     "literal_basis",
+    "make_dob",
 ]
 
 #: The observer gains (A, B, C, D) printed in eq. (74) (diagonal, equal per axis).
@@ -345,7 +347,7 @@ class DOBController(Controller):
                 # Known model acceleration over the last step: the torque actually applied
                 # (the observation's previous action, after the env's clipping) at the
                 # state the step started from, plus the adaptive estimate used then.
-                command = (obs.prev_action[have] + 1.0) * (0.5 * m.max_rotor_force)
+                command = action_to_force(obs.prev_action[have], m.max_rotor_force)
                 f0 = self._f_hat[have]
                 applied = f0 + self._lag_avg * (command - f0)
                 self._f_hat[have] = f0 + self._lag_end * (command - f0)
@@ -430,3 +432,11 @@ def _leak(gamma: float, k: float, dt: float) -> tuple[float, float]:
         return 1.0, gamma * dt
     leak = math.exp(-gamma * k * dt)
     return leak, (1.0 - leak) / k
+
+
+def make_dob(model: NominalModel, *, physical: bool = False, **changes: Any) -> DOBController:
+    """The registry's factory: the paper-tuned controller with ``changes`` to its gains
+    (:class:`DOBGains` fields), or ``physical=True`` for :data:`PHYSICAL_DOB_GAINS`."""
+    if physical:
+        return DOBController(model, replace(PHYSICAL_DOB_GAINS, **changes))
+    return DOBController(model, DOBGains(**changes))

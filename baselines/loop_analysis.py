@@ -31,7 +31,7 @@ import numpy as np
 from baselines.common import Controller, NominalModel
 from hauq_env.envs import task
 from hauq_env.params import check_range
-from hauq_env.sim.mixer import mixer_matrix
+from hauq_env.sim.mixer import action_to_force, force_to_action, mixer_matrix
 
 __all__ = ["pitch_decay_rate"]
 
@@ -75,7 +75,7 @@ def pitch_decay_rate(
     pitch_row = mixer_matrix(model.arm_length, model.yaw_coefficient)[2]
     hover = model.dry_mass * model.gravity / 4.0
     forces = np.full(4, hover)
-    action = np.full(4, 2.0 * hover / model.max_rotor_force - 1.0)
+    action = force_to_action(forces, model.max_rotor_force)
     theta, rate = float(initial_tilt), 0.0
     steps = round(duration / dt)
     trace = np.empty(steps)
@@ -84,7 +84,7 @@ def pitch_decay_rate(
         obs = _pitch_observation(theta, rate, action)
         action, _ = controller.predict(obs, episode_start=np.array([k == 0]))
         action = np.clip(np.asarray(action, dtype=np.float64).reshape(4), -1.0, 1.0)
-        command = (action + 1.0) * (0.5 * model.max_rotor_force)
+        command = action_to_force(action, model.max_rotor_force)
         for _ in range(_SUBSTEPS):  # exact lag per sub-step, semi-implicit Euler
             forces = command + (forces - command) * decay
             rate += h * float(pitch_row @ forces) / inertia

@@ -25,8 +25,8 @@ import torch
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
 import hauq_env
+from agents.algorithms import algorithm_class
 from agents.config import load_hyperparams, split_hyperparams
-from agents.policy import ALGORITHMS
 from agents.vec_env import HAUQVecEnv
 
 
@@ -65,7 +65,7 @@ def measure(algo: str, kind: str, timesteps: int) -> tuple[float, float]:
         venv = VecNormalize(venv, **zoo["normalize"])
     if algo == "sac":
         kwargs["learning_starts"] = min(kwargs.get("learning_starts", 0), timesteps // 4)
-    model = ALGORITHMS[algo](zoo["policy"], venv, seed=0, device="cpu", verbose=0, **kwargs)
+    model = algorithm_class(algo)(zoo["policy"], venv, seed=0, device="cpu", verbose=0, **kwargs)
     t0 = time.perf_counter()
     model.learn(timesteps)
     wall = time.perf_counter() - t0

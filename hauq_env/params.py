@@ -198,13 +198,6 @@ class TerminationParams:
         x, y, z = (float(v) for v in point)
         return abs(x) < self.xy_bound and abs(y) < self.xy_bound and self.z_min < z < self.z_max
 
-    def as_array(self) -> np.ndarray:
-        """Limits in the order the task kernel reads them, ``(6,)`` float64."""
-        return np.array(
-            [self.max_tilt, self.xy_bound, self.z_max, self.z_min, self.max_speed,
-             self.max_body_rate],
-            dtype=np.float64,
-        )
 
 @dataclass(frozen=True)
 class RewardParams:
@@ -239,24 +232,6 @@ class RewardParams:
             check_range(name, getattr(self, name), 0.0, 1e6)
         for name in ("position_scale", "precision_scale", "rate_scale"):
             check_range(name, getattr(self, name), 0.0, 1e6, low_inclusive=False)
-
-    def as_array(self) -> np.ndarray:
-        """Weights in the order the task kernel reads them, ``(10,)`` float64."""
-        return np.array(
-            [
-                self.position,
-                self.position_scale,
-                self.precision,
-                self.precision_scale,
-                self.alive,
-                self.tilt,
-                self.rate,
-                self.rate_scale,
-                self.action_change,
-                self.crash,
-            ],
-            dtype=np.float64,
-        )
 
     @property
     def bounds(self) -> tuple[float, float]:

@@ -65,8 +65,8 @@ def test_policies_follow_the_sb3_protocol_single_and_batched():
         assert env.action_space.contains(a)
         b, _ = policy.predict(np.stack([obs, obs]), episode_start=np.array([True, True]))
         assert b.shape == (2, 4)
-    with pytest.raises(ValueError, match="unknown policy 'ppo'; registered: dob"):
-        make_policy("ppo", MODEL)
+    with pytest.raises(ValueError, match="unknown policy 'dqn'; registered: dob"):
+        make_policy("dqn", MODEL)
     with pytest.raises(ValueError, match=r"observation has shape \(5,\)"):
         make_policy("dob", MODEL).predict(np.zeros(5))
 

@@ -55,7 +55,7 @@ def test_evaluate_defaults_to_the_paper_scenario_without_plots(tmp_path):
 
 def test_evaluate_rejects_bad_arguments(tmp_path):
     cases = [
-        (["--policy", "dqn"], "invalid choice: 'dqn'"),
+        (["--policy", "dqn"], "--policy: unknown policy 'dqn'; registered: dob"),
         (["--policy", "dob", "--scenario", "ocean"], "invalid choice: 'ocean'"),
         (["--policy", "dob", "--episodes", "0"], "--episodes=0 is outside the allowed range"),
         (["--policy", "dob", "--model", "nothing.zip"], "--model applies to learned policies"),

@@ -17,6 +17,7 @@ import numpy as np
 from hauq_env.envs import task
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
 from hauq_env.scenarios import DistributionConfig, UniformVector, make_scenario, sample_episodes
+from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.state import QUAT0
 
 __all__ = ["TakeoffSimulation", "StepResult", "check_action", "make_simulation",
@@ -111,8 +112,8 @@ class TakeoffSimulation:
         self.sim = sim
         self.reward_params = reward
         self.termination = termination
-        self._reward_w = reward.as_array()
-        self._limits = termination.as_array()
+        self._reward_w = task.reward_vector(reward)
+        self._limits = task.limit_vector(termination)
         self._obs_high = task.observation_high(termination)
         _check_inside(scenario, termination)
         self._n_sub = sim.n_substeps
@@ -177,7 +178,7 @@ class TakeoffSimulation:
 
     def forces_from_action(self, action: np.ndarray) -> np.ndarray:
         """Affine map of clipped actions ``[-1, 1]`` to rotor forces ``[0, F_max]`` [N]."""
-        return (action + 1.0) * (0.5 * self.vehicle.max_rotor_force)
+        return action_to_force(action, self.vehicle.max_rotor_force)
 
     def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator],
              active: np.ndarray | None = None, disturbance: bool = True) -> StepResult:
@@ -213,9 +214,10 @@ class TakeoffSimulation:
                               self._n_sub, self._parallel)
         time = self.time + self.sim.control_dt
         model_code = model.after_step(time, new, self.theta, noise, self.sim.control_dt)
+        repaired = task.repair_non_finite(new, self.state)
         obs, reward, terms, code, euler = task.evaluate(
-            new, self.state, self.target, action, self.prev_action, self._reward_w, self._limits,
-            self._obs_high, model_code,
+            new, self.target, action, self.prev_action, self._reward_w, self._limits,
+            self._obs_high, repaired, model_code,
         )
         model.sense(obs, self.theta, noise, self._obs_high)
         self.state = new

@@ -7,17 +7,31 @@ task, the env owns time and sub-stepping. One compiled kernel,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 from numba import njit
 
-from hauq_env.params import TerminationParams
+from hauq_env.params import RewardParams, TerminationParams
 from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
-from hauq_env.sim.paper import _POS, _QUAT, _RATE, _VEL
+from hauq_env.sim.layout import Layout
 from hauq_env.sim.rotations import euler_from_quat_into, rotmat_into
+from hauq_env.sim.state import POS0 as _POS
+from hauq_env.sim.state import QUAT0 as _QUAT
+from hauq_env.sim.state import RATE0 as _RATE
+from hauq_env.sim.state import VEL0 as _VEL
+from hauq_env.sim.termination import (
+    NON_FINITE,
+    OUT_OF_BOUNDS,
+    OVERSPEED,
+    TERMINATION_REASONS,
+    TILT,
+    TOO_DEEP,
+)
 
 __all__ = [
+    "OBSERVATION",
     "OBS_DIM",
     "OBS_POS_ERROR",
     "OBS_VEL",
@@ -25,7 +39,12 @@ __all__ = [
     "OBS_RATE",
     "OBS_PREV_ACTION",
     "REWARD_TERMS",
+    "REWARD_WEIGHTS",
+    "LIMITS",
     "TERMINATION_REASONS",
+    "reward_vector",
+    "limit_vector",
+    "repair_non_finite",
     "evaluate",
     "observe",
     "observation_high",
@@ -34,22 +53,51 @@ __all__ = [
 #: Observation layout (float32): position error p - p_target [m] (world),
 #: velocity [m/s] (world), rotation matrix body->world (row-major, 9),
 #: body rates [rad/s], previous (clipped) action [-1, 1].
-_O_POS, _O_VEL, _O_ROT, _O_RATE, _O_ACT = 0, 3, 6, 15, 18
-OBS_POS_ERROR = slice(_O_POS, _O_POS + 3)
-OBS_VEL = slice(_O_VEL, _O_VEL + 3)
-OBS_ROTMAT = slice(_O_ROT, _O_ROT + 9)
-OBS_RATE = slice(_O_RATE, _O_RATE + 3)
-OBS_PREV_ACTION = slice(_O_ACT, _O_ACT + 4)
-OBS_DIM = 22
+OBSERVATION = Layout(("position_error", 3), ("velocity", 3), ("rotation_matrix", 9),
+                     ("body_rates", 3), ("previous_action", 4))
+OBS_POS_ERROR, OBS_VEL, OBS_ROTMAT, OBS_RATE, OBS_PREV_ACTION = (
+    OBSERVATION[k] for k in OBSERVATION)
+_O_POS, _O_VEL, _O_ROT, _O_RATE, _O_ACT = (OBSERVATION.offset(k) for k in OBSERVATION)
+OBS_DIM = OBSERVATION.size
 
 #: Names of the reward terms, in the column order of ``evaluate``'s ``terms``.
 REWARD_TERMS = ("position", "precision", "alive", "tilt", "rate", "action_change", "crash")
-_N_TERMS = 7
+_TERMS = Layout(*((k, 1) for k in REWARD_TERMS))
+_T_POS, _T_PREC, _T_ALIVE, _T_TILT, _T_RATE, _T_ACT, _T_CRASH = (
+    _TERMS.offset(k) for k in REWARD_TERMS)
+_N_TERMS = _TERMS.size
+
+#: The weight vector the kernel reads, laid out from :class:`RewardParams`' own fields
+#: (so the kernel reads each weight by name, whatever the field order).
+REWARD_WEIGHTS = Layout(*((f.name, 1) for f in dataclasses.fields(RewardParams)))
+_W_POS, _W_POS_SCALE, _W_PREC, _W_PREC_SCALE, _W_ALIVE, _W_TILT, _W_RATE, _W_RATE_SCALE, \
+    _W_ACT, _W_CRASH = (REWARD_WEIGHTS.offset(k) for k in (
+        "position", "position_scale", "precision", "precision_scale", "alive", "tilt", "rate",
+        "rate_scale", "action_change", "crash"))
+#: The limit vector the kernel reads, laid out from :class:`TerminationParams`' fields.
+LIMITS = Layout(*((f.name, 1) for f in dataclasses.fields(TerminationParams)))
+_L_TILT, _L_XY, _L_ZMAX, _L_ZMIN, _L_SPEED, _L_RATE = (LIMITS.offset(k) for k in (
+    "max_tilt", "xy_bound", "z_max", "z_min", "max_speed", "max_body_rate"))
+
 #: States beyond this magnitude count as non-finite (they would overflow float32).
 _FINITE_LIMIT = 1e30
-#: Termination code -> reason (code 0: not terminated).
-TERMINATION_REASONS = (None, "non_finite", "tilt", "out_of_bounds", "too_deep", "overspeed",
-                       "rotor_immersed")
+
+
+def _pack(layout: Layout, params: object) -> np.ndarray:
+    out = np.empty(layout.size, dtype=np.float64)
+    for name in layout:
+        out[layout.offset(name)] = getattr(params, name)
+    return out
+
+
+def reward_vector(params: RewardParams) -> np.ndarray:
+    """``(REWARD_WEIGHTS.size,)`` float64 weights for :func:`evaluate`, by name."""
+    return _pack(REWARD_WEIGHTS, params)
+
+
+def limit_vector(params: TerminationParams) -> np.ndarray:
+    """``(LIMITS.size,)`` float64 limits for :func:`evaluate`, by name."""
+    return _pack(LIMITS, params)
 
 
 def observation_high(term: TerminationParams) -> np.ndarray:
@@ -87,51 +135,16 @@ def _observe_into(
 
 
 @njit(**JIT_OPTIONS)
-def evaluate(
-    x_new: np.ndarray,
-    x_old: np.ndarray,
-    target: np.ndarray,
-    action: np.ndarray,
-    prev_action: np.ndarray,
-    reward_w: np.ndarray,
-    limits: np.ndarray,
-    obs_high: np.ndarray,
-    model_code: np.ndarray,
-):
-    """Observation, reward and termination after a step, for ``n`` envs.
-
-    The observation of a terminating step is clipped to ``[-obs_high, obs_high]``
-    (the observation space) so that it stays in the space even after a violent
-    crash; every other observation is exact.
-
-    A row of ``x_new`` that is not finite (or beyond 1e30, which would overflow the
-    float32 observation) is replaced in place by ``x_old``
-    (the last finite state) and terminates with reason ``"non_finite"``, so no
-    NaN or inf reaches a caller.
-
-    Args:
-        x_new: ``(n, STATE_DIM)`` states after the step (may be repaired).
-        x_old: ``(n, STATE_DIM)`` states before the step.
-        target: ``(n, 3)`` targets [m].
-        action: ``(n, 4)`` clipped actions of this step.
-        prev_action: ``(n, 4)`` clipped actions of the step before.
-        reward_w: ``(10,)`` from ``RewardParams.as_array``.
-        limits: ``(6,)`` from ``TerminationParams.as_array``.
-        obs_high: ``(OBS_DIM,)`` float32 from :func:`observation_high`.
-        model_code: ``(n,)`` int64 termination codes the physics model raised
-            between steps (0: none), used where no other reason applies.
+def repair_non_finite(x_new: np.ndarray, x_old: np.ndarray) -> np.ndarray:
+    """Replace, in place, each row of ``x_new`` that is not finite (or beyond 1e30, which
+    would overflow the float32 observation) by its row of ``x_old`` (the last finite
+    state), so no NaN or inf reaches a caller.
 
     Returns:
-        ``obs`` (n, OBS_DIM) float32, ``reward`` (n,), ``terms`` (n, 7),
-        ``code`` (n,) int64 termination codes, ``euler`` (n, 3) [rad].
+        ``(n,)`` int64 codes: ``non_finite`` for a repaired row, else 0.
     """
     n = x_new.shape[0]
-    obs = np.empty((n, OBS_DIM), dtype=np.float32)
-    reward = np.empty(n)
-    terms = np.zeros((n, _N_TERMS))
     code = np.zeros(n, dtype=np.int64)
-    euler = np.empty((n, 3))
-    r = np.empty((3, 3))
     for i in range(n):
         finite = True
         for j in range(x_new.shape[1]):
@@ -140,48 +153,99 @@ def evaluate(
         if not finite:
             for j in range(x_new.shape[1]):
                 x_new[i, j] = x_old[i, j]
-            code[i] = 1
-        x = x_new[i]
-        rotmat_into(x[_QUAT:_QUAT + 4], r)
-        euler_from_quat_into(x[_QUAT:_QUAT + 4], euler[i])
+            code[i] = NON_FINITE
+    return code
+
+
+@njit(**JIT_OPTIONS)
+def evaluate(
+    x: np.ndarray,
+    target: np.ndarray,
+    action: np.ndarray,
+    prev_action: np.ndarray,
+    reward_w: np.ndarray,
+    limits: np.ndarray,
+    obs_high: np.ndarray,
+    prior_code: np.ndarray,
+    model_code: np.ndarray,
+):
+    """Observation, reward and termination after a step, for ``n`` envs (reads its
+    inputs only).
+
+    The observation of a terminating step is clipped to ``[-obs_high, obs_high]``
+    (the observation space) so that it stays in the space even after a violent
+    crash; every other observation is exact.
+
+    Args:
+        x: ``(n, state_dim)`` finite states after the step (see
+            :func:`repair_non_finite`).
+        target: ``(n, 3)`` targets [m].
+        action: ``(n, 4)`` clipped actions of this step.
+        prev_action: ``(n, 4)`` clipped actions of the step before.
+        reward_w: from :func:`reward_vector`.
+        limits: from :func:`limit_vector`.
+        obs_high: ``(OBS_DIM,)`` float32 from :func:`observation_high`.
+        prior_code: ``(n,)`` int64 codes already decided: ``non_finite`` (taking
+            precedence over every limit) or 0.
+        model_code: ``(n,)`` int64 codes the physics model raised between steps (0:
+            none), used where no other reason applies.
+
+    Returns:
+        ``obs`` (n, OBS_DIM) float32, ``reward`` (n,), ``terms`` (n, 7),
+        ``code`` (n,) int64 termination codes, ``euler`` (n, 3) [rad].
+    """
+    n = x.shape[0]
+    obs = np.empty((n, OBS_DIM), dtype=np.float32)
+    reward = np.empty(n)
+    terms = np.zeros((n, _N_TERMS))
+    code = np.zeros(n, dtype=np.int64)
+    euler = np.empty((n, 3))
+    r = np.empty((3, 3))
+    for i in range(n):
+        code[i] = prior_code[i]
+        xi = x[i]
+        rotmat_into(xi[_QUAT:_QUAT + 4], r)
+        euler_from_quat_into(xi[_QUAT:_QUAT + 4], euler[i])
         tilt = math.acos(min(1.0, max(-1.0, r[2, 2])))
-        px, py, pz = x[_POS], x[_POS + 1], x[_POS + 2]
+        px, py, pz = xi[_POS], xi[_POS + 1], xi[_POS + 2]
         if code[i] == 0:
-            if tilt > limits[0]:
-                code[i] = 2
-            elif abs(px) > limits[1] or abs(py) > limits[1] or pz > limits[2]:
-                code[i] = 3
-            elif pz < limits[3]:
-                code[i] = 4
+            if tilt > limits[_L_TILT]:
+                code[i] = TILT
+            elif abs(px) > limits[_L_XY] or abs(py) > limits[_L_XY] or pz > limits[_L_ZMAX]:
+                code[i] = OUT_OF_BOUNDS
+            elif pz < limits[_L_ZMIN]:
+                code[i] = TOO_DEEP
             else:
-                v2 = x[_VEL] ** 2 + x[_VEL + 1] ** 2 + x[_VEL + 2] ** 2
-                w2 = x[_RATE] ** 2 + x[_RATE + 1] ** 2 + x[_RATE + 2] ** 2
-                if v2 > limits[4] * limits[4] or w2 > limits[5] * limits[5]:
-                    code[i] = 5
+                v2 = xi[_VEL] ** 2 + xi[_VEL + 1] ** 2 + xi[_VEL + 2] ** 2
+                w2 = xi[_RATE] ** 2 + xi[_RATE + 1] ** 2 + xi[_RATE + 2] ** 2
+                if (v2 > limits[_L_SPEED] * limits[_L_SPEED]
+                        or w2 > limits[_L_RATE] * limits[_L_RATE]):
+                    code[i] = OVERSPEED
                 elif model_code[i] != 0:
                     code[i] = model_code[i]
-        _observe_into(x, target[i], action[i], r, obs[i])
+        _observe_into(xi, target[i], action[i], r, obs[i])
         if code[i] != 0:
             for j in range(OBS_DIM):
                 obs[i, j] = min(obs_high[j], max(-obs_high[j], obs[i, j]))
         d2 = 0.0
         da2 = 0.0
         for k in range(3):
-            e = x[_POS + k] - target[i, k]
+            e = xi[_POS + k] - target[i, k]
             d2 += e * e
         for k in range(4):
             da = action[i, k] - prev_action[i, k]
             da2 += da * da
-        w2 = x[_RATE] ** 2 + x[_RATE + 1] ** 2 + x[_RATE + 2] ** 2
+        w2 = xi[_RATE] ** 2 + xi[_RATE + 1] ** 2 + xi[_RATE + 2] ** 2
         d = math.sqrt(d2)
         crashed = code[i] != 0
-        terms[i, 0] = reward_w[0] * math.exp(-reward_w[1] * d)
-        terms[i, 1] = reward_w[2] * math.exp(-reward_w[3] * d)
-        terms[i, 2] = 0.0 if crashed else reward_w[4]
-        terms[i, 3] = -reward_w[5] * min(tilt / limits[0], 1.0)
-        terms[i, 4] = -reward_w[6] * min(w2 / (reward_w[7] * reward_w[7]), 1.0)
-        terms[i, 5] = -reward_w[8] * da2 / 16.0
-        terms[i, 6] = -reward_w[9] if crashed else 0.0
+        terms[i, _T_POS] = reward_w[_W_POS] * math.exp(-reward_w[_W_POS_SCALE] * d)
+        terms[i, _T_PREC] = reward_w[_W_PREC] * math.exp(-reward_w[_W_PREC_SCALE] * d)
+        terms[i, _T_ALIVE] = 0.0 if crashed else reward_w[_W_ALIVE]
+        terms[i, _T_TILT] = -reward_w[_W_TILT] * min(tilt / limits[_L_TILT], 1.0)
+        terms[i, _T_RATE] = -reward_w[_W_RATE] * min(
+            w2 / (reward_w[_W_RATE_SCALE] * reward_w[_W_RATE_SCALE]), 1.0)
+        terms[i, _T_ACT] = -reward_w[_W_ACT] * da2 / 16.0
+        terms[i, _T_CRASH] = -reward_w[_W_CRASH] if crashed else 0.0
         s = 0.0
         for k in range(_N_TERMS):
             s += terms[i, k]

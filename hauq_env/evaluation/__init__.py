@@ -2,25 +2,25 @@
 summaries and figures.
 
 - :mod:`~hauq_env.evaluation.metrics`: per-episode control metrics of a trajectory;
-- :mod:`~hauq_env.evaluation.protocol`: rollouts and the evaluation protocol (base, gust and
-  quiet runs; the wind-gust grid), summaries with bootstrap intervals;
+- :mod:`~hauq_env.evaluation.rollout`: seeded rollouts batched over episodes;
+- :mod:`~hauq_env.evaluation.disturbances`: the gust protocols and the wind-gust grid;
+- :mod:`~hauq_env.evaluation.protocol`: the evaluation protocol (base, gust and quiet runs;
+  the wind-gust grid runs);
+- :mod:`~hauq_env.evaluation.summary`: summaries with bootstrap intervals;
 - :mod:`~hauq_env.evaluation.plots`: the figures (matplotlib, imported on demand).
 """
 
-from hauq_env.evaluation.protocol import (
+from hauq_env.evaluation.disturbances import (
     DISTURBANCES_OFF,
     GUST_GRID,
     GUST_PROTOCOLS,
     GustGrid,
     GustProtocol,
-    Policy,
     WindGustProtocol,
-    bootstrap_ci,
-    evaluate_gust_grid,
-    evaluate_policy,
-    run_episodes,
-    summarize,
 )
+from hauq_env.evaluation.protocol import evaluate_gust_grid, evaluate_policy
+from hauq_env.evaluation.rollout import Policy, run_episodes
+from hauq_env.evaluation.summary import bootstrap_ci, summarize
 
 __all__ = [
     "Policy",

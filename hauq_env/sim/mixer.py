@@ -13,7 +13,8 @@ same way::
 
 :func:`wrench_into` is the one place this geometry is written; the dynamics
 call it, :func:`mixer_matrix` is built from it, and :func:`allocate` inverts it
-with rotor limits for controllers.
+with rotor limits for controllers. :func:`action_to_force` and :func:`force_to_action`
+are the env's action map and its inverse, the one place that map is written.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from numba import njit
 
 from hauq_env.sim.jit import JIT_OPTIONS
 
-__all__ = ["wrench_into", "mixer_matrix", "allocate", "ROTOR_POSITIONS"]
+__all__ = ["wrench_into", "mixer_matrix", "allocate", "ROTOR_POSITIONS", "action_to_force",
+           "force_to_action"]
 
 #: Rotor positions in units of the arm length, body frame (x, y), shape (4, 2).
 ROTOR_POSITIONS = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]])
@@ -97,3 +99,15 @@ def allocate(
     s = np.clip(room.min(axis=1), 0.0, 1.0)
     out = np.clip(f + s[:, None] * yaw, 0.0, max_force)
     return out[0] if single else out
+
+
+def action_to_force(action: np.ndarray, max_force: float) -> np.ndarray:
+    """The env's action map: actions in ``[-1, 1]`` -> rotor forces ``(a + 1) F_max / 2``
+    in ``[0, F_max]`` [N] (same shape; ``action`` already clipped)."""
+    return (action + 1.0) * (0.5 * max_force)
+
+
+def force_to_action(forces: np.ndarray, max_force: float) -> np.ndarray:
+    """Inverse of :func:`action_to_force`: rotor forces [N] -> actions, clipped to
+    ``[-1, 1]`` (float64, same shape)."""
+    return np.clip(2.0 * forces / max_force - 1.0, -1.0, 1.0)

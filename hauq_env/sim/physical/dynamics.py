@@ -72,6 +72,7 @@ from hauq_env.sim.physical.waves import (
 )
 from hauq_env.sim.rotations import quat_derivative_into, rotmat_into
 from hauq_env.sim.state import POS, POS0, QUAT, QUAT0, RATE, RATE0, RIGID_BODY, VEL, VEL0
+from hauq_env.sim.termination import ROTOR_IMMERSED
 
 __all__ = [
     "STATE_DIM",
@@ -177,7 +178,7 @@ SENSOR_NOISE = slice(3, 15)
 #: Fraction of a bay's volume over which inflow tapers to zero as it fills.
 _FULL_TAPER = 1e-3
 #: Termination code of a rotor that stayed under the surface too long.
-ROTOR_IMMERSED_CODE = 6
+ROTOR_IMMERSED_CODE = ROTOR_IMMERSED
 
 # Scratch layout of the derivative (one row of ``dist`` in the RK4 kernel).
 _S_MA, _S_AUG, _S_WAVE, _S_MP, _S_NU, _S_AV, _S_CS = 0, 36, 78, 85, 100, 106, 112
