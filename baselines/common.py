@@ -220,7 +220,7 @@ class CommandFilter:
 def attitude_command(
     u: np.ndarray, yaw: np.ndarray, max_tilt: float, min_thrust: float, max_thrust: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Collective thrust and roll/pitch commands from a desired force (paper-notes section 2).
+    """Collective thrust and roll/pitch commands from a desired force (docs/paper-model.md).
 
     With ``u = T R(phi, theta, psi) e3``: ``phi = asin((ux s_psi - uy c_psi) / T)``,
     ``theta = atan2(ux c_psi + uy s_psi, uz)``. Guards: ``uz >= min_thrust`` (the

@@ -1,11 +1,11 @@
 """The paper's disturbance-observer-based robust adaptive take-off controller.
 
-Every piece of Section 2, with the corrections of ``shared/docs/paper-notes.md``
+Every piece of Section 2, with the corrections listed in ``docs/paper-model.md``
 (each checked in ``tests/test_dob.py``); equation numbers are the paper's.
 
-Position loop, eq. (15)-(18) and (36), rewritten for world z up (paper-notes 1,
+Position loop, eq. (15)-(18) and (36), rewritten for world z up (docs/paper-model.md,
 which flips the gravity feed-forward to ``+g e3``) and with a feasible reference
-``p_r(t)`` (paper-notes 3; the errors are taken to the reference, whose
+``p_r(t)`` (docs/paper-model.md; the errors are taken to the reference, whose
 derivatives enter ``eta2*`` and its derivative)::
 
     e1 = p - p_r,  eta2* = p_r' - K1 e1,  e2 = p' - eta2*
@@ -14,11 +14,11 @@ derivatives enter ``eta2*`` and its derivative)::
         - Omega_hat^T Phi(eta)                                           (18), (36)
     Omega_hat' = Gamma (Phi e2^T - K3 Omega_hat)      (18) + a diagonal gain Gamma
 
-Thrust and attitude command from ``u`` (after (36)), with guards (paper-notes 2);
+Thrust and attitude command from ``u`` (after (36)), with guards (docs/paper-model.md);
 a critically damped command filter gives ``Theta_d, Theta_d', Theta_d''``.
 
 Attitude loop, eq. (40)-(48), with ``zeta2*' = -a1 zeta2`` and the robust gain
-``eps3`` (paper-notes 5)::
+``eps3`` (docs/paper-model.md)::
 
     zeta1 = Theta - Theta_d,  zeta2 = Theta' - Theta_d',  zeta2* = -a1 zeta1,
     e_z = zeta2 - zeta2*
@@ -39,7 +39,7 @@ the observation's previous action, i.e. after clipping), correct with the newly
 measured rates. Gains: all four error poles at ``-omega_o`` (``(A, B, C, D) =
 (4 w, 6 w^2, 4 w^3, w^4)``), mapped to ``exp(-omega_o dt)`` in discrete time. The
 printed gains (74) are available (``printed_observer_gains=True``): they are
-unstable (paper-notes 5).
+unstable (docs/paper-model.md).
 """
 
 from __future__ import annotations
@@ -132,7 +132,7 @@ def discrete_observer(gains: tuple[float, float, float, float], dt: float):
 
 
 def clean_basis(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Constant, linear and all quadratic monomials of ``(x, y)`` (paper-notes 6).
+    """Constant, linear and all quadratic monomials of ``(x, y)`` (docs/paper-model.md).
 
     Args:
         x, y: ``(n, 3)`` each.
@@ -147,7 +147,7 @@ def clean_basis(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def literal_basis(x: np.ndarray, y: np.ndarray, position_scale: float) -> np.ndarray:
     """The basis of eq. (71) as printed (Phi: 24 entries, W: 27 with the duplicate-free
-    tail; see paper-notes 6), ``x`` divided by ``position_scale`` (the paper's 1000).
+    tail; see docs/paper-model.md), ``x`` divided by ``position_scale`` (the paper's 1000).
 
     Returns:
         ``(n, 27)``: the printed list ``[x^2 (3), y^2 (3), x1x2, x1x3, x2y1, x2y2, x2y3,
@@ -173,7 +173,7 @@ class DOBGains:
     eps1-eps3, a1-a3; the observer gains it prints are unstable).
 
     Attributes:
-        k1: K1 [1/s]; Theorem 1's bound is redone in paper-notes 2 (< 7.14 for
+        k1: K1 [1/s]; Theorem 1's bound is redone in docs/paper-model.md (< 7.14 for
             M = 7, M_D^max = 2); K1 = 1 settles too slowly.
         k2: K2 [1/s].
         eps1, eps2: robust gains [-] (they add ``1/(2 eps^2)`` to K2).
@@ -181,7 +181,7 @@ class DOBGains:
         gamma_position: adaptation gain Gamma of Omega_hat (added; unit gain barely moves).
         gamma_bias: the gain of Omega_hat's constant basis element (Gamma is diagonal):
             the bias estimate that removes the steady offset left by the
-            ``M + M_D^max`` scaling once the water is gone (paper-notes 2); a high
+            ``M + M_D^max`` scaling once the water is gone (docs/paper-model.md); a high
             gain on every element excites the quadratic terms after a gust.
         a1, a2: attitude gains [1/s]; eps3: robust gain [-].
         a3: sigma-modification leak of Xi_hat [1/s].

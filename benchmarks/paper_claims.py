@@ -3,7 +3,7 @@
     python benchmarks/paper_claims.py [--episodes 10] [--policy dob]
 
 Runs the ``paper`` scenario as printed and with A_P's off-diagonal velocity
-coupling and all noise removed (paper-notes section 8), and prints a Markdown
+coupling and all noise removed (docs/paper-model.md), and prints a Markdown
 table: each claim, then mean [min, max] over the seeded episodes. The scenario is
 not tuned to make the claims come true.
 """

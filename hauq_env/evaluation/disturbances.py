@@ -64,7 +64,7 @@ class WindGustProtocol:
 
 #: Named gust protocols for ``evaluate.py --gust`` (``"none"`` skips the gust runs). The
 #: force pulses work in every scenario; ``wind-*`` only in the physical ones (V_m and T_g
-#: from the MIL-F-8785C test grid of physical-model.md section 6).
+#: from the MIL-F-8785C test grid of docs/physical-mode.md).
 GUST_PROTOCOLS: dict[str, GustProtocol | WindGustProtocol | None] = {
     "standard": GustProtocol(30.0, (1.0, 0.0, 0.0), 0.5, 3.0),
     "lateral-y": GustProtocol(30.0, (0.0, 1.0, 0.0), 0.5, 3.0),
@@ -78,7 +78,7 @@ GUST_PROTOCOLS: dict[str, GustProtocol | WindGustProtocol | None] = {
 
 @dataclass(frozen=True)
 class GustGrid:
-    """The 1-cosine wind-gust test grid of physical-model.md section 6 (MIL-F-8785C
+    """The 1-cosine wind-gust test grid of docs/physical-mode.md (MIL-F-8785C
     discrete gust, step form): every peak speed x rise time x axis, one gust per run.
 
     Attributes:

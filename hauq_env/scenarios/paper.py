@@ -57,7 +57,7 @@ __all__ = ["ScenarioConfig", "PAPER_SCENARIOS", "PAPER_VELOCITY_COUPLING"]
 PAPER_VELOCITY_COUPLING = (0.25, 1.0, 3.0, 1.0, 5.0, 1.0, 1.0, 1.0, 0.1)
 _PAPER_RATE_COUPLING = (0.35, 0.10, 0.50)
 #: The paper's noise levels, eq. (70): "sqrt(2) rand(1)" [N] and "sqrt(1e-7) rand(1)"
-#: [rad/s^2], read as Gaussian standard deviations (paper-notes section 7).
+#: [rad/s^2], read as Gaussian standard deviations (docs/paper-model.md).
 _PAPER_FORCE_NOISE_STD = math.sqrt(2.0)
 _PAPER_RATE_NOISE_STD = math.sqrt(1e-7)
 
@@ -114,7 +114,7 @@ class ScenarioConfig(DistributionConfig):
             0.02 / 2.
         velocity_coupling_scale: factor on the paper's A_v matrix of eq. (70).
         velocity_coupling_offdiag_scale: extra factor on A_v's off-diagonal entries
-            (0 keeps only the diagonal, as for paper-notes 8's comparison).
+            (0 keeps only the diagonal: the claims comparison of docs/paper-model.md).
         rate_coupling_scale: factor on the paper's diag(0.35, 0.10, 0.50) of B_w.
         wave_amplitude: a_w [N]. wave_frequency: [rad/s]. wave_phase: [rad].
         gust_force_amplitude: a_g [N] on each component of ``gust_force_direction``.

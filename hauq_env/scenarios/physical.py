@@ -1,4 +1,4 @@
-"""Scenarios of the physical mode (``physical-model.md``): what is drawn per episode.
+"""Scenarios of the physical mode (``docs/physical-mode.md``): what is drawn per episode.
 
 :class:`PhysicalScenarioConfig` works like :class:`~hauq_env.scenarios.ScenarioConfig`
 (fixed values or distributions, overrides, records) and runs on
@@ -59,7 +59,7 @@ __all__ = ["PhysicalScenarioConfig", "PHYSICAL_SCENARIOS", "PHYSICAL_VEHICLE"]
 
 #: Nominal vehicle of the physical mode: the paper's mass, arm and inertia (so the
 #: modes compare), g = 9.81, a realistic yaw coefficient (the paper's C = 1 m is
-#: 30-100x too large; physical-model.md section 7) and the most water the bays hold
+#: 30-100x too large; docs/physical-mode.md) and the most water the bays hold
 #: (two 1 L bays of sea water, 2.05 kg).
 PHYSICAL_VEHICLE = VehicleParams(
     yaw_coefficient=0.02, gravity=9.81,

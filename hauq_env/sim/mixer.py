@@ -1,7 +1,7 @@
 """The X-layout rotor mixer: rotor forces <-> collective thrust and body torques.
 
 The paper's mixer ``L`` (after eq. 3) has a roll row equal to ``l/C`` times its
-yaw row, so ``[1; L]`` has rank 3 (paper-notes section 4). We use the geometric
+yaw row, so ``[1; L]`` has rank 3 (docs/paper-model.md). We use the geometric
 X mixer instead: rotors at body (x, y) = (-l, -l), (-l, +l), (+l, +l),
 (+l, -l), thrust along body +z, diagonal pairs (1, 3) and (2, 4) spinning the
 same way::

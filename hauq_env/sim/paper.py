@@ -5,7 +5,7 @@ They are compiled with numba (one compiled kernel serves the single env, the
 vector env and the tests; ``NUMBA_DISABLE_JIT=1`` runs the same code as plain
 Python).
 
-Conventions (paper-notes section 1): world z up, gravity ``-g e3``, thrust
+Conventions (docs/paper-model.md): world z up, gravity ``-g e3``, thrust
 ``+T R e3``, body rates in the body frame, attitude as a unit quaternion
 ``(w, x, y, z)`` renormalised after every RK4 sub-step.
 

@@ -1,4 +1,4 @@
-"""Physical mode: first-principles water exit (``physical-model.md``).
+"""Physical mode: first-principles water exit (``docs/physical-mode.md``).
 
 Pure functions over batched arrays, compiled with numba, integrated by the same
 RK4 code as the paper model (:mod:`hauq_env.sim.paper`, rebound to this

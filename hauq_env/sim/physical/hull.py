@@ -2,7 +2,7 @@
 
 A cross-section of the hull (or of a flooded bay) is a circle of radius ``r``
 cut by a straight waterline at height ``y`` above the centre, measured in the
-section plane along the upward normal (``physical-model.md`` section 1):
+section plane along the upward normal (``docs/physical-mode.md``):
 
     A(y, r)    = r^2 acos(-y/r) + y sqrt(r^2 - y^2)     area below the line
     ybar(y, r) = -(2/3) (r^2 - y^2)^(3/2) / A           centroid of that area

@@ -1,5 +1,5 @@
 """Fixed parameters of the physical mode: hull geometry, hydrodynamic and rotor
-constants (frozen, validated, SI units). ``physical-model.md`` sections 1-3, 7.
+constants (frozen, validated, SI units). ``docs/physical-mode.md``.
 
 What varies per episode (buoyancy ratio, drag coefficients, hole areas, sea
 state, gusts, motor lag, ...) is in :mod:`hauq_env.scenarios.physical`.
@@ -17,7 +17,7 @@ from hauq_env.params import check_range
 __all__ = ["HullParams", "GEOMETRIC_INERTIA"]
 
 #: Inertia about the dry centre of mass estimated from the hull/mast/rotor layout
-#: (physical-model.md section 1) [kg m^2]; pass ``VehicleParams(inertia=...)`` to
+#: (docs/physical-mode.md) [kg m^2]; pass ``VehicleParams(inertia=...)`` to
 #: use it instead of the paper's diag(0.325, 0.285, 0.181).
 GEOMETRIC_INERTIA = ((1.32, 0.0, 0.0), (0.0, 1.57, 0.0), (0.0, 0.0, 1.06))
 

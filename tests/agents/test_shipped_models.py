@@ -12,7 +12,7 @@ import yaml
 from agents.policy import LearnedPolicy
 from hauq_env.evaluation import metrics, run_episodes
 
-MODELS = Path(__file__).resolve().parents[1] / "models"
+MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
 def _fly(folder_name: str, algo: str, scenario: str) -> list[dict[str, float]]:

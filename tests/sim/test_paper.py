@@ -13,8 +13,7 @@ from hauq_env.sim import paper
 from hauq_env.sim.mixer import allocate, mixer_matrix
 from hauq_env.sim.paper import PARAM_SLICES, POS, QUAT, RATE, VEL
 from hauq_env.sim.rotations import euler_from_quat, quat_from_euler, quat_to_rotmat
-
-from .conftest import QUIET, draw_theta, zero_noise
+from tests.conftest import QUIET, draw_theta, zero_noise
 
 G = 9.8
 
@@ -178,7 +177,7 @@ def test_quaternion_stays_unit_and_rotation_is_right_handed():
 
 
 def test_paper_mixer_is_rank_deficient_and_ours_is_invertible():
-    """paper-notes section 4: [1; L] as printed has rank 3 (roll row = l/C yaw row)."""
+    """docs/paper-model.md: [1; L] as printed has rank 3 (roll row = l/C yaw row)."""
     arm, c = 0.5, 1.0
     paper_l = np.array([[-arm, arm, -arm, arm], [arm, arm, -arm, -arm], [-c, c, -c, c]])
     assert np.linalg.matrix_rank(np.vstack([np.ones(4), paper_l])) == 3

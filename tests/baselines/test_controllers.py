@@ -1,4 +1,4 @@
-"""The reference controllers close the loop, and every item of paper-notes sections 1-6
+"""The reference controllers close the loop, and every item of docs/paper-model.md
 about the controller is checked here rather than taken on trust."""
 
 from __future__ import annotations
@@ -82,7 +82,7 @@ def test_controllers_are_deterministic_and_reset_on_episode_start():
     np.testing.assert_array_equal(first, again)
 
 
-# --- paper-notes 1: the sign convention ------------------------------------------------
+# --- deviation (docs/paper-model.md): the sign convention ----------------------------------------
 
 
 def test_printed_gravity_sign_loses_the_vehicle():
@@ -94,7 +94,7 @@ def test_printed_gravity_sign_loses_the_vehicle():
     assert traj.position[:, 2].max() < traj.start[2] + 0.05
 
 
-# --- paper-notes 2: position law, thrust extraction, gain bound, offset -----------------
+# --- deviation (docs/paper-model.md): position law, thrust extraction, gain bound, offset --------
 
 
 def test_attitude_command_extraction_inverts_the_thrust_direction():
@@ -151,7 +151,7 @@ def test_full_mass_scaling_leaves_the_predicted_offset_without_a_bias_estimate()
     assert abs(adapted.position[-1, 2] - 0.5) < 0.2 * predicted
 
 
-# --- paper-notes 3: the step set-point --------------------------------------------------
+# --- deviation (docs/paper-model.md): the step set-point -----------------------------------------
 
 
 def test_step_reference_demands_far_beyond_the_rotors_and_a_feasible_reference_does_not():
@@ -173,7 +173,7 @@ def test_step_reference_demands_far_beyond_the_rotors_and_a_feasible_reference_d
     assert r[0, 2] == pytest.approx(-0.5) and ddr[0, 2] == pytest.approx(0.0, abs=1e-12)
 
 
-# --- paper-notes 4: the mixer ------------------------------------------------------------
+# --- deviation (docs/paper-model.md): the mixer --------------------------------------------------
 
 
 def test_controller_mixer_inverts_exactly():
@@ -184,7 +184,7 @@ def test_controller_mixer_inverts_exactly():
     np.testing.assert_allclose(f @ mix.T, wrench, atol=1e-10)
 
 
-# --- paper-notes 5: the observer ---------------------------------------------------------
+# --- deviation (docs/paper-model.md): the observer -----------------------------------------------
 
 
 def test_printed_observer_gains_are_unstable_and_no_ordering_is_usable():
@@ -199,7 +199,7 @@ def test_printed_observer_gains_are_unstable_and_no_ordering_is_usable():
     assert a_ * b_ - c_ < 0  # Routh
     p = solve_continuous_lyapunov(a.T, -10.0 * np.eye(4))
     assert np.min(np.linalg.eigvalsh((p + p.T) / 2)) < 0  # no P > 0 solves (49)
-    # paper-notes says no reordering helps; two do stabilise it, (A, B, C, D) =
+    # no reordering is usable: two do stabilise it, (A, B, C, D) =
     # (100, 1, 1, 0.001) and (1, 100, 1, 0.001), but with their slowest poles within
     # 0.01 1/s of the axis (time constants of minutes): no ordering is usable.
     stable = []
@@ -257,7 +257,7 @@ def test_observer_estimates_the_true_lumped_torque_and_printed_gains_diverge():
         bad.disturbance[late, 3:]).max()
 
 
-# --- paper-notes 6: the basis functions -------------------------------------------------
+# --- deviation (docs/paper-model.md): the basis functions ----------------------------------------
 
 
 def test_literal_basis_duplicates_and_cannot_represent_linear_velocity_terms():

@@ -1,5 +1,5 @@
 """Physical mode against first principles and an independent reference
-(physical-model.md sections 1-9)."""
+(docs/physical-mode.md)."""
 
 from __future__ import annotations
 
@@ -177,7 +177,7 @@ def test_free_drainage_matches_torricelli(hole_cm2):
 
 
 def test_spec_drain_table():
-    """physical-model.md section 4: t95 of one 1 L bay by hole area (Cd = 0.6)."""
+    """docs/physical-mode.md: t95 of one 1 L bay by hole area (Cd = 0.6)."""
     table = {3.1: 5.1, 12.6: 1.27, 25.1: 0.63, 44.7: 0.36}
     for cm2, t95 in table.items():
         assert _closed_form_drain_time(0.05, cm2 * 1e-4) == pytest.approx(t95, rel=0.03)

@@ -14,8 +14,7 @@ import hauq_env
 from hauq_env.params import RewardParams
 from hauq_env.scenarios import make_scenario, overrides_from_record
 from hauq_env.sim.paper import PARAM_SLICES
-
-from .conftest import SCENARIO_NAMES
+from tests.conftest import SCENARIO_NAMES
 
 STATE_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "water_mass")
 STEP_KEYS = (*STATE_KEYS, "rotor_forces", "disturbance", "reward_terms", "termination")

@@ -17,7 +17,7 @@ from agents.policy import LearnedPolicy
 from baselines import POLICIES, NominalModel, make_policy, policy_spec, register_policy
 from baselines.dob import PHYSICAL_DOB_GAINS, DOBController
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MODEL = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="paper"))
 
 PLUGIN = textwrap.dedent('''

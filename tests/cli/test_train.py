@@ -14,7 +14,7 @@ import yaml
 
 from agents.policy import LearnedPolicy
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--eval-freq", "256", "--eval-episodes", "2", "--checkpoint-freq", "256",
         "--no-progress"]
 
