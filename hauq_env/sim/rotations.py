@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env.sim.jit import JIT_OPTIONS
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
 
 __all__ = [
     "quat_to_rotmat",
@@ -20,6 +20,8 @@ __all__ = [
     "euler_from_quat",
     "rotmat_into",
     "quat_derivative_into",
+    "euler_from_quat_into",
+    "cross",
 ]
 
 
@@ -123,3 +125,9 @@ def euler_from_quat(q: np.ndarray) -> np.ndarray:
         ``(n, 3)`` roll, pitch, yaw [rad].
     """
     return _euler_batch(np.ascontiguousarray(q, dtype=np.float64))
+
+
+@njit(**INLINE_OPTIONS)
+def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float):
+    """``a x b`` of two 3-vectors given by components."""
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx

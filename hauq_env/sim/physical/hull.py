@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS
+from hauq_env.sim.rotations import cross
 
 __all__ = [
     "segment_area",
@@ -30,6 +31,8 @@ __all__ = [
     "segment_area_into",
     "level_from_area",
     "LEVEL_TABLE_SIZE",
+    "section_normal",
+    "buoyancy_wrench",
 ]
 
 #: Points of the table that inverts ``A(y, r)`` for a bay's inner water level
@@ -82,3 +85,26 @@ def segment_centroid(y: np.ndarray | float, r: float) -> np.ndarray:
     area = segment_area(yc, r)
     moment = -(2.0 / 3.0) * np.maximum(r * r - yc * yc, 0.0) ** 1.5
     return np.divide(moment, area, out=np.zeros_like(area), where=area > 0.0)
+
+
+@njit(**INLINE_OPTIONS)
+def section_normal(r: np.ndarray, cmin: float):
+    """Upward normal of the section plane in the body (y, z) and c_theta."""
+    ny, nz = r[2, 1], r[2, 2]
+    nn = math.sqrt(ny * ny + nz * nz)
+    if nn > 1e-12:
+        ny, nz = ny / nn, nz / nn
+    else:
+        ny, nz = 0.0, 1.0
+    return ny, nz, max(nn, cmin)
+
+
+@njit(**INLINE_OPTIONS)
+def buoyancy_wrench(fb: float, area: float, moment: float, px: float, pz: float, ny: float,
+                    nz: float, e3x: float, e3y: float, e3z: float):
+    """Body force and moment about O of ``fb area`` up (world) acting at the centroid
+    ``(px, 0, pz) + (moment / area) n`` of a submerged section (``fb = rho g dx``)."""
+    t0, t1, t2 = cross(px, 0.0, pz, e3x, e3y, e3z)
+    u0, u1, u2 = cross(0.0, ny, nz, e3x, e3y, e3z)
+    return (fb * area * e3x, fb * area * e3y, fb * area * e3z, fb * (area * t0 + moment * u0),
+            fb * (area * t1 + moment * u1), fb * (area * t2 + moment * u2))

@@ -1,0 +1,217 @@
+"""The hull's strips in the water: buoyancy at each strip's centre of buoyancy against the
+local wave surface, cross-flow and axial drag, linear damping, strip-wise added mass and the
+wave (Froude-Krylov + added-mass) forcing, relative to the waves' orbital velocity.
+
+See ``docs/physical-mode.md``. Called by the physical derivative for a hull that can touch
+the water (:func:`hull_clear` is false).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from hauq_env.sim.jit import INLINE_OPTIONS
+from hauq_env.sim.physical.hull import buoyancy_wrench, segment_area_into
+from hauq_env.sim.physical.layout import PARAMS
+from hauq_env.sim.physical.waves import (
+    wave_line_advance,
+    wave_line_point_into,
+    wave_line_start,
+)
+from hauq_env.sim.rotations import cross
+from hauq_env.sim.state import POS0 as _POS
+
+__all__ = ["hull_clear", "strips_into", "add_point_mass", "add_cross_flow_mass"]
+
+_R, _L, _NS, _DH, _RI, _LB, _XB, _SOLID = (PARAMS.offset(k) for k in (
+    "radius", "length", "n_strips", "axis_depth", "bay_radius", "bay_length", "bay_center",
+    "solid_scale"))
+_CDC, _CDA, _KC, _KA, _DLIN, _DANG, _MDOT = (PARAMS.offset(k) for k in (
+    "cross_drag", "axial_drag", "cross_added_mass", "axial_added_mass", "linear_damping",
+    "angular_damping", "added_mass_rate"))
+_CREST, _NW, _WAVES = (PARAMS.offset(k) for k in ("crest_bound", "n_waves", "waves"))
+
+
+@njit(**INLINE_OPTIONS)
+def add_point_mass(ma: np.ndarray, mass: float, px: float, py: float, pz: float,
+                    d0: float, d1: float, d2: float) -> None:
+    """``M_A += mass h h^T``, ``h`` the row mapping ``nu`` to the velocity of point
+    ``p`` along direction ``d`` (body): ``h = [d, p x d]``."""
+    h3 = py * d2 - pz * d1
+    h4 = pz * d0 - px * d2
+    h5 = px * d1 - py * d0
+    h = (d0, d1, d2, h3, h4, h5)
+    for a in range(6):
+        ha = mass * h[a]
+        if ha != 0.0:
+            for b in range(6):
+                ma[6 * a + b] += ha * h[b]
+
+
+@njit(**INLINE_OPTIONS)
+def add_cross_flow_mass(ma: np.ndarray, m0: float, m1: float, m2: float, dh: float) -> None:
+    """``M_A += sum_j m_j (h_y h_y^T + h_z h_z^T)`` for points ``(x_j, 0, -dh)``, with
+    ``h_y = (0, 1, 0, dh, 0, x_j)``, ``h_z = (0, 0, 1, 0, -x_j, 0)`` and the moments
+    ``m0 = sum m_j``, ``m1 = sum m_j x_j``, ``m2 = sum m_j x_j^2``."""
+    entries = ((1, 1, m0), (1, 3, m0 * dh), (1, 5, m1), (3, 3, m0 * dh * dh), (3, 5, m1 * dh),
+               (5, 5, m2), (2, 2, m0), (2, 4, -m1), (4, 4, m2))
+    for a, b, v in entries:
+        ma[6 * a + b] += v
+        if a != b:
+            ma[6 * b + a] += v
+
+
+@njit(**INLINE_OPTIONS)
+def hull_clear(th: np.ndarray, x: np.ndarray, r: np.ndarray) -> bool:
+    """True if no point of the hull can touch the highest possible crest."""
+    z_mid = x[_POS + 2] - th[_DH] * r[2, 2]
+    lowest = z_mid - 0.5 * th[_L] * abs(r[2, 0]) - th[_R]
+    return lowest > th[_CREST] + 1e-9
+
+
+@njit(**INLINE_OPTIONS)
+def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: float,
+                g: float, vbx: float, vby: float, vbz: float, wx: float, wy: float,
+                wz: float, ny: float, nz: float, cth: float, ma: np.ndarray,
+                wave: np.ndarray, phases_all: np.ndarray, acc: np.ndarray):
+    """Add the strips' wrench to ``acc`` (body force [N], moment about O [N m]) and their
+    added mass to ``ma`` (6 x 6, row-major).
+
+    Args:
+        t: time [s]. x: state. th: parameters. r: R(q).
+        rho, g: water density [kg/m^3], gravity [m/s^2].
+        vbx, vby, vbz: body velocity of O [m/s]. wx, wy, wz: body rates [rad/s].
+        ny, nz, cth: upward normal of the section plane (body y, z) and c_theta.
+        ma: ``(36,)`` added-mass accumulator. wave, phases_all: scratch.
+        acc: ``(6,)`` wrench accumulator.
+
+    Returns:
+        The submersion-weighted water velocity in the body frame (3) [m/s].
+    """
+    e3x, e3y, e3z = r[2, 0], r[2, 1], r[2, 2]  # world up in the body frame
+    ssum = 0.0
+    mc0 = mc1 = mc2 = 0.0  # cross-flow added mass and its first and second x moments
+    sdot_sum = 0.0  # sum of the strips' submerged-fraction rates (exit term)
+    urx = ury = urz = 0.0  # s-weighted relative flow
+    awx_s = 0.0
+    uwbx = uwby = uwbz = 0.0  # s-weighted water velocity (body)
+    radius, ri, dh = th[_R], th[_RI], th[_DH]
+    n_strips = int(th[_NS])
+    dxs = th[_L] / n_strips
+    n_waves = int(th[_NW])
+    area_full = math.pi * radius * radius
+    bay_lo0, bay_hi0 = th[_XB] - 0.5 * th[_LB], th[_XB] + 0.5 * th[_LB]
+    # The strips lie on a line along b1: their wave phases advance by a rotation.
+    x0 = -0.5 * th[_L] + 0.5 * dxs
+    phases = phases_all[:4 * n_waves]
+    wave_line_start(th, _WAVES, n_waves, t, x[_POS] + r[0, 0] * x0 - r[0, 2] * dh,
+                    x[_POS + 1] + r[1, 0] * x0 - r[1, 2] * dh, r[0, 0], r[1, 0], dxs, phases)
+    for j in range(n_strips):
+        xj = x0 + dxs * j
+        if j > 0:
+            wave_line_advance(n_waves, phases)
+        # strip axis point, world
+        pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
+        wave_line_point_into(th, _WAVES, n_waves, pwz, phases, wave)
+        yj = (wave[0] - pwz) / cth
+        ae, m1e, dae = segment_area_into(yj, radius)
+        if ae == 0.0:
+            continue
+        lo, hi = xj - 0.5 * dxs, xj + 0.5 * dxs
+        chi = (max(min(hi, bay_hi0) - max(lo, bay_lo0), 0.0)
+               + max(min(hi, -bay_lo0) - max(lo, -bay_hi0), 0.0)) / dxs
+        ad, m1d = ae, m1e
+        if chi > 0.0:
+            ab, m1b, _ = segment_area_into(yj, ri)
+            ad -= chi * ab
+            m1d -= chi * m1b
+        ad *= th[_SOLID]
+        m1d *= th[_SOLID]
+        s = ae / area_full
+        ssum += s
+        # buoyancy rho g (A dx) e3 at the strip's centre of buoyancy p + ybar n
+        b0, b1, b2, b3, b4, b5 = buoyancy_wrench(rho * g * dxs, ad, m1d, xj, -dh, ny, nz,
+                                           e3x, e3y, e3z)
+        acc[0] += b0
+        acc[1] += b1
+        acc[2] += b2
+        acc[3] += b3
+        acc[4] += b4
+        acc[5] += b5
+        # relative flow at the strip (body)
+        uwx = r[0, 0] * wave[1] + r[1, 0] * wave[2] + r[2, 0] * wave[3]
+        uwy = r[0, 1] * wave[1] + r[1, 1] * wave[2] + r[2, 1] * wave[3]
+        uwz = r[0, 2] * wave[1] + r[1, 2] * wave[2] + r[2, 2] * wave[3]
+        awbx = r[0, 0] * wave[4] + r[1, 0] * wave[5] + r[2, 0] * wave[6]
+        awby = r[0, 1] * wave[4] + r[1, 1] * wave[5] + r[2, 1] * wave[6]
+        awbz = r[0, 2] * wave[4] + r[1, 2] * wave[5] + r[2, 2] * wave[6]
+        cwx, cwy, cwz = cross(wx, wy, wz, xj, 0.0, -dh)
+        ux, uy, uz = vbx + cwx - uwx, vby + cwy - uwy, vbz + cwz - uwz
+        urx += s * ux
+        ury += s * uy
+        urz += s * uz
+        uwbx += s * uwx
+        uwby += s * uwy
+        uwbz += s * uwz
+        awx_s += s * awbx
+        # cross-flow drag
+        ucn = math.sqrt(uy * uy + uz * uz)
+        kd = -0.5 * rho * th[_CDC] * 2.0 * radius * dxs * s * ucn
+        # wave forcing: Froude-Krylov on the displaced volume + cross-flow added mass
+        mc = th[_KC] * rho * area_full * s * dxs
+        fvol = rho * ad * dxs
+        sfx = fvol * awbx
+        sfy = kd * uy + (fvol + mc) * awby
+        sfz = kd * uz + (fvol + mc) * awbz
+        if th[_MDOT] != 0.0:
+            # Exit term -m_A' nu_r: m_c' = k_c rho dx A'(y) y', y' = (w - z') / c_theta
+            # with w the water's and z' the strip's vertical speed (world).
+            zdot = (r[2, 0] * (vbx + cwx) + r[2, 1] * (vby + cwy)
+                    + r[2, 2] * (vbz + cwz))
+            sdot = dae * (wave[3] - zdot) / cth / area_full
+            mdot = th[_KC] * rho * area_full * dxs * sdot
+            sfy -= mdot * uy
+            sfz -= mdot * uz
+            sdot_sum += sdot
+        acc[0] += sfx
+        acc[1] += sfy
+        acc[2] += sfz
+        t0, t1, t2 = cross(xj, 0.0, -dh, sfx, sfy, sfz)
+        acc[3] += t0
+        acc[4] += t1
+        acc[5] += t2
+        mc0 += mc
+        mc1 += mc * xj
+        mc2 += mc * xj * xj
+    sbar = ssum / n_strips
+    if ssum > 0.0:
+        urx, ury, urz = urx / ssum, ury / ssum, urz / ssum
+        uwbx, uwby, uwbz = uwbx / ssum, uwby / ssum, uwbz / ssum
+        awx_s /= ssum
+        # axial drag and axial added mass at the hull centre (0, 0, -dh)
+        fa = -0.5 * rho * th[_CDA] * area_full * sbar * abs(urx) * urx
+        mass_a = th[_KA] * rho * area_full * th[_L] * sbar
+        fax = fa + mass_a * awx_s
+        if th[_MDOT] != 0.0:  # axial part of the exit term
+            fax -= th[_KA] * rho * area_full * th[_L] * (sdot_sum / n_strips) * urx
+        acc[0] += fax
+        acc[4] += -dh * fax
+        # Cross-flow added mass of the strips at (x_j, 0, -dh), summed by moments of x_j:
+        # sum_j m_j h h^T for the body y and z directions (h = [d, p x d]).
+        add_cross_flow_mass(ma, mc0, mc1, mc2, dh)
+        add_point_mass(ma, mass_a, 0.0, 0.0, -dh, 1.0, 0.0, 0.0)
+        # linear damping
+        kl = -th[_DLIN] * sbar
+        lx, ly, lz = kl * urx, kl * ury, kl * urz
+        acc[0] += lx
+        acc[1] += ly
+        acc[2] += lz
+        t0, t1, t2 = cross(0.0, 0.0, -dh, lx, ly, lz)
+        ka = th[_DANG] * sbar
+        acc[3] += t0 - ka * wx
+        acc[4] += t1 - ka * wy
+        acc[5] += t2 - ka * wz
+    return uwbx, uwby, uwbz
