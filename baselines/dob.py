@@ -333,35 +333,60 @@ class DOBController(Controller):
         return np.einsum("nij,nj->ni", e_mat, wdot) + np.einsum("nij,nj->ni", edot, w)
 
     def _forces(self, obs: Observation) -> np.ndarray:
-        m, g = self.model, self.gains
-        n = obs.pos_error.shape[0]
+        """One control step: observer, position law, command filter, attitude law,
+        allocation (rotor forces [N], ``(n, 4)``)."""
         euler = euler_from_rotmat(obs.rotmat)
         e_mat = euler_rate_matrix(euler)
         w = obs.rates
         e_rate = np.einsum("nij,nj->ni", e_mat, w)
+        delta_hat = self._observe(obs, e_rate)
+        thrust, cmd = self._position_law(obs)
+        theta_d, d_theta_d, dd_theta_d = self._filter_command(cmd)
+        torque, b_hat = self._attitude_law(euler, e_mat, e_rate, w, theta_d, d_theta_d,
+                                           dd_theta_d, delta_hat)
+        forces = self._allocate_forces(thrust, torque)
+        if self.gains.use_observer and self.gains.actuator_time_constant > 0.0:
+            self._lag_torque = self._applied_torque(self._f_hat - forces)  # model - command
+        self._prev_euler, self._prev_w, self._prev_b_hat = euler, w.copy(), b_hat
+        # Lumped torque estimate (body frame, N m), for scoring against the truth, which
+        # is relative to ideal rotors at the step's start: the torque the modelled lag
+        # takes from this command is part of it.
+        lumped = b_hat + delta_hat
+        self._dist_hat = (np.linalg.solve(e_mat, lumped[..., None])[..., 0] @ self._j.T
+                          + self._lag_torque)
+        self._cmd = cmd
+        self._k += 1
+        return forces
 
-        # --- disturbance observer (43): predict with the applied torque, correct -----
-        if g.use_observer:
-            have = self._k > 0  # rows that have taken a step since their episode start
-            if have.any():
-                # Known model acceleration over the last step: the torque actually applied
-                # (the observation's previous action, after the env's clipping) at the
-                # state the step started from, plus the adaptive estimate used then.
-                command = action_to_force(obs.prev_action[have], m.max_rotor_force)
-                f0 = self._f_hat[have]
-                applied = f0 + self._lag_avg * (command - f0)
-                self._f_hat[have] = f0 + self._lag_end * (command - f0)
-                pe, pw = self._prev_euler[have], self._prev_w[have]
-                pe_mat = euler_rate_matrix(pe)
-                u_known = self._nominal_euler_acc(
-                    pe, pw, self._applied_torque(applied), pe_mat,
-                    np.einsum("nij,nj->ni", pe_mat, pw)) + self._prev_b_hat[have]
-                x_pred = self._xobs[have] @ self._phi.T + u_known[..., None] * self._g
-                innov = e_rate[have] - x_pred[..., 0]
-                self._xobs[have] = x_pred + innov[..., None] * self._kobs
-        delta_hat = self._xobs[..., 1] if g.use_observer else np.zeros((n, 3))
+    def _observe(self, obs: Observation, e_rate: np.ndarray) -> np.ndarray:
+        """Disturbance observer (43): predict with the applied torque, correct with the
+        measured Euler rates; returns the estimate ``delta_hat`` ``(n, 3)``."""
+        m, g = self.model, self.gains
+        if not g.use_observer:
+            return np.zeros((obs.pos_error.shape[0], 3))
+        have = self._k > 0  # rows that have taken a step since their episode start
+        if have.any():
+            # Known model acceleration over the last step: the torque actually applied
+            # (the observation's previous action, after the env's clipping) at the
+            # state the step started from, plus the adaptive estimate used then.
+            command = action_to_force(obs.prev_action[have], m.max_rotor_force)
+            f0 = self._f_hat[have]
+            applied = f0 + self._lag_avg * (command - f0)
+            self._f_hat[have] = f0 + self._lag_end * (command - f0)
+            pe, pw = self._prev_euler[have], self._prev_w[have]
+            pe_mat = euler_rate_matrix(pe)
+            u_known = self._nominal_euler_acc(
+                pe, pw, self._applied_torque(applied), pe_mat,
+                np.einsum("nij,nj->ni", pe_mat, pw)) + self._prev_b_hat[have]
+            x_pred = self._xobs[have] @ self._phi.T + u_known[..., None] * self._g
+            innov = e_rate[have] - x_pred[..., 0]
+            self._xobs[have] = x_pred + innov[..., None] * self._kobs
+        return self._xobs[..., 1]
 
-        # --- position loop (18)/(36), z up, to the reference ------------------------------
+    def _position_law(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """Position loop (18)/(36), z up, to the reference, with its adaptive law;
+        returns the collective thrust [N] and the attitude command [rad]."""
+        m, g = self.model, self.gains
         r, dr, ddr = self._reference()
         e1 = obs.pos_error - r
         eta2_star = dr - g.k1 * e1
@@ -376,14 +401,23 @@ class DOBController(Controller):
         if g.use_adaptation:
             self._omega_hat = (self._leak_p * self._omega_hat
                                + self._gain_p * phi[:, :, None] * e2[:, None, :])
+        return thrust, cmd
 
-        # --- command filter: Theta_d, Theta_d', Theta_d'' ---------------------------------
+    def _filter_command(self, cmd: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Command filter: ``Theta_d, Theta_d', Theta_d''`` (yaw unwrapped)."""
         cmd_cont = cmd.copy()
         cmd_cont[:, 2] = self._filt[:, 2, 0] + wrap_angle(cmd[:, 2] - self._filt[:, 2, 0])
         self._filt, dd_theta_d = self._filter.step(self._filt, cmd_cont)
-        theta_d, d_theta_d = self._filt[..., 0], self._filt[..., 1]
+        return self._filt[..., 0], self._filt[..., 1], dd_theta_d
 
-        # --- attitude law (48) --------------------------------------------------------
+    def _attitude_law(self, euler: np.ndarray, e_mat: np.ndarray, e_rate: np.ndarray,
+                      w: np.ndarray, theta_d: np.ndarray, d_theta_d: np.ndarray,
+                      dd_theta_d: np.ndarray, delta_hat: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Attitude law (48) with its adaptive law; returns the body torque [N m] and the
+        adaptive estimate ``b_hat``."""
+        g = self.gains
         zeta1 = wrap_angle(euler - theta_d)
         zeta2 = e_rate - d_theta_d
         e_z = zeta2 + g.a1 * zeta1
@@ -396,20 +430,7 @@ class DOBController(Controller):
         if g.use_adaptation:
             self._xi_hat = (self._leak_a * self._xi_hat
                             + self._gain_a * wb[:, :, None] * e_z[:, None, :])
-
-        forces = self._allocate_forces(thrust, torque)
-        if g.use_observer and g.actuator_time_constant > 0.0:  # modelled state minus command
-            self._lag_torque = self._applied_torque(self._f_hat - forces)
-        self._prev_euler, self._prev_w, self._prev_b_hat = euler, w.copy(), b_hat
-        # Lumped torque estimate (body frame, N m), for scoring against the truth, which
-        # is relative to ideal rotors at the step's start: the torque the modelled lag
-        # takes from this command is part of it.
-        lumped = b_hat + delta_hat
-        self._dist_hat = (np.linalg.solve(e_mat, lumped[..., None])[..., 0] @ self._j.T
-                          + self._lag_torque)
-        self._cmd = cmd
-        self._k += 1
-        return forces
+        return torque, b_hat
 
     def _applied_torque(self, forces: np.ndarray) -> np.ndarray:
         """Body torque [N m] of rotor forces (n, 4) through the nominal mixer."""
