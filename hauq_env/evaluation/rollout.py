@@ -46,15 +46,30 @@ def run_episodes(
         One :class:`~hauq_env.evaluation.metrics.Trajectory` per seed, in order.
     """
     envs = [make_env(i) for i in range(len(seeds))]
-    n = len(envs)
     first = [env.reset(seed=int(s)) for env, s in zip(envs, seeds, strict=True)]
-    obs = np.stack([o for o, _ in first])
     if hasattr(policy, "reset"):
         policy.reset()
-    keys = ("time", "position", "velocity", "attitude", "body_rates", "rotor_forces",
-            "water_mass", "disturbance")
-    rec: list[dict[str, list]] = [{k: [] for k in (*keys, "actions", "estimate", "command")}
-                                  for _ in range(n)]
+    records, flags = _fly(policy, envs, np.stack([o for o, _ in first]), on_episode_end)
+    out = [_trajectory(env, rec, info0, flag)
+           for env, rec, (_, info0), flag in zip(envs, records, first, flags, strict=True)]
+    for env in envs:
+        env.close()
+    return out
+
+
+#: ``info`` entries recorded per step.
+_STEP_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "rotor_forces",
+              "water_mass", "disturbance")
+
+
+def _fly(policy: Policy, envs: list[gym.Env], obs: np.ndarray,
+         on_episode_end: Callable[[], None] | None
+         ) -> tuple[list[dict[str, list]], list[tuple[bool, bool]]]:
+    """Step every env until each has ended, the policy called once per step on the whole
+    batch; returns the per-step records and the (terminated, truncated) flags."""
+    n = len(envs)
+    rec: list[dict[str, list]] = [{k: [] for k in (*_STEP_KEYS, "actions", "estimate",
+                                                   "command")} for _ in range(n)]
     active = np.ones(n, dtype=bool)
     flags = [(False, False)] * n
     start = np.ones(n, dtype=bool)
@@ -67,7 +82,7 @@ def run_episodes(
             o, _, term, trunc, info = envs[i].step(actions[i])
             obs[i] = o
             r = rec[i]
-            for k in keys:
+            for k in _STEP_KEYS:
                 r[k].append(info[k])
             r["actions"].append(actions[i])
             if "disturbance_estimate" in diag:
@@ -79,29 +94,30 @@ def run_episodes(
                 flags[i] = (bool(term), bool(trunc))
                 if on_episode_end is not None:
                     on_episode_end()
-    out = []
-    for i, env in enumerate(envs):
-        r, (_, info0) = rec[i], first[i]
-        p = info0["scenario_params"]
-        out.append(Trajectory(
-            time=np.asarray(r["time"]),
-            position=np.asarray(r["position"]),
-            velocity=np.asarray(r["velocity"]),
-            attitude=np.asarray(r["attitude"]),
-            body_rates=np.asarray(r["body_rates"]),
-            rotor_forces=np.asarray(r["rotor_forces"]),
-            water_mass=np.asarray(r["water_mass"]),
-            disturbance=np.asarray(r["disturbance"]),
-            start=np.asarray(info0["position"], dtype=float),
-            target=np.array([p["target_x"], p["target_y"], p["target_z"]]),
-            terminated=flags[i][0],
-            truncated=flags[i][1],
-            dt=env.unwrapped.sim.sim.control_dt,
-            max_rotor_force=env.unwrapped.sim.vehicle.max_rotor_force,
-            disturbance_estimate=np.asarray(r["estimate"]) if r["estimate"] else None,
-            attitude_command=np.asarray(r["command"]) if r["command"] else None,
-            actions=np.asarray(r["actions"]),
-            scenario_params=dict(p),
-        ))
-        env.close()
-    return out
+    return rec, flags
+
+
+def _trajectory(env: gym.Env, r: dict[str, list], info0: dict[str, Any],
+                flags: tuple[bool, bool]) -> Trajectory:
+    """The :class:`Trajectory` of one recorded episode."""
+    p = info0["scenario_params"]
+    return Trajectory(
+        time=np.asarray(r["time"]),
+        position=np.asarray(r["position"]),
+        velocity=np.asarray(r["velocity"]),
+        attitude=np.asarray(r["attitude"]),
+        body_rates=np.asarray(r["body_rates"]),
+        rotor_forces=np.asarray(r["rotor_forces"]),
+        water_mass=np.asarray(r["water_mass"]),
+        disturbance=np.asarray(r["disturbance"]),
+        start=np.asarray(info0["position"], dtype=float),
+        target=np.array([p["target_x"], p["target_y"], p["target_z"]]),
+        terminated=flags[0],
+        truncated=flags[1],
+        dt=env.unwrapped.sim.sim.control_dt,
+        max_rotor_force=env.unwrapped.sim.vehicle.max_rotor_force,
+        disturbance_estimate=np.asarray(r["estimate"]) if r["estimate"] else None,
+        attitude_command=np.asarray(r["command"]) if r["command"] else None,
+        actions=np.asarray(r["actions"]),
+        scenario_params=dict(p),
+    )
