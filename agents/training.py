@@ -102,29 +102,7 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
     """
     algo_cls = algorithm_class(args.algo)
     torch.set_num_threads(args.threads)
-    resume = Path(args.resume) if args.resume else None
-    if resume is not None:
-        cfg_file = resume / "config.yml"
-        if not cfg_file.exists():
-            raise ValueError(f"--resume {resume}: not a run folder (no config.yml)")
-        saved = yaml.safe_load(cfg_file.read_text())
-        if saved.get("algo") != args.algo:
-            raise ValueError(f"--resume {resume} is a {saved.get('algo')} run, not {args.algo}")
-        if saved.get("scenario") != args.scenario:
-            raise ValueError(f"--resume {resume} trained on scenario {saved.get('scenario')!r}, "
-                             f"not {args.scenario!r}")
-        params = saved["hyperparams"]
-        run_dir = resume
-    else:
-        params = apply_overrides(load_hyperparams(args.algo, ENV_ID, args.hyperparams),
-                                 args.set)
-        if args.n_envs is not None:
-            params["n_envs"] = args.n_envs
-        if args.total_timesteps is not None:
-            params["n_timesteps"] = args.total_timesteps
-        run_dir = new_run_dir(args)
-        if run_dir.exists() and any(run_dir.iterdir()) and not args.force:
-            raise ValueError(f"run folder {run_dir} exists; pass --force to overwrite it")
+    run_dir, params, resume = _run_folder_and_params(args)
     zoo, kwargs = split_hyperparams(params)
     n_envs, total = int(zoo["n_envs"]), int(zoo["n_timesteps"])
     if args.total_timesteps is not None:
@@ -139,42 +117,81 @@ def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
                            save_vecnormalize=bool(zoo["normalize"])),
         SuccessEvalCallback(run_dir, args.scenario, args.eval_freq, args.eval_episodes, start),
     ]
-    if resume is not None:
-        ckpt, steps = latest_checkpoint(run_dir)
-        venv = VecMonitor(HAUQVecEnv(n_envs, scenario=args.scenario))
-        venv.seed(args.seed + steps)
-        norm = run_dir / "checkpoints" / f"rl_model_vecnormalize_{steps}_steps.pkl"
-        if zoo["normalize"]:
-            if not norm.exists():
-                raise ValueError(f"--resume {run_dir}: {norm.name} is missing")
-            venv = VecNormalize.load(str(norm), venv)
-        model = algo_cls.load(ckpt, env=venv, device=args.device,
-                              tensorboard_log=str(run_dir / "tb"))
-        buffer = run_dir / "checkpoints" / f"rl_model_replay_buffer_{steps}_steps.pkl"
-        if args.algo == "sac":
-            if not buffer.exists():
-                raise ValueError(f"--resume {run_dir}: {buffer.name} is missing")
-            model.load_replay_buffer(buffer)
+    if resume:
+        model = _resumed_model(algo_cls, args, run_dir, n_envs, bool(zoo["normalize"]))
         remaining = total - model.num_timesteps
         if remaining <= 0:
             raise ValueError(f"--resume {run_dir}: already at {model.num_timesteps} of "
                              f"{total} timesteps; raise --total-timesteps")
-        reset = False
     else:
         venv = make_vec_env(n_envs, args.scenario, args.seed, zoo["normalize"] or None)
         model = algo_cls(zoo["policy"], venv, seed=args.seed, device=args.device,
                          tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
-        remaining, reset = total, True
-        _write_yaml(run_dir / "config.yml", {"algo": args.algo, "env_id": ENV_ID,
-                                             "scenario": args.scenario, "hyperparams": params})
-        _write_yaml(run_dir / "args.yml", asdict(args))
-        cmd = argv if argv is not None else sys.argv
-        (run_dir / "command.txt").write_text("python " + shlex.join(cmd) + "\n")
+        remaining = total
+        _write_run_files(args, run_dir, params, argv)
     model.learn(remaining, callback=CallbackList(callbacks), progress_bar=args.progress,
-                reset_num_timesteps=reset, tb_log_name=args.algo)
+                reset_num_timesteps=not resume, tb_log_name=args.algo)
     model.save(run_dir / "model.zip")
     if isinstance(model.get_env(), VecNormalize):
         model.get_env().save(str(run_dir / "vecnormalize.pkl"))
     callbacks[1].evaluate()  # the final model's figures, and best_model if it is the best
     (run_dir / "wall_time_s.txt").write_text(f"{time.time() - start:.1f}\n")
     return run_dir
+
+
+def _run_folder_and_params(args: TrainArgs) -> tuple[Path, dict[str, Any], bool]:
+    """The run folder, the resolved hyperparameters and whether this is a resume (whose
+    folder's own configuration is checked against the arguments and used)."""
+    if not args.resume:
+        params = apply_overrides(load_hyperparams(args.algo, ENV_ID, args.hyperparams),
+                                 args.set)
+        if args.n_envs is not None:
+            params["n_envs"] = args.n_envs
+        if args.total_timesteps is not None:
+            params["n_timesteps"] = args.total_timesteps
+        run_dir = new_run_dir(args)
+        if run_dir.exists() and any(run_dir.iterdir()) and not args.force:
+            raise ValueError(f"run folder {run_dir} exists; pass --force to overwrite it")
+        return run_dir, params, False
+    resume = Path(args.resume)
+    cfg_file = resume / "config.yml"
+    if not cfg_file.exists():
+        raise ValueError(f"--resume {resume}: not a run folder (no config.yml)")
+    saved = yaml.safe_load(cfg_file.read_text())
+    if saved.get("algo") != args.algo:
+        raise ValueError(f"--resume {resume} is a {saved.get('algo')} run, not {args.algo}")
+    if saved.get("scenario") != args.scenario:
+        raise ValueError(f"--resume {resume} trained on scenario {saved.get('scenario')!r}, "
+                         f"not {args.scenario!r}")
+    return resume, saved["hyperparams"], True
+
+
+def _resumed_model(algo_cls: Any, args: TrainArgs, run_dir: Path, n_envs: int,
+                   normalize: bool) -> Any:
+    """The model of the newest checkpoint, with its statistics and replay buffer."""
+    ckpt, steps = latest_checkpoint(run_dir)
+    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=args.scenario))
+    venv.seed(args.seed + steps)
+    norm = run_dir / "checkpoints" / f"rl_model_vecnormalize_{steps}_steps.pkl"
+    if normalize:
+        if not norm.exists():
+            raise ValueError(f"--resume {run_dir}: {norm.name} is missing")
+        venv = VecNormalize.load(str(norm), venv)
+    model = algo_cls.load(ckpt, env=venv, device=args.device,
+                          tensorboard_log=str(run_dir / "tb"))
+    buffer = run_dir / "checkpoints" / f"rl_model_replay_buffer_{steps}_steps.pkl"
+    if args.algo == "sac":
+        if not buffer.exists():
+            raise ValueError(f"--resume {run_dir}: {buffer.name} is missing")
+        model.load_replay_buffer(buffer)
+    return model
+
+
+def _write_run_files(args: TrainArgs, run_dir: Path, params: dict[str, Any],
+                     argv: list[str] | None) -> None:
+    """``config.yml``, ``args.yml`` and ``command.txt`` of a new run."""
+    _write_yaml(run_dir / "config.yml", {"algo": args.algo, "env_id": ENV_ID,
+                                         "scenario": args.scenario, "hyperparams": params})
+    _write_yaml(run_dir / "args.yml", asdict(args))
+    cmd = argv if argv is not None else sys.argv
+    (run_dir / "command.txt").write_text("python " + shlex.join(cmd) + "\n")
