@@ -9,7 +9,7 @@ Episode i uses seed + i for every policy. Writes to ``--out`` (default
 n, n_nan}), the same as a Markdown table in ``summary.md``, ``episodes.csv`` (one
 row per policy and episode, with the episode's scenario parameters) and PNG figures
 (unless ``--no-plots``). The protocol and the metric definitions are in
-``hauq_env/evaluation.py`` and ``hauq_env/metrics.py``.
+``docs/evaluation.md`` (code: ``hauq_env/evaluation/``).
 
 ``--gust-grid`` (physical scenarios) also flies the wind-gust test grid (step-form
 1-cosine gusts, V_m x T_g x axis, on the same seeds): ``gust_grid.csv`` and

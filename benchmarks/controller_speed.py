@@ -1,4 +1,4 @@
-"""Cost of the reference controllers and of a full evaluation, measured here.
+"""Cost of the reference controllers and of a full evaluation, measured against ``env.step`` in the same run.
 
     python benchmarks/controller_speed.py            # predict cost + evaluate wall time
     python benchmarks/controller_speed.py --skip-evaluate

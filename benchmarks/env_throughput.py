@@ -9,7 +9,7 @@ Measures env-steps/s with constant actions (resets included) of
 at N = 1, 64, 1024, and of ``gym.make("Pendulum-v1")``, then prints each rate as
 a ratio of Pendulum's. The physical mode is measured at N = 256 (``physical``,
 calm water, and ``physical-sea-state-2``, 40 wave components) against the paper
-mode (``randomized``) at the same N, in the same run. Machines here are noisy:
+mode (``randomized``) at the same N, in the same run. Shared machines are noisy:
 compare ratios, not absolute rates, and repeat with ``--repeats``.
 """
 

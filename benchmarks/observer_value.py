@@ -5,7 +5,7 @@ attitude loop (as a slower actuator would force).
     python benchmarks/observer_value.py [--episodes 100]
 
 Prints a Markdown table of mean [95 % CI] per variant (evaluation protocol of
-``hauq_env/evaluation.py``, the same seeds for every variant).
+``hauq_env/evaluation/``, the same seeds for every variant).
 """
 
 from __future__ import annotations
