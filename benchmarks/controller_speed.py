@@ -1,4 +1,5 @@
-"""Cost of the reference controllers and of a full evaluation, measured against ``env.step`` in the same run.
+"""Cost of the reference controllers and of a full evaluation, against ``env.step``
+measured in the same run.
 
     python benchmarks/controller_speed.py            # predict cost + evaluate wall time
     python benchmarks/controller_speed.py --skip-evaluate
