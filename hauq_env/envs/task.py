@@ -134,6 +134,57 @@ def _observe_into(
         obs[_O_ACT + k] = action[k]
 
 
+@njit(**INLINE_OPTIONS)
+def _termination_code(x: np.ndarray, tilt: float, limits: np.ndarray, prior: int,
+                      model: int) -> int:
+    """Termination code of one env: ``prior`` (a repaired state) first, then the limits in
+    table order, then the physics model's own code."""
+    if prior != 0:
+        return prior
+    px, py, pz = x[_POS], x[_POS + 1], x[_POS + 2]
+    if tilt > limits[_L_TILT]:
+        return TILT
+    if abs(px) > limits[_L_XY] or abs(py) > limits[_L_XY] or pz > limits[_L_ZMAX]:
+        return OUT_OF_BOUNDS
+    if pz < limits[_L_ZMIN]:
+        return TOO_DEEP
+    v2 = x[_VEL] ** 2 + x[_VEL + 1] ** 2 + x[_VEL + 2] ** 2
+    w2 = x[_RATE] ** 2 + x[_RATE + 1] ** 2 + x[_RATE + 2] ** 2
+    if v2 > limits[_L_SPEED] * limits[_L_SPEED] or w2 > limits[_L_RATE] * limits[_L_RATE]:
+        return OVERSPEED
+    return model
+
+
+@njit(**INLINE_OPTIONS)
+def _reward_into(x: np.ndarray, target: np.ndarray, action: np.ndarray,
+                 prev_action: np.ndarray, tilt: float, crashed: bool, reward_w: np.ndarray,
+                 limits: np.ndarray, terms: np.ndarray) -> float:
+    """The reward terms of one env into ``terms`` (``REWARD_TERMS`` order); returns their
+    sum."""
+    d2 = 0.0
+    da2 = 0.0
+    for k in range(3):
+        e = x[_POS + k] - target[k]
+        d2 += e * e
+    for k in range(4):
+        da = action[k] - prev_action[k]
+        da2 += da * da
+    w2 = x[_RATE] ** 2 + x[_RATE + 1] ** 2 + x[_RATE + 2] ** 2
+    d = math.sqrt(d2)
+    terms[_T_POS] = reward_w[_W_POS] * math.exp(-reward_w[_W_POS_SCALE] * d)
+    terms[_T_PREC] = reward_w[_W_PREC] * math.exp(-reward_w[_W_PREC_SCALE] * d)
+    terms[_T_ALIVE] = 0.0 if crashed else reward_w[_W_ALIVE]
+    terms[_T_TILT] = -reward_w[_W_TILT] * min(tilt / limits[_L_TILT], 1.0)
+    terms[_T_RATE] = -reward_w[_W_RATE] * min(
+        w2 / (reward_w[_W_RATE_SCALE] * reward_w[_W_RATE_SCALE]), 1.0)
+    terms[_T_ACT] = -reward_w[_W_ACT] * da2 / 16.0
+    terms[_T_CRASH] = -reward_w[_W_CRASH] if crashed else 0.0
+    s = 0.0
+    for k in range(_N_TERMS):
+        s += terms[k]
+    return s
+
+
 @njit(**JIT_OPTIONS)
 def repair_non_finite(x_new: np.ndarray, x_old: np.ndarray) -> np.ndarray:
     """Replace, in place, each row of ``x_new`` that is not finite (or beyond 1e30, which
@@ -202,54 +253,17 @@ def evaluate(
     euler = np.empty((n, 3))
     r = np.empty((3, 3))
     for i in range(n):
-        code[i] = prior_code[i]
         xi = x[i]
         rotmat_into(xi[_QUAT:_QUAT + 4], r)
         euler_from_quat_into(xi[_QUAT:_QUAT + 4], euler[i])
         tilt = math.acos(min(1.0, max(-1.0, r[2, 2])))
-        px, py, pz = xi[_POS], xi[_POS + 1], xi[_POS + 2]
-        if code[i] == 0:
-            if tilt > limits[_L_TILT]:
-                code[i] = TILT
-            elif abs(px) > limits[_L_XY] or abs(py) > limits[_L_XY] or pz > limits[_L_ZMAX]:
-                code[i] = OUT_OF_BOUNDS
-            elif pz < limits[_L_ZMIN]:
-                code[i] = TOO_DEEP
-            else:
-                v2 = xi[_VEL] ** 2 + xi[_VEL + 1] ** 2 + xi[_VEL + 2] ** 2
-                w2 = xi[_RATE] ** 2 + xi[_RATE + 1] ** 2 + xi[_RATE + 2] ** 2
-                if (v2 > limits[_L_SPEED] * limits[_L_SPEED]
-                        or w2 > limits[_L_RATE] * limits[_L_RATE]):
-                    code[i] = OVERSPEED
-                elif model_code[i] != 0:
-                    code[i] = model_code[i]
+        code[i] = _termination_code(xi, tilt, limits, prior_code[i], model_code[i])
         _observe_into(xi, target[i], action[i], r, obs[i])
         if code[i] != 0:
             for j in range(OBS_DIM):
                 obs[i, j] = min(obs_high[j], max(-obs_high[j], obs[i, j]))
-        d2 = 0.0
-        da2 = 0.0
-        for k in range(3):
-            e = xi[_POS + k] - target[i, k]
-            d2 += e * e
-        for k in range(4):
-            da = action[i, k] - prev_action[i, k]
-            da2 += da * da
-        w2 = xi[_RATE] ** 2 + xi[_RATE + 1] ** 2 + xi[_RATE + 2] ** 2
-        d = math.sqrt(d2)
-        crashed = code[i] != 0
-        terms[i, _T_POS] = reward_w[_W_POS] * math.exp(-reward_w[_W_POS_SCALE] * d)
-        terms[i, _T_PREC] = reward_w[_W_PREC] * math.exp(-reward_w[_W_PREC_SCALE] * d)
-        terms[i, _T_ALIVE] = 0.0 if crashed else reward_w[_W_ALIVE]
-        terms[i, _T_TILT] = -reward_w[_W_TILT] * min(tilt / limits[_L_TILT], 1.0)
-        terms[i, _T_RATE] = -reward_w[_W_RATE] * min(
-            w2 / (reward_w[_W_RATE_SCALE] * reward_w[_W_RATE_SCALE]), 1.0)
-        terms[i, _T_ACT] = -reward_w[_W_ACT] * da2 / 16.0
-        terms[i, _T_CRASH] = -reward_w[_W_CRASH] if crashed else 0.0
-        s = 0.0
-        for k in range(_N_TERMS):
-            s += terms[i, k]
-        reward[i] = s
+        reward[i] = _reward_into(xi, target[i], action[i], prev_action[i], tilt, code[i] != 0,
+                                 reward_w, limits, terms[i])
     return obs, reward, terms, code, euler
 
 
