@@ -2,7 +2,7 @@
 
 Everything here is the true state for logging and scoring; policies never read it.
 The vector env returns the batched dicts (with Gymnasium's ``_key`` masks), the single
-env one row of them (:func:`row`).
+env the entries of its one env (``i=0``), from the same builder.
 """
 
 from __future__ import annotations
@@ -16,8 +16,7 @@ from hauq_env.envs.simulation import StepResult, TakeoffSimulation
 from hauq_env.sim.rotations import euler_from_quat
 from hauq_env.sim.state import POS, QUAT, RATE, VEL
 
-__all__ = ["STEP_ONLY_KEYS", "euler_of", "state_info", "step_info", "row", "masked_record",
-           "mask_all"]
+__all__ = ["STEP_ONLY_KEYS", "euler_of", "state_info", "step_info", "masked_record", "mask_all"]
 
 #: Info keys that describe a step taken, absent for envs that were just reset.
 STEP_ONLY_KEYS = ("rotor_forces", "disturbance", "reward_terms", "termination")
@@ -28,43 +27,53 @@ def euler_of(state: np.ndarray) -> np.ndarray:
     return euler_from_quat(state[:, QUAT])
 
 
-def state_info(sim: TakeoffSimulation, euler: np.ndarray) -> dict[str, np.ndarray]:
-    """Batched true state: time [s], position [m], velocity [m/s], attitude [rad], body
-    rates [rad/s], water aboard [kg]."""
-    x = sim.state
+def state_info(sim: TakeoffSimulation, euler: np.ndarray,
+               i: int | None = None) -> dict[str, Any]:
+    """True state: time [s], position [m], velocity [m/s], attitude (roll, pitch, yaw)
+    [rad], body rates [rad/s], water aboard [kg].
+
+    Args:
+        sim: the simulation.
+        euler: ``(n, 3)`` attitude of every env.
+        i: ``None`` for the batched form (arrays over envs), or the env whose entries
+            to give (floats and 1-D arrays).
+    """
+    x = sim.state if i is None else sim.state[i]
     return {
-        "time": sim.time.copy(),
-        "position": x[:, POS].copy(),
-        "velocity": x[:, VEL].copy(),
-        "attitude": euler,
-        "body_rates": x[:, RATE].copy(),
-        "water_mass": sim.water_mass(),
+        "time": _pick(sim.time, i, copy=True),
+        "position": x[..., POS].copy(),
+        "velocity": x[..., VEL].copy(),
+        "attitude": euler if i is None else euler[i],
+        "body_rates": x[..., RATE].copy(),
+        "water_mass": _pick(sim.water_mass(), i),
     }
 
 
-def step_info(sim: TakeoffSimulation, res: StepResult) -> dict[str, Any]:
-    """Batched info of a step: :func:`state_info` plus rotor forces [N], the true lumped
-    disturbance, the reward terms and the termination reason."""
-    info: dict[str, Any] = state_info(sim, res.euler)
-    info["rotor_forces"] = sim.rotor_forces(res.forces)
-    info["disturbance"] = res.disturbance
-    info["reward_terms"] = {k: res.terms[:, j] for j, k in enumerate(task.REWARD_TERMS)}
-    info["termination"] = np.array(task.TERMINATION_REASONS, dtype=object)[res.code]
+def step_info(sim: TakeoffSimulation, res: StepResult, i: int | None = None) -> dict[str, Any]:
+    """Info of a step: :func:`state_info` plus rotor forces [N], the true lumped
+    disturbance, the reward terms and the termination reason (``i`` as there)."""
+    info = state_info(sim, res.euler, i)
+    info["rotor_forces"] = _pick(sim.rotor_forces(res.forces), i)
+    info["disturbance"] = _pick(res.disturbance, i)
+    if i is None:
+        info["reward_terms"] = {k: res.terms[:, j] for j, k in enumerate(task.REWARD_TERMS)}
+        info["termination"] = _REASONS[res.code]
+    else:
+        info["reward_terms"] = dict(zip(task.REWARD_TERMS, res.terms[i].tolist(), strict=True))
+        info["termination"] = task.TERMINATION_REASONS[res.code[i]]
     return info
 
 
-def row(info: dict[str, Any], i: int) -> dict[str, Any]:
-    """Env ``i``'s entries of a batched info: ``(n,)`` columns become Python scalars
-    (floats, or the object itself), wider ones their row ``i``."""
-    out: dict[str, Any] = {}
-    for k, v in info.items():
-        if isinstance(v, dict):
-            out[k] = row(v, i)
-        elif v.ndim == 1:
-            out[k] = v[i] if v.dtype == object else float(v[i])
-        else:
-            out[k] = v[i]
-    return out
+#: The termination reasons as an object array, for the batched ``info["termination"]``.
+_REASONS = np.array(task.TERMINATION_REASONS, dtype=object)
+
+
+def _pick(values: np.ndarray, i: int | None, copy: bool = False) -> Any:
+    """``values`` (batched over envs) as given (copied if asked), or env ``i``'s entry (a
+    float for a per-env scalar)."""
+    if i is None:
+        return values.copy() if copy else values
+    return float(values[i]) if values.ndim == 1 else values[i]
 
 
 def masked_record(sim: TakeoffSimulation, mask: np.ndarray) -> dict[str, np.ndarray]:

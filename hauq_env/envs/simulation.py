@@ -119,8 +119,10 @@ class TakeoffSimulation:
         self._n_sub = sim.n_substeps
         self._h = sim.control_dt / self._n_sub
         # Same code either way (bit-for-bit equal); threads pay off for large batches.
-        self._parallel = n_envs >= PARALLEL_MIN_ENVS
         model = self.model
+        self._integrate = (
+            model.integrate_parallel if n_envs >= PARALLEL_MIN_ENVS else model.integrate
+        )
         self.state = np.zeros((n_envs, model.state_dim))
         self.state[:, QUAT0] = 1.0
         self.time = np.zeros(n_envs)
@@ -210,8 +212,8 @@ class TakeoffSimulation:
         model = self.model
         dist = (model.disturbance(self.time, self.state, forces, self.theta, noise)
                 if disturbance else None)
-        new = model.integrate(self.time, self.state, forces, self.theta, noise, self._h,
-                              self._n_sub, self._parallel)
+        new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
+                              self._n_sub)
         time = self.time + self.sim.control_dt
         model_code = model.after_step(time, new, self.theta, noise, self.sim.control_dt)
         repaired = task.repair_non_finite(new, self.state)

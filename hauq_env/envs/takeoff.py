@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from hauq_env.envs.info import euler_of, row, state_info, step_info
+from hauq_env.envs.info import euler_of, state_info, step_info
 from hauq_env.envs.rendering import render_env
 from hauq_env.envs.simulation import check_action, make_simulation
 from hauq_env.envs.spaces import env_spaces
@@ -146,14 +146,14 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         obs = self.sim.reset([self.np_random])
-        info = row(state_info(self.sim, euler_of(self.sim.state)), 0)
+        info = state_info(self.sim, euler_of(self.sim.state), 0)
         info["scenario_params"] = {k: float(v[0]) for k, v in self.sim.record.items()}
         return obs[0], info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = check_action(action, None)
         res = self.sim.step(a, [self.np_random])
-        info = row(step_info(self.sim, res), 0)
+        info = step_info(self.sim, res, 0)
         return res.obs[0], float(res.reward[0]), bool(res.terminated[0]), False, info
 
     def render(self) -> np.ndarray | None:

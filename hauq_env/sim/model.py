@@ -7,7 +7,9 @@ model is one kernel module that defines a subclass and its instance, plus one li
 :data:`hauq_env.sim.registry.MODELS`, and a scenario config class that draws its
 parameters (:mod:`hauq_env.scenarios`).
 
-All arrays are batched over envs (leading axis ``n``).
+All arrays are batched over envs (leading axis ``n``). A model may implement a member
+as a compiled kernel itself (``integrate = staticmethod(kernel)``): the simulation calls
+it on every step, so no Python wrapper stands in between.
 """
 
 from __future__ import annotations
@@ -41,10 +43,15 @@ class PhysicsModel(ABC):
 
     @abstractmethod
     def integrate(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray,
-                  noise: np.ndarray, h: float, n_steps: int, parallel: bool) -> np.ndarray:
+                  noise: np.ndarray, h: float, n_steps: int) -> np.ndarray:
         """``n_steps`` RK4 sub-steps of ``h`` [s] with forces and noise held; returns the
-        new ``(n, state_dim)`` states (``x`` is not modified). ``parallel`` runs the same
-        code on numba's thread pool (bit-for-bit equal)."""
+        new ``(n, state_dim)`` states (``x`` is not modified)."""
+
+    @abstractmethod
+    def integrate_parallel(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray,
+                           theta: np.ndarray, noise: np.ndarray, h: float,
+                           n_steps: int) -> np.ndarray:
+        """:meth:`integrate` on numba's thread pool (bit-for-bit equal)."""
 
     @abstractmethod
     def disturbance(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray,

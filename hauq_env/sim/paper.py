@@ -315,25 +315,34 @@ class PaperModel(PhysicsModel):
     noise_dim = NOISE_DIM
     noisy_observation = False
     global_name = "PAPER"
-
-    def integrate(self, t, x, forces, theta, noise, h, n_steps, parallel):
-        kernel = integrate_parallel if parallel else integrate
-        return kernel(t, x, forces, theta, noise, h, n_steps)
-
-    def disturbance(self, t, x, forces, theta, noise):
-        return lumped_disturbance(t, x, forces, theta, noise)
+    integrate = staticmethod(integrate)
+    integrate_parallel = staticmethod(integrate_parallel)
+    disturbance = staticmethod(lumped_disturbance)
 
     def water_mass(self, t, x, theta):
         return water_mass(t, theta)
 
     def after_step(self, t, x, theta, noise, dt):
-        return np.zeros(x.shape[0], dtype=np.int64)
+        return _no_codes(x.shape[0])  # nothing changes between steps, nothing terminates
 
     def sense(self, obs, theta, noise, high):
         return None  # exact observations
 
     def rotor_forces(self, x, commanded):
         return commanded  # ideal rotors: the commanded forces
+
+
+#: Read-only zero codes per batch size (the paper model raises no termination).
+_NO_CODES: dict[int, np.ndarray] = {}
+
+
+def _no_codes(n: int) -> np.ndarray:
+    """A read-only ``(n,)`` int64 array of zeros (one per batch size, reused)."""
+    codes = _NO_CODES.get(n)
+    if codes is None:
+        codes = _NO_CODES[n] = np.zeros(n, dtype=np.int64)
+        codes.flags.writeable = False
+    return codes
 
 
 #: The paper model.

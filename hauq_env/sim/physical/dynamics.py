@@ -531,22 +531,12 @@ class PhysicalModel(PhysicsModel):
     noise_dim = NOISE_DIM
     noisy_observation = True
     global_name = "PHYSICAL"
-
-    def integrate(self, t, x, forces, theta, noise, h, n_steps, parallel):
-        kernel = integrate_parallel if parallel else integrate
-        return kernel(t, x, forces, theta, noise, h, n_steps)
-
-    def disturbance(self, t, x, forces, theta, noise):
-        return lumped_disturbance(t, x, forces, theta, noise)
-
-    def water_mass(self, t, x, theta):
-        return water_mass(t, x, theta)
-
-    def after_step(self, t, x, theta, noise, dt):
-        return after_step(t, x, theta, noise, dt)
-
-    def sense(self, obs, theta, noise, high):
-        sense(obs, theta, noise, high)
+    integrate = staticmethod(integrate)
+    integrate_parallel = staticmethod(integrate_parallel)
+    disturbance = staticmethod(lumped_disturbance)
+    water_mass = staticmethod(water_mass)
+    after_step = staticmethod(after_step)
+    sense = staticmethod(sense)
 
     def rotor_forces(self, x, commanded):
         return x[:, ROTORS].copy()  # the lagged rotors' actual forces
