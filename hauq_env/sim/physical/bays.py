@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS
-from hauq_env.sim.physical.hull import buoyancy_wrench, level_from_area, segment_area_into
+from hauq_env.sim.physical.hull import add_buoyancy, level_from_area, segment_area_into
 from hauq_env.sim.physical.layout import BAYS, PARAMS
 from hauq_env.sim.physical.waves import wave_elevation_at
 from hauq_env.sim.state import POS0 as _POS
@@ -96,14 +96,7 @@ def bays_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: float
             eta = wave_elevation_at(th, _WAVES, n_waves, t, bwx, bwy)
             y_ext = (eta - bwz) / cth
         ab, m1b, _ = segment_area_into(min(y_in, y_ext), ri)
-        b0, b1, b2, b3, b4, b5 = buoyancy_wrench(rho * g * th[_LB], ab, m1b, xk, -dh, ny,
-                                                 nz, e3x, e3y, e3z)
-        acc[0] += b0
-        acc[1] += b1
-        acc[2] += b2
-        acc[3] += b3
-        acc[4] += b4
-        acc[5] += b5
+        add_buoyancy(acc, rho * g * th[_LB], ab, m1b, xk, -dh, ny, nz, e3x, e3y, e3z)
         head = cth * (y_in - max(y_ext, -ri))
         eps = th[_EPS]
         q = th[_CD] * th[_AH + k] * math.sqrt(2.0 * g) * head / (head * head + eps * eps) ** 0.25

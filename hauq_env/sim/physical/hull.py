@@ -33,6 +33,7 @@ __all__ = [
     "LEVEL_TABLE_SIZE",
     "section_normal",
     "buoyancy_wrench",
+    "add_buoyancy",
 ]
 
 #: Points of the table that inverts ``A(y, r)`` for a bay's inner water level
@@ -108,3 +109,16 @@ def buoyancy_wrench(fb: float, area: float, moment: float, px: float, pz: float,
     u0, u1, u2 = cross(0.0, ny, nz, e3x, e3y, e3z)
     return (fb * area * e3x, fb * area * e3y, fb * area * e3z, fb * (area * t0 + moment * u0),
             fb * (area * t1 + moment * u1), fb * (area * t2 + moment * u2))
+
+
+@njit(**INLINE_OPTIONS)
+def add_buoyancy(acc: np.ndarray, fb: float, area: float, moment: float, px: float,
+                 pz: float, ny: float, nz: float, e3x: float, e3y: float, e3z: float) -> None:
+    """Add :func:`buoyancy_wrench` to the body wrench accumulator ``acc`` (6)."""
+    b0, b1, b2, b3, b4, b5 = buoyancy_wrench(fb, area, moment, px, pz, ny, nz, e3x, e3y, e3z)
+    acc[0] += b0
+    acc[1] += b1
+    acc[2] += b2
+    acc[3] += b3
+    acc[4] += b4
+    acc[5] += b5

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS
-from hauq_env.sim.physical.hull import buoyancy_wrench, segment_area_into
+from hauq_env.sim.physical.hull import add_buoyancy, segment_area_into
 from hauq_env.sim.physical.layout import PARAMS
 from hauq_env.sim.physical.waves import (
     wave_line_advance,
@@ -133,14 +133,7 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
         s = ae / area_full
         ssum += s
         # buoyancy rho g (A dx) e3 at the strip's centre of buoyancy p + ybar n
-        b0, b1, b2, b3, b4, b5 = buoyancy_wrench(rho * g * dxs, ad, m1d, xj, -dh, ny, nz,
-                                           e3x, e3y, e3z)
-        acc[0] += b0
-        acc[1] += b1
-        acc[2] += b2
-        acc[3] += b3
-        acc[4] += b4
-        acc[5] += b5
+        add_buoyancy(acc, rho * g * dxs, ad, m1d, xj, -dh, ny, nz, e3x, e3y, e3z)
         # relative flow at the strip (body)
         uwx = r[0, 0] * wave[1] + r[1, 0] * wave[2] + r[2, 0] * wave[3]
         uwy = r[0, 1] * wave[1] + r[1, 1] * wave[2] + r[2, 1] * wave[3]
