@@ -22,6 +22,7 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -42,6 +43,15 @@ from hauq_env.evaluation import (
     summarize,
 )
 from hauq_env.evaluation.metrics import METRIC_UNITS
+from hauq_env.fileio import (
+    FolderLock,
+    LockedError,
+    atomic_write_json,
+    remove_partials,
+    sha256_file,
+    staged_folder,
+)
+from hauq_env.provenance import manifest
 from hauq_env.scenarios import SCENARIOS, make_scenario
 
 
@@ -56,8 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="paper", choices=sorted(SCENARIOS))
     p.add_argument("--episodes", type=int, default=10, help="episodes per policy (>= 1)")
     p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
-    p.add_argument("--out", type=Path, default=None,
-                   help="output folder (default results/<timestamp>/)")
+    p.add_argument("--out", type=_out_path, default=None,
+                   help="output folder (default results/<timestamp>/); must not exist or be "
+                        "empty unless --force")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out folder (the old one stays until the new "
+                        "one is complete)")
     p.add_argument("--model", type=Path, default=None,
                    help="run folder or .zip of the (one) learned policy selected; default: the "
                         "model shipped in models/<algo>/")
@@ -71,6 +85,25 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _out_path(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is empty; give a folder")
+    return Path(text)
+
+
+def _check_out(parser: argparse.ArgumentParser, out: Path, force: bool) -> None:
+    """Refuse an output folder that cannot be written, or holds results, before any work."""
+    if out.exists() and not out.is_dir():
+        parser.error(f"--out {out} is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        parser.error(f"--out {out} exists and is not empty; pass --force to replace it")
+    ancestor = out.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
+        parser.error(f"--out {out} is not writable: {ancestor} is not a writable folder")
+
+
 def _check_args(parser: argparse.ArgumentParser,
                 args: argparse.Namespace) -> tuple[Path, dict[str, Any]]:
     """Validate the arguments and build every policy; returns the output folder and the
@@ -79,6 +112,8 @@ def _check_args(parser: argparse.ArgumentParser,
         parser.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
     if args.seed < 0:
         parser.error(f"--seed={args.seed} is outside the allowed range [0, inf)")
+    out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
+    _check_out(parser, out, args.force)
     gust = GUST_PROTOCOLS[args.gust]
     if gust is not None:
         fields = make_scenario(args.scenario).field_names()
@@ -118,14 +153,6 @@ def _check_args(parser: argparse.ArgumentParser,
                                   path=args.model if spec.learned else None)
         except ValueError as exc:
             parser.error(f"--policy {name}: {exc}")
-    out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        parser.error(f"--out {out} is not writable: {exc}")
     return out, policies
 
 
@@ -212,11 +239,27 @@ def _write_grid_csv(path: Path, grid: dict[str, list[dict]]) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
     if any(policy_spec(n).learned for n in args.policy if n in POLICIES):
         import torch
 
         torch.set_num_threads(1)  # one thread: faster and steadier on a 2-core machine
     out, policies = _check_args(parser, args)
+    lock = FolderLock(out.parent, name=f".{out.name}.lock")
+    try:
+        lock.acquire()
+    except LockedError as exc:
+        parser.error(f"--out {out}: {exc}")
+    try:
+        remove_partials(out)  # left by an interrupted run into the same folder
+        return _run(parser, args, argv, out, policies)
+    finally:
+        lock.release()
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str],
+         out: Path, policies: dict[str, Any]) -> int:
+    """Fly every policy, print the tables, write the results folder as a whole."""
     console = Console()
     gust = GUST_PROTOCOLS[args.gust]
     runs = 2 + (gust is not None)
@@ -244,24 +287,35 @@ def main(argv: list[str] | None = None) -> int:
     console.print(_table(summary, args.scenario, args.episodes))
     if grid:
         console.print(_grid_table(grid))
-        _write_grid_csv(out / "gust_grid.csv", grid)
     meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
             "gust": args.gust, "gust_grid": args.gust_grid, "policies": args.policy,
-            "wall_time_s": wall,
-            "command": " ".join(["python", "evaluate.py", *(argv or sys.argv[1:])])}
-    (out / "summary.json").write_text(json.dumps({"meta": meta, "policies": summary},
-                                                 indent=2, allow_nan=True))
-    _write_csv(out / "episodes.csv", rows, params)
-    (out / "summary.md").write_text(_markdown(summary, _title(args.scenario, args.episodes)))
-    if not args.no_plots:
-        from hauq_env.evaluation.plots import episode_figures, metric_boxplots
-
-        for name, base in trajs.items():
-            episode_figures(base[0], name, out / "figures")
-        metric_boxplots(rows, out / "figures" / "metrics_boxplot.png")
+            "wall_time_s": wall, "command": " ".join(["python", "evaluate.py", *argv])}
+    if not args.force and out.is_dir() and any(out.iterdir()):
+        parser.error(f"--out {out} was filled by another program while this one ran; "
+                     "pass --force to replace it")
+    with staged_folder(out, replace=True) as stage:
         if grid:
-            from hauq_env.evaluation.plots import gust_grid_heatmaps
-            gust_grid_heatmaps(grid, out / "figures" / "gust_grid.png")
+            _write_grid_csv(stage / "gust_grid.csv", grid)
+        (stage / "summary.json").write_text(json.dumps({"meta": meta, "policies": summary},
+                                                       indent=2, allow_nan=True))
+        _write_csv(stage / "episodes.csv", rows, params)
+        (stage / "summary.md").write_text(_markdown(summary, _title(args.scenario,
+                                                                    args.episodes)))
+        if not args.no_plots:
+            from hauq_env.evaluation.plots import episode_figures, metric_boxplots
+
+            for name, base in trajs.items():
+                episode_figures(base[0], name, stage / "figures")
+            metric_boxplots(rows, stage / "figures" / "metrics_boxplot.png")
+            if grid:
+                from hauq_env.evaluation.plots import gust_grid_heatmaps
+                gust_grid_heatmaps(grid, stage / "figures" / "gust_grid.png")
+        files = sorted(str(p.relative_to(stage)) for p in stage.rglob("*") if p.is_file())
+        seeds = list(range(args.seed, args.seed + args.episodes))
+        atomic_write_json(stage / "manifest.json", manifest(
+            ["evaluate.py", *argv], scenario=args.scenario, seeds=seeds, gust=args.gust,
+            policies=args.policy, wall_time_s=wall,
+            files={f: sha256_file(stage / f) for f in files}))
     console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "
                   f"{runs + grid_runs} runs in {wall:.1f} s; results in {out}/")
     return 0

@@ -1,0 +1,242 @@
+"""Files that are complete or absent: atomic writes, staged folders and writer locks.
+
+Every artefact the project writes (models, statistics, configurations, summaries, CSV,
+figures) goes through these helpers. A file is written to a temporary name in its own
+folder, flushed to disk and renamed into place (``os.replace``, atomic on POSIX), so a
+kill at any moment leaves either the old file or the new one. A folder of results is
+built under a temporary name and renamed into place as a whole (:func:`staged_folder`).
+A lock file refuses a second writer of the same folder (:class:`FolderLock`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "atomic_write_json",
+    "atomic_save",
+    "staged_folder",
+    "sha256_file",
+    "FolderLock",
+    "LockedError",
+    "TEMP_MARK",
+    "remove_partials",
+]
+
+#: Marks a temporary file or folder; such a name is never a complete artefact.
+TEMP_MARK = ".partial-"
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+# Temporary names are created private (0600 / 0700); what is renamed into place gets the
+# permissions an ordinary open() or mkdir() would have given it.
+_FILE_MODE = 0o666 & ~_umask()
+_DIR_MODE = 0o777 & ~_umask()
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _temp_path(path: Path) -> Path:
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}{TEMP_MARK}", dir=path.parent)
+    os.close(fd)
+    os.chmod(name, _FILE_MODE)
+    return Path(name)
+
+
+def atomic_save(path: Path | str, write: Callable[[Path], Any]) -> Path:
+    """Call ``write(tmp)`` to write a temporary file beside ``path``, then rename it to
+    ``path``. The temporary name keeps ``path``'s suffix (some writers add one).
+
+    Raises:
+        whatever ``write`` raises (the temporary file is removed).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _temp_path(path)
+    tmp_named = tmp.with_name(tmp.name + path.suffix)  # e.g. savefig picks the format
+    try:
+        tmp.replace(tmp_named)
+        write(tmp_named)
+        with open(tmp_named, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp_named, path)
+    except BaseException:
+        for p in (tmp, tmp_named):
+            with contextlib.suppress(OSError):
+                p.unlink()
+        raise
+    _fsync_dir(path.parent)
+    return path
+
+
+def atomic_write_bytes(path: Path | str, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically."""
+    return atomic_save(path, lambda tmp: tmp.write_bytes(data))
+
+
+def atomic_write_text(path: Path | str, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_json(path: Path | str, obj: Any, **kwargs: Any) -> Path:
+    """Write ``obj`` as JSON (indent 2 by default) to ``path`` atomically."""
+    kwargs.setdefault("indent", 2)
+    return atomic_write_text(path, json.dumps(obj, **kwargs) + "\n")
+
+
+@contextlib.contextmanager
+def staged_folder(final: Path | str, *, replace: bool = False) -> Iterator[Path]:
+    """Build a folder under a temporary name beside ``final`` and rename it into place
+    when the block ends without an exception (removed otherwise).
+
+    Args:
+        final: the folder to create.
+        replace: an existing ``final`` is replaced (it is moved aside first and removed
+            after the new folder is in place); otherwise it must not exist.
+
+    Raises:
+        FileExistsError: ``final`` exists and ``replace`` is false.
+    """
+    final = Path(final)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    if final.exists() and not replace:
+        raise FileExistsError(f"{final} exists")
+    stage = Path(tempfile.mkdtemp(prefix=f".{final.name}{TEMP_MARK}", dir=final.parent))
+    os.chmod(stage, _DIR_MODE)
+    try:
+        yield stage
+        old = None
+        if final.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{final.name}.old{TEMP_MARK}",
+                                        dir=final.parent))
+            os.rmdir(old)
+            os.replace(final, old)
+        os.replace(stage, final)
+        _fsync_dir(final.parent)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+
+
+def remove_partials(final: Path | str) -> list[Path]:
+    """Remove what interrupted writes of ``final`` left beside it (temporary files and
+    staged folders of that name). Call it only while holding the writer's lock.
+
+    Returns:
+        The removed paths.
+    """
+    final = Path(final)
+    removed = []
+    for p in final.parent.glob(f".{final.name}*{TEMP_MARK}*"):
+        if p.is_dir():
+            shutil.rmtree(p, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                p.unlink()
+        removed.append(p)
+    return removed
+
+
+def sha256_file(path: Path | str, chunk: int = 1 << 20) -> str:
+    """Hex SHA-256 of a file's content."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        while block := fh.read(chunk):
+            h.update(block)
+    return h.hexdigest()
+
+
+class LockedError(RuntimeError):
+    """Another live process holds the folder's lock."""
+
+
+class FolderLock:
+    """An exclusive writer lock on a folder: the file ``<folder>/.lock`` holding the
+    owner's process id, created with ``O_EXCL``. A lock left by a dead process is taken
+    over. Use as a context manager.
+
+    Raises:
+        LockedError: a live process holds the lock (the message names it).
+    """
+
+    def __init__(self, folder: Path | str, name: str = ".lock") -> None:
+        self.path = Path(folder) / name
+        self._held = False
+
+    def acquire(self) -> FolderLock:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                owner = self._owner()
+                if owner is not None and _alive(owner):
+                    raise LockedError(f"{self.path.parent} is being written by process "
+                                      f"{owner} (lock file {self.path})") from None
+                with contextlib.suppress(OSError):
+                    self.path.unlink()  # stale: its writer is gone
+                continue
+            with os.fdopen(fd, "w") as fh:
+                fh.write(f"{os.getpid()}\n")
+            self._held = True
+            return self
+        raise LockedError(f"could not take the lock {self.path}")
+
+    def release(self) -> None:
+        if self._held:
+            with contextlib.suppress(OSError):
+                self.path.unlink()
+            self._held = False
+
+    def _owner(self) -> int | None:
+        try:
+            return int(self.path.read_text().strip())
+        except (OSError, ValueError):
+            return None
+
+    def __enter__(self) -> FolderLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

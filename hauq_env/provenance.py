@@ -1,0 +1,59 @@
+"""Where a result came from: the command, the package versions, the git commit, the
+machine and the time, for the manifest every results folder and run folder carries."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import importlib.metadata
+import os
+import platform
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["manifest", "git_commit", "versions"]
+
+_PACKAGES = ("hauq", "numpy", "numba", "gymnasium", "scipy", "stable_baselines3", "torch")
+
+
+def versions() -> dict[str, str | None]:
+    """Installed versions of Python and the packages results depend on (``None``: absent)."""
+    out: dict[str, str | None] = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = importlib.metadata.version(name.replace("_", "-"))
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def git_commit(path: Path | str | None = None) -> str | None:
+    """The checked-out commit of the repository holding ``path`` (default: this
+    package), with ``+dirty`` if tracked files differ from it; ``None`` outside git."""
+    where = Path(path) if path is not None else Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=where, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+
+
+def manifest(command: list[str], **fields: Any) -> dict[str, Any]:
+    """A manifest: ``command`` (argv as run), ``created_utc``, ``versions``,
+    ``git_commit``, ``machine`` (platform, processor, CPU count), then ``fields``."""
+    return {
+        "command": " ".join(["python", *command]),
+        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "versions": versions(),
+        "git_commit": git_commit(),
+        "machine": {"platform": platform.platform(), "processor": platform.processor()
+                    or platform.machine(), "cpus": os.cpu_count(),
+                    "python_executable": sys.executable},
+        **fields,
+    }
