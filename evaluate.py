@@ -73,8 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="replace an existing --out folder (the old one stays until the new "
                         "one is complete)")
     p.add_argument("--model", type=Path, default=None,
-                   help="run folder or .zip of the (one) learned policy selected; default: the "
-                        "model shipped in models/<algo>/")
+                   help="model folder, run folder (its best model) or .zip of the (one) "
+                        "learned policy selected; default: the model shipped in "
+                        "models/<algo>/. Model files are pickles: load only files you trust")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--gust", default="standard", choices=list(GUST_PROTOCOLS),
                    help="disturbance-rejection gust protocol ('none' skips the gust runs)")
@@ -102,6 +103,19 @@ def _check_out(parser: argparse.ArgumentParser, out: Path, force: bool) -> None:
         ancestor = ancestor.parent
     if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
         parser.error(f"--out {out} is not writable: {ancestor} is not a writable folder")
+
+
+def _models(policies: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The trained models flown: file, SHA-256, algorithm, training scenario, timesteps."""
+    out = {}
+    for name, policy in policies.items():
+        files = getattr(policy, "files", None)
+        if files is not None:
+            out[name] = {"model": str(files.model), "sha256": sha256_file(files.model),
+                         "algo": files.algo, "trained_on": files.scenario,
+                         "timesteps": files.manifest.get("timesteps"),
+                         "normalization": None if files.stats is None else str(files.stats)}
+    return out
 
 
 def _check_args(parser: argparse.ArgumentParser,
@@ -153,6 +167,13 @@ def _check_args(parser: argparse.ArgumentParser,
                                   path=args.model if spec.learned else None)
         except ValueError as exc:
             parser.error(f"--policy {name}: {exc}")
+        files = getattr(policies[name], "files", None)
+        for line in getattr(files, "warnings", ()):
+            print(f"evaluate.py: warning: --policy {name}: {line}", file=sys.stderr)
+        trained = getattr(files, "scenario", None)
+        if trained is not None and trained != args.scenario:
+            print(f"evaluate.py: warning: --policy {name} was trained on scenario {trained!r} "
+                  f"and is flown on {args.scenario!r}", file=sys.stderr)
     return out, policies
 
 
@@ -289,7 +310,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         console.print(_grid_table(grid))
     meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
             "gust": args.gust, "gust_grid": args.gust_grid, "policies": args.policy,
-            "wall_time_s": wall, "command": " ".join(["python", "evaluate.py", *argv])}
+            "models": _models(policies), "wall_time_s": wall,
+            "command": " ".join(["python", "evaluate.py", *argv])}
     if not args.force and out.is_dir() and any(out.iterdir()):
         parser.error(f"--out {out} was filled by another program while this one ran; "
                      "pass --force to replace it")

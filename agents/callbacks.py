@@ -1,23 +1,29 @@
-"""Training callbacks: take-off success rate on held-out seeds (keeps ``best_model.zip``)."""
+"""Training callbacks: take-off success rate on held-out seeds (keeps the best model as a
+bundle in the run folder's ``best/`` slot), periodic checkpoint bundles, and a stop flag
+that ends training cleanly on SIGINT/SIGTERM."""
 
 from __future__ import annotations
 
 import csv
+import io
 import math
-import pickle
 import time
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
+from agents.bundle import Normalization, bundle_name, prune_slot, save_bundle
 from agents.policy import LearnedPolicy
 from hauq_env import ENV_ID
 from hauq_env.evaluation import metrics, run_episodes
+from hauq_env.fileio import atomic_write_text
 
-__all__ = ["SuccessEvalCallback", "EVAL_SEED_OFFSET", "evaluate_success", "score"]
+__all__ = ["SuccessEvalCallback", "BundleCheckpointCallback", "StopFlagCallback",
+           "EVAL_SEED_OFFSET", "evaluate_success", "score", "normalization_of"]
 
 #: Evaluation seeds start here: far from the training seeds (run seed + env index).
 EVAL_SEED_OFFSET = 1_000_000
@@ -44,24 +50,29 @@ class SuccessEvalCallback(BaseCallback):
     """Every ``eval_freq`` timesteps, fly the current policy on held-out seeds.
 
     Logs ``eval/success_rate`` (and the other figures of :func:`evaluate_success`) to
-    TensorBoard, appends a row to ``<run_dir>/evaluations.csv`` (timesteps, wall time
-    since the start, figures) and saves ``best_model.zip`` with
-    ``best_vecnormalize.pkl`` whenever the success rate improves (ties: lower steady
-    state error). The normalisation statistics are frozen copies of the training ones.
+    TensorBoard, adds a row to ``<run_dir>/evaluations.csv`` (timesteps, wall time since
+    the start, figures; the file is rewritten atomically) and, whenever the success rate
+    improves (ties: lower steady-state error), saves the model with its statistics as a
+    bundle in ``<run_dir>/best/`` (the older best is removed once the new one is in
+    place). The statistics are frozen copies of the training ones.
 
     Args:
         run_dir: the run folder.
-        scenario: env scenario of the evaluation.
+        scenario: env scenario of the evaluation (and of training).
+        algo: the algorithm's name (recorded in the bundle).
         eval_freq: timesteps between evaluations.
         n_episodes: episodes per evaluation (seeds ``EVAL_SEED_OFFSET + i``).
         start_time: wall-clock start of the run (``time.time()``), for the curve.
     """
 
-    def __init__(self, run_dir: Path, scenario: str, eval_freq: int, n_episodes: int,
-                 start_time: float | None = None, verbose: int = 0) -> None:
+    def __init__(self, run_dir: Path, scenario: str, algo: str, eval_freq: int,
+                 n_episodes: int, start_time: float | None = None,
+                 bundle_info: dict[str, Any] | None = None, verbose: int = 0) -> None:
         super().__init__(verbose)
         self.run_dir = Path(run_dir)
         self.scenario = scenario
+        self.algo = algo
+        self.bundle_info = dict(bundle_info or {})
         self.eval_freq = int(eval_freq)
         self.seeds = [EVAL_SEED_OFFSET + i for i in range(n_episodes)]
         self.start_time = start_time if start_time is not None else time.time()
@@ -87,29 +98,77 @@ class SuccessEvalCallback(BaseCallback):
         return True
 
     def evaluate(self) -> dict[str, float]:
-        venv = self.model.get_env()
-        # Statistics only: VecNormalize pickles without its venv.
-        normalizer = pickle.loads(pickle.dumps(venv)) if isinstance(venv, VecNormalize) else None
-        result = evaluate_success(LearnedPolicy(self.model, normalizer), self.scenario,
+        normalization = normalization_of(self.model)
+        result = evaluate_success(LearnedPolicy(self.model, normalization), self.scenario,
                                   self.seeds)
         row = {"timesteps": float(self.num_timesteps),
                "wall_time_s": time.time() - self.start_time, **result}
         self.history.append(row)
         for k, v in result.items():
             self.logger.record(f"eval/{k}", v)
-        new_file = not (self.run_dir / "evaluations.csv").exists()
-        with (self.run_dir / "evaluations.csv").open("a", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(row))
-            if new_file:
-                w.writeheader()
-            w.writerow(row)
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(row))
+        w.writeheader()
+        w.writerows(self.history)
+        atomic_write_text(self.run_dir / "evaluations.csv", buf.getvalue())
         current = score(result)
         if current > self.best:
             self.best = current
-            self.model.save(self.run_dir / "best_model.zip")
-            if isinstance(venv, VecNormalize):
-                venv.save(str(self.run_dir / "best_vecnormalize.pkl"))
+            slot = self.run_dir / "best"
+            folder = slot / bundle_name(self.num_timesteps)
+            if not folder.exists():
+                save_bundle(folder, self.model, normalization, algo=self.algo,
+                            scenario=self.scenario,
+                            extra={**self.bundle_info, "evaluation": row})
+            prune_slot(slot, keep=folder)
         return row
+
+
+class BundleCheckpointCallback(BaseCallback):
+    """Every ``save_freq`` calls (``n_envs`` timesteps each), a checkpoint bundle in
+    ``<run_dir>/checkpoints/step-<timesteps>`` (model, statistics and, with
+    ``replay_buffer``, the replay buffer), written as a whole."""
+
+    def __init__(self, folder: Path, save_freq: int, algo: str, scenario: str,
+                 replay_buffer: bool = False, bundle_info: dict[str, Any] | None = None,
+                 verbose: int = 0) -> None:
+        super().__init__(verbose)
+        self.folder = Path(folder)
+        self.save_freq = int(save_freq)
+        self.algo, self.scenario, self.replay_buffer = algo, scenario, replay_buffer
+        self.bundle_info = dict(bundle_info or {})
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            self.save()
+        return True
+
+    def save(self) -> Path:
+        """Write a checkpoint of the current model now (a no-op if one of this timestep
+        exists); returns its folder."""
+        folder = self.folder / bundle_name(self.model.num_timesteps)
+        if not folder.exists():
+            save_bundle(folder, self.model, normalization_of(self.model), algo=self.algo,
+                        scenario=self.scenario, replay_buffer=self.replay_buffer,
+                        extra=self.bundle_info)
+        return folder
+
+
+class StopFlagCallback(BaseCallback):
+    """Ends ``learn`` at the next step once ``flag["stop"]`` is set (by a signal handler)."""
+
+    def __init__(self, flag: dict[str, Any], verbose: int = 0) -> None:
+        super().__init__(verbose)
+        self.flag = flag
+
+    def _on_step(self) -> bool:
+        return not self.flag.get("stop")
+
+
+def normalization_of(model: Any) -> Normalization | None:
+    """Frozen statistics of a model's ``VecNormalize`` env, or ``None`` without one."""
+    venv = model.get_env()
+    return Normalization.from_vecnormalize(venv) if isinstance(venv, VecNormalize) else None
 
 
 def score(r: dict[str, float]) -> tuple[float, float]:

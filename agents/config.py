@@ -18,7 +18,7 @@ from torch import nn
 from agents.algorithms import ALGORITHM_NAMES
 
 __all__ = ["ALGOS", "ACTIVATIONS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
-           "split_hyperparams"]
+           "split_hyperparams", "check_hyperparams", "HYPERPARAM_RANGES"]
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 #: The algorithms with a hyperparameter file (:data:`agents.algorithms.ALGORITHM_NAMES`).
@@ -105,3 +105,62 @@ def split_hyperparams(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str,
     elif not isinstance(norm, dict):
         raise ValueError(f"normalize={norm!r} must be a bool or a mapping of VecNormalize args")
     return zoo, kwargs
+
+
+_INF = float("inf")
+#: Range of each numeric hyperparameter: (low, high, low included, high included, integer).
+HYPERPARAM_RANGES: dict[str, tuple[float, float, bool, bool, bool]] = {
+    "n_envs": (1, _INF, True, True, True),
+    "n_timesteps": (1, _INF, True, True, True),
+    "learning_rate": (0, _INF, False, True, False),
+    "gamma": (0, 1, False, True, False),
+    "gae_lambda": (0, 1, True, True, False),
+    "clip_range": (0, _INF, False, True, False),
+    "ent_coef": (0, _INF, True, True, False),
+    "vf_coef": (0, _INF, True, True, False),
+    "max_grad_norm": (0, _INF, False, True, False),
+    "n_steps": (1, _INF, True, True, True),
+    "batch_size": (1, _INF, True, True, True),
+    "n_epochs": (1, _INF, True, True, True),
+    "tau": (0, 1, False, True, False),
+    "buffer_size": (1, _INF, True, True, True),
+    "learning_starts": (0, _INF, True, True, True),
+    "train_freq": (1, _INF, True, True, True),
+    "gradient_steps": (-1, _INF, True, True, True),
+    "target_kl": (0, _INF, False, True, False),
+}
+
+
+def check_hyperparams(algo: str, params: dict[str, Any]) -> None:
+    """Check the hyperparameters before any work: every key is a zoo key or an argument
+    of the algorithm, and every numeric value is finite and in its range.
+
+    Raises:
+        ValueError: naming the key, its value and what is allowed.
+    """
+    import inspect
+
+    from agents.algorithms import algorithm_class
+
+    if not isinstance(params, dict):
+        raise ValueError(f"hyperparameters must be a mapping, got {params!r}")
+    accepted = set(inspect.signature(algorithm_class(algo).__init__).parameters) - {"self"}
+    for key, value in params.items():
+        if key not in ZOO_KEYS and key not in accepted:
+            raise ValueError(f"hyperparameter {key!r} is not a {algo} argument or a zoo key; "
+                             f"valid: {', '.join(sorted(set(ZOO_KEYS) | accepted))}")
+        if key not in HYPERPARAM_RANGES or (key == "ent_coef" and isinstance(value, str)
+                                            and value.startswith("auto")):
+            continue
+        lo, hi, lo_in, hi_in, integer = HYPERPARAM_RANGES[key]
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if ok and integer:
+            ok = float(value).is_integer()
+        if ok:
+            v = float(value)
+            ok = (v == v and v not in (_INF, -_INF) and (v > lo or (lo_in and v == lo))
+                  and (v < hi or (hi_in and v == hi)))
+        if not ok:
+            kind = "a whole number" if integer else "a finite number"
+            raise ValueError(f"hyperparameter {key}={value!r} must be {kind} in "
+                             f"{'[' if lo_in else '('}{lo:g}, {hi:g}{']' if hi_in else ')'}")

@@ -1,119 +1,232 @@
 """A trained stable-baselines3 model and its normalisation statistics behind the same
-``predict`` protocol as the reference controllers."""
+``predict`` protocol as the reference controllers.
+
+What can be loaded (:func:`resolve_model`):
+
+- a model folder (:mod:`agents.bundle`: ``model.zip``, ``vecnormalize.npz``,
+  ``manifest.json``), such as ``models/ppo/`` or a run folder's ``best/step-...``;
+- a run folder of ``train.py``: the newest complete bundle of its ``best/`` slot
+  (``which="best"``, the default) or of its ``final/`` slot (``which="final"``);
+- a bare ``.zip``: the model alone, without normalisation (only what the user names is
+  loaded; nothing beside it is picked up).
+
+``model.zip`` is stable-baselines3's format, which holds pickled objects: loading a model
+runs code from the file, so load only models you trust. ``safe=True`` replaces every
+pickled entry of the zip by a known value first (``custom_objects``), so that no pickle in
+it is loaded; the policy weights are read with ``torch.load(weights_only=True)``.
+"""
 
 from __future__ import annotations
 
-import pickle
+import json
+import zipfile
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.algorithms import ALGORITHM_NAMES, algorithm_class
+from agents.bundle import MODEL, STATS, Normalization, newest_bundle, verify_bundle
 from hauq_env.envs import task
 
-__all__ = ["LearnedPolicy", "resolve_model_files", "SHIPPED_MODELS", "load_learned"]
+__all__ = ["LearnedPolicy", "ModelFiles", "resolve_model", "SHIPPED_MODELS", "load_learned",
+           "check_shipped"]
 
 #: The models shipped with the repository, one folder per policy name.
 SHIPPED_MODELS = Path(__file__).resolve().parents[1] / "models"
+#: ``sha256sum``-format list of every shipped file (checked before a shipped model loads).
+SHIPPED_SUMS = SHIPPED_MODELS / "SHA256SUMS"
 
 
-def resolve_model_files(path: Path, which: str = "best") -> tuple[Path, Path | None, str | None]:
-    """``(model.zip, vecnormalize.pkl or None, algo or None)`` of a run folder or a zip.
+@dataclass(frozen=True)
+class ModelFiles:
+    """What :func:`resolve_model` found.
 
-    A folder is a run folder (``train.py``) or a shipped model folder: ``which="best"``
-    takes ``best_model.zip`` (with ``best_vecnormalize.pkl``) when it exists, else
-    ``model.zip`` (with ``vecnormalize.pkl``). The algorithm is read from the folder's
-    ``config.yml`` when present.
+    Attributes:
+        model: the ``model.zip``.
+        stats: its normalisation statistics, or ``None`` (trained without, or a bare zip).
+        manifest: the bundle's manifest (empty for a bare zip).
+        warnings: lines for the user (e.g. a bare zip without statistics).
+    """
+
+    model: Path
+    stats: Path | None
+    manifest: dict[str, Any] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def algo(self) -> str | None:
+        return self.manifest.get("algo")
+
+    @property
+    def scenario(self) -> str | None:
+        """The scenario the model was trained on (``None`` if unknown)."""
+        return self.manifest.get("scenario")
+
+
+def resolve_model(path: Path | str, which: str = "best") -> ModelFiles:
+    """The model (and statistics) a path names; see the module docstring.
 
     Raises:
-        ValueError: the path does not exist or holds no model.
+        ValueError: the path does not exist, holds no complete model, or a model folder
+            whose manifest lists statistics that are missing or altered.
     """
     path = Path(path)
+    if which not in ("best", "final"):
+        raise ValueError(f"which={which!r} must be 'best' or 'final'")
     if not path.exists():
         raise ValueError(f"model path {path} does not exist")
     if path.is_file():
         if path.suffix != ".zip":
-            raise ValueError(f"model path {path} is not a .zip model or a run folder")
-        stem = "best_" if path.name.startswith("best_") else ""
-        norm = path.parent / f"{stem}vecnormalize.pkl"
-        return path, (norm if norm.exists() else None), _algo_of(path.parent)
-    candidates = (["best_model.zip", "model.zip"] if which == "best" else ["model.zip"])
-    for name in candidates:
-        zip_path = path / name
-        if zip_path.exists():
-            stem = "best_" if name.startswith("best_") else ""
-            norm = path / f"{stem}vecnormalize.pkl"
-            return zip_path, (norm if norm.exists() else None), _algo_of(path)
-    raise ValueError(f"{path} holds no model ({' or '.join(candidates)} missing)")
+            raise ValueError(f"model path {path} is not a .zip model or a model folder")
+        return ModelFiles(path, None, {}, (
+            f"{path} is a bare model: flown without normalisation statistics (give its "
+            "model folder to use them)",))
+    if (path / MODEL).is_file():  # a model folder
+        if not (path / "manifest.json").is_file():
+            raise ValueError(f"{path} holds {MODEL} without its manifest.json: not a "
+                             "complete model folder (give the .zip itself to fly it without "
+                             "statistics)")
+        return _bundle_files(path)
+    if (path / which).is_dir():  # a run folder
+        folder, _ = newest_bundle(path / which)
+        return _bundle_files(folder)
+    if (path / "best_model.zip").exists() or (path / "vecnormalize.pkl").exists():
+        raise ValueError(f"{path} is a run folder of an older layout (pickled statistics); "
+                         "retrain it, or load its .zip alone")
+    raise ValueError(f"{path} holds no model (no {MODEL} with its manifest.json, no {which}/ "
+                     "slot)")
 
 
-def _algo_of(folder: Path) -> str | None:
-    cfg = folder / "config.yml"
-    if not cfg.exists():
-        return None
-    data = yaml.safe_load(cfg.read_text()) or {}
-    return data.get("algo")
+def _bundle_files(folder: Path) -> ModelFiles:
+    manifest = verify_bundle(folder)
+    stats = folder / STATS if manifest.get("normalize") else None
+    return ModelFiles(folder / MODEL, stats, manifest)
+
+
+def check_shipped(folder: Path | str) -> None:
+    """Check a shipped model folder's files against ``models/SHA256SUMS``.
+
+    Raises:
+        ValueError: a listed file is missing or differs, or the folder is not listed.
+    """
+    from hauq_env.fileio import sha256_file
+
+    folder = Path(folder).resolve()
+    entries = [line.split(maxsplit=1) for line in SHIPPED_SUMS.read_text().splitlines()
+               if line.strip()]
+    mine = [(h, SHIPPED_MODELS / name.strip().lstrip("*")) for h, name in entries
+            if (SHIPPED_MODELS / name.strip().lstrip("*")).resolve().parent == folder]
+    if not mine:
+        raise ValueError(f"{folder} is not listed in {SHIPPED_SUMS}")
+    for digest, path in mine:
+        if not path.is_file() or sha256_file(path) != digest:
+            raise ValueError(f"{path} does not match {SHIPPED_SUMS}: the shipped model was "
+                             "changed or damaged")
+
+
+def _safe_custom_objects(files: ModelFiles, algo: str) -> dict[str, Any]:
+    """``custom_objects`` that replace every pickled entry of an SB3 zip's ``data`` with
+    values rebuilt from the bundle's manifest (its plain hyperparameters) and the env.
+
+    Raises:
+        ValueError: a bare zip, a manifest without hyperparameters, or a pickled entry
+            this function does not know.
+    """
+    from agents.config import split_hyperparams
+    from hauq_env.envs.spaces import env_spaces
+    from hauq_env.params import TerminationParams
+
+    if "hyperparams" not in files.manifest:
+        raise ValueError(f"safe loading of {files.model} needs a model folder whose "
+                         "manifest records its hyperparameters")
+    _, kwargs = split_hyperparams(files.manifest["hyperparams"])
+    with zipfile.ZipFile(files.model) as zf:
+        data = json.loads(zf.read("data"))
+    act, obs = env_spaces(TerminationParams())
+    cls = algorithm_class(algo)
+    known: dict[str, Any] = {
+        "observation_space": obs, "action_space": act,
+        "policy_class": cls.policy_aliases["MlpPolicy"],
+        "policy_kwargs": kwargs.get("policy_kwargs", {}),
+        "lr_schedule": _constant(0.0), "clip_range": _constant(0.2),
+        "train_freq": kwargs.get("train_freq", 1),
+        "rollout_buffer_class": None, "replay_buffer_class": None,
+        "_last_obs": None, "_last_episode_starts": None, "_last_original_obs": None,
+        "ep_info_buffer": None, "ep_success_buffer": None,
+    }
+    pickled = [k for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v]
+    unknown = [k for k in pickled if k not in known]
+    if unknown:
+        raise ValueError(f"{files.model}: safe loading does not know the pickled entries "
+                         f"{', '.join(unknown)}; load it without safe=True if you trust it")
+    return {k: known[k] for k in pickled}
+
+
+def _constant(value: float) -> Any:
+    from stable_baselines3.common.utils import ConstantSchedule
+
+    return ConstantSchedule(value)
 
 
 class LearnedPolicy:
     """SB3's ``predict`` protocol for a trained model.
 
-    Observations are normalised with the training statistics (a ``VecNormalize``
-    loaded with ``training=False, norm_reward=False``) before the model sees them.
+    Observations are normalised with the training statistics (stable-baselines3's
+    ``VecNormalize`` formula) before the model sees them.
 
     Args:
         model: the trained algorithm.
-        normalizer: its ``VecNormalize`` statistics, or ``None`` if it used none.
+        normalization: its statistics, or ``None`` if it was trained without.
+        files: where it came from (``None`` for a model built in memory).
     """
 
-    def __init__(self, model: BaseAlgorithm, normalizer: VecNormalize | None = None) -> None:
+    def __init__(self, model: BaseAlgorithm, normalization: Normalization | None = None,
+                 files: ModelFiles | None = None) -> None:
         self.model = model
-        self.normalizer = normalizer
-        if normalizer is not None:
-            normalizer.training = False
-            normalizer.norm_reward = False
+        self.normalization = normalization
+        self.files = files
 
     @classmethod
     def load(cls, path: Path | str, algo: str | None = None, which: str = "best",
-             device: str = "cpu") -> LearnedPolicy:
-        """Load a run folder, a shipped model folder or a ``.zip``.
+             device: str = "cpu", safe: bool = False) -> LearnedPolicy:
+        """Load a model folder, a run folder or a bare ``.zip``.
 
         Raises:
-            ValueError: missing files, an algorithm that does not match the folder's,
-                or a model whose spaces do not fit ``HAUQTakeoff-v0``.
+            ValueError: missing or altered files, an algorithm that does not match the
+                folder's, or a model whose spaces do not fit ``HAUQTakeoff-v0``.
         """
-        zip_path, norm_path, folder_algo = resolve_model_files(Path(path), which)
-        if algo is not None and folder_algo is not None and algo != folder_algo:
-            raise ValueError(f"{path} holds a {folder_algo} model, not {algo}")
-        name = algo or folder_algo
+        files = resolve_model(path, which)
+        if algo is not None and files.algo is not None and algo != files.algo:
+            raise ValueError(f"{path} holds a {files.algo} model, not {algo}")
+        name = algo or files.algo
         if name not in ALGORITHM_NAMES:
-            raise ValueError(f"cannot tell the algorithm of {zip_path}; pass one of "
+            raise ValueError(f"cannot tell the algorithm of {files.model}; pass one of "
                              f"{', '.join(ALGORITHM_NAMES)}")
         try:
-            model = algorithm_class(name).load(zip_path, device=device)
+            custom = _safe_custom_objects(files, name) if safe else None
+        except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+            raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None
+        try:
+            model = algorithm_class(name).load(files.model, device=device,
+                                               custom_objects=custom)
         except Exception as exc:  # a corrupt or foreign zip
-            raise ValueError(f"{zip_path} is not a loadable {name} model: {exc}") from None
+            raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None
         if model.observation_space.shape != (task.OBS_DIM,) or model.action_space.shape != (4,):
             raise ValueError(
-                f"{zip_path} was trained on observations {model.observation_space.shape} and "
-                f"actions {model.action_space.shape}; HAUQTakeoff-v0 has ({task.OBS_DIM},), (4,)")
-        normalizer = None
-        if norm_path is not None:
-            with open(norm_path, "rb") as fh:
-                normalizer = pickle.load(fh)
-            if not isinstance(normalizer, VecNormalize):
-                raise ValueError(f"{norm_path} does not hold VecNormalize statistics")
-        return cls(model, normalizer)
+                f"{files.model} was trained on observations {model.observation_space.shape} "
+                f"and actions {model.action_space.shape}; HAUQTakeoff-v0 has "
+                f"({task.OBS_DIM},), (4,)")
+        stats = Normalization.load(files.stats) if files.stats is not None else None
+        return cls(model, stats, files)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """Observations as the model saw them in training."""
-        if self.normalizer is None:
+        if self.normalization is None:
             return obs
-        return self.normalizer.normalize_obs(np.asarray(obs, dtype=np.float32))
+        return self.normalization.normalize_obs(np.asarray(obs, dtype=np.float32))
 
     def predict(self, observation: np.ndarray, state: Any = None,
                 episode_start: np.ndarray | None = None,
@@ -135,8 +248,8 @@ def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None
     Args:
         model: the nominal model (unused: a trained policy brings its own knowledge).
         algo: the algorithm (``ALGORITHM_NAMES``).
-        path: a run folder, a model folder or a ``.zip``; default the model shipped in
-            ``models/<name>/``.
+        path: a model folder, a run folder or a ``.zip``; default the model shipped in
+            ``models/<name>/`` (checked against ``models/SHA256SUMS`` first).
         name: the registry name (the shipped folder's name).
 
     Raises:
@@ -147,6 +260,7 @@ def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None
         return LearnedPolicy.load(path, algo=algo)
     folder = SHIPPED_MODELS / (name or algo)
     try:
+        check_shipped(folder)
         return LearnedPolicy.load(folder, algo=algo)
     except ValueError as exc:
         raise ValueError(f"{exc} (train one with: python train.py --algo {algo})") from None

@@ -1,46 +1,86 @@
-"""Training runs: env construction, run folders, resume (used by ``train.py``).
+"""Training runs: env construction, run folders, resume, clean interruption (``train.py``).
 
-A run folder ``runs/<algo>/<env>__<algo>__<seed>__<time>/`` holds ``model.zip``,
-``vecnormalize.pkl`` (if normalising), ``config.yml`` (resolved hyperparameters),
-``args.yml``, ``command.txt``, ``tb/`` (TensorBoard), ``checkpoints/`` (periodic
-model, normalisation statistics and, for SAC, the replay buffer),
-``evaluations.csv`` and ``best_model.zip`` / ``best_vecnormalize.pkl`` (best
-take-off success rate on held-out seeds).
+A run folder ``runs/<algo>/<env>__<algo>__<seed>__<time>/`` holds::
+
+    config.yml        algorithm, env id, scenario, resolved hyperparameters
+    args.yml          the run's settings (restored by --resume)
+    command.txt       the command that started it
+    manifest.json     command, versions, git commit, machine, time
+    evaluations.csv   held-out success rate and metrics at every evaluation
+    checkpoints/step-<timesteps>/   model + statistics (+ replay buffer) bundles
+    best/step-<timesteps>/          the best model so far (held-out success)
+    final/step-<timesteps>/         the model at the end of training
+    tb/               TensorBoard logs
+
+Every file is written atomically and every bundle (:mod:`agents.bundle`) as a whole, so a
+kill at any moment leaves the last complete checkpoint, best and final model usable.
+``--resume`` continues from the newest complete checkpoint and says which. SIGINT or
+SIGTERM saves a checkpoint and ends the run (:class:`TrainingInterrupted`); a second
+signal ends it at once.
 """
 
 from __future__ import annotations
 
-import re
 import shlex
+import shutil
+import signal
 import sys
+import threading
 import time
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import torch
 import yaml
-from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from agents.algorithms import algorithm_class
-from agents.callbacks import SuccessEvalCallback
-from agents.config import apply_overrides, load_hyperparams, split_hyperparams
+from agents.bundle import (
+    REPLAY_BUFFER,
+    Normalization,
+    bundle_name,
+    newest_bundle,
+    prune_slot,
+    read_manifest,
+    save_bundle,
+)
+from agents.callbacks import (
+    BundleCheckpointCallback,
+    StopFlagCallback,
+    SuccessEvalCallback,
+    normalization_of,
+)
+from agents.config import (
+    apply_overrides,
+    check_hyperparams,
+    load_hyperparams,
+    split_hyperparams,
+)
 from agents.vec_env import HAUQVecEnv
 from hauq_env import ENV_ID
+from hauq_env.fileio import atomic_write_json, atomic_write_text
+from hauq_env.provenance import manifest
 
-__all__ = ["TrainArgs", "make_vec_env", "new_run_dir", "train", "latest_checkpoint"]
+__all__ = ["TrainArgs", "TrainingInterrupted", "make_vec_env", "new_run_dir", "train",
+           "latest_checkpoint", "RESUME_FIXED"]
 
 
 @dataclass
 class TrainArgs:
-    """Arguments of one training run (``train.py``'s options)."""
+    """Arguments of one training run (``train.py``'s options).
+
+    ``None`` means "not given": a new run takes the default below, a resumed run the
+    value it was started with.
+    """
 
     algo: str
     total_timesteps: int | None = None  # None: the hyperparameter file's n_timesteps
     n_envs: int | None = None  # None: the file's n_envs
-    seed: int = 0
-    scenario: str = "randomized"
+    seed: int | None = None
+    scenario: str | None = None
     run_dir: str | None = None
     resume: str | None = None
     device: str = "cpu"
@@ -49,9 +89,33 @@ class TrainArgs:
     progress: bool = True
     force: bool = False
     threads: int = 1
-    eval_freq: int = 100_000
-    eval_episodes: int = 20
-    checkpoint_freq: int = 200_000
+    eval_freq: int | None = None
+    eval_episodes: int | None = None
+    checkpoint_freq: int | None = None
+
+
+#: Defaults of the settings a new run may leave unset.
+DEFAULTS = {"seed": 0, "scenario": "randomized", "eval_freq": 100_000, "eval_episodes": 20,
+            "checkpoint_freq": 200_000}
+#: Settings a resumed run keeps from its folder; giving another value is an error.
+RESUME_FIXED = ("seed", "scenario", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq",
+                "hyperparams")
+
+
+class TrainingInterrupted(RuntimeError):
+    """Training ended on a signal after saving a checkpoint.
+
+    Attributes:
+        run_dir: the run folder. checkpoint: the checkpoint bundle saved.
+        signum: the signal (``signal.SIGINT`` or ``signal.SIGTERM``).
+    """
+
+    def __init__(self, run_dir: Path, checkpoint: Path, signum: int) -> None:
+        self.run_dir, self.checkpoint, self.signum = run_dir, checkpoint, signum
+        name = signal.Signals(signum).name
+        super().__init__(f"{name}: stopped at {checkpoint.name}; checkpoint saved in "
+                         f"{checkpoint.parent}; continue with: python train.py --algo "
+                         f"<algo> --resume {run_dir}")
 
 
 def make_vec_env(n_envs: int, scenario: str, seed: int | None,
@@ -69,79 +133,127 @@ def new_run_dir(args: TrainArgs, root: Path = Path("runs")) -> Path:
     """``runs/<algo>/<env>__<algo>__<seed>__<time>`` (or ``--run-dir``)."""
     if args.run_dir:
         return Path(args.run_dir)
-    return root / args.algo / f"{ENV_ID}__{args.algo}__{args.seed}__{int(time.time())}"
+    seed = DEFAULTS["seed"] if args.seed is None else args.seed
+    return root / args.algo / f"{ENV_ID}__{args.algo}__{seed}__{int(time.time())}"
 
 
-def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
-    """The newest ``checkpoints/rl_model_<steps>_steps.zip`` and its step count.
+def latest_checkpoint(run_dir: Path) -> tuple[Path, list[Path]]:
+    """The newest complete checkpoint bundle of a run, and the newer incomplete ones
+    passed over.
 
     Raises:
-        ValueError: the folder has no checkpoint.
+        ValueError: the run has no complete checkpoint.
     """
-    found = []
-    for p in (run_dir / "checkpoints").glob("rl_model_*_steps.zip"):
-        m = re.fullmatch(r"rl_model_(\d+)_steps\.zip", p.name)
-        if m:
-            found.append((int(m.group(1)), p))
-    if not found:
-        raise ValueError(f"--resume {run_dir}: no checkpoint in {run_dir / 'checkpoints'}")
-    steps, path = max(found)
-    return path, steps
+    try:
+        return newest_bundle(Path(run_dir) / "checkpoints")
+    except ValueError as exc:
+        raise ValueError(f"--resume {run_dir}: {exc}") from None
 
 
 def _write_yaml(path: Path, data: dict[str, Any]) -> None:
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))
 
 
-def train(args: TrainArgs, argv: list[str] | None = None) -> Path:
+def train(args: TrainArgs, argv: list[str] | None = None,
+          log: Callable[[str], None] | None = None) -> Path:
     """Run (or resume) one training; returns the run folder.
+
+    Args:
+        args: the settings.
+        argv: the command line, for ``command.txt`` and the manifest.
+        log: receives one-line progress messages (e.g. which checkpoint a resume uses).
 
     Raises:
         ValueError: bad arguments, an existing run folder without ``force``, an
-            incompatible or empty resume folder.
+            incompatible or empty resume folder, a resume setting that contradicts the
+            run's own.
+        TrainingInterrupted: SIGINT/SIGTERM; a checkpoint was saved first.
     """
+    log = log or (lambda _: None)
     algo_cls = algorithm_class(args.algo)
+    run_dir, params, saved = _run_folder_and_params(args)
+    args = _resolved(args, saved)
     torch.set_num_threads(args.threads)
-    run_dir, params, resume = _run_folder_and_params(args)
+    check_hyperparams(args.algo, params)
     zoo, kwargs = split_hyperparams(params)
     n_envs, total = int(zoo["n_envs"]), int(zoo["n_timesteps"])
     if args.total_timesteps is not None:
         total = args.total_timesteps
     if n_envs < 1 or total < 1:
         raise ValueError(f"n_envs={n_envs} and n_timesteps={total} must be >= 1")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    start = time.time()
-    callbacks = [
-        CheckpointCallback(max(1, args.checkpoint_freq // n_envs), str(run_dir / "checkpoints"),
-                           name_prefix="rl_model", save_replay_buffer=args.algo == "sac",
-                           save_vecnormalize=bool(zoo["normalize"])),
-        SuccessEvalCallback(run_dir, args.scenario, args.eval_freq, args.eval_episodes, start),
-    ]
+    resume = saved is not None
     if resume:
-        model = _resumed_model(algo_cls, args, run_dir, n_envs, bool(zoo["normalize"]))
+        checkpoint, skipped = latest_checkpoint(run_dir)
+        for p in skipped:
+            log(f"passing over the incomplete checkpoint {p}")
+        log(f"resuming from {checkpoint}")
+        model = _resumed_model(algo_cls, args, checkpoint, n_envs)
         remaining = total - model.num_timesteps
         if remaining <= 0:
             raise ValueError(f"--resume {run_dir}: already at {model.num_timesteps} of "
                              f"{total} timesteps; raise --total-timesteps")
     else:
+        if run_dir.exists() and args.force:
+            shutil.rmtree(run_dir)  # --force starts from an empty folder
+        run_dir.mkdir(parents=True, exist_ok=True)
         venv = make_vec_env(n_envs, args.scenario, args.seed, zoo["normalize"] or None)
         model = algo_cls(zoo["policy"], venv, seed=args.seed, device=args.device,
                          tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
         remaining = total
         _write_run_files(args, run_dir, params, argv)
-    model.learn(remaining, callback=CallbackList(callbacks), progress_bar=args.progress,
-                reset_num_timesteps=not resume, tb_log_name=args.algo)
-    model.save(run_dir / "model.zip")
-    if isinstance(model.get_env(), VecNormalize):
-        model.get_env().save(str(run_dir / "vecnormalize.pkl"))
-    callbacks[1].evaluate()  # the final model's figures, and best_model if it is the best
-    (run_dir / "wall_time_s.txt").write_text(f"{time.time() - start:.1f}\n")
+    start = time.time()
+    info = {"hyperparams": params}  # plain YAML types: what safe loading rebuilds from
+    checkpoints = BundleCheckpointCallback(
+        run_dir / "checkpoints", max(1, args.checkpoint_freq // n_envs), args.algo,
+        args.scenario, replay_buffer=hasattr(model, "replay_buffer"), bundle_info=info)
+    evaluation = SuccessEvalCallback(run_dir, args.scenario, args.algo, args.eval_freq,
+                                     args.eval_episodes, start, bundle_info=info)
+    flag: dict[str, Any] = {}
+    with _stop_on_signals(flag):
+        model.learn(remaining, callback=CallbackList([checkpoints, evaluation,
+                                                      StopFlagCallback(flag)]),
+                    progress_bar=args.progress, reset_num_timesteps=not resume,
+                    tb_log_name=args.algo)
+    if flag.get("stop"):
+        raise TrainingInterrupted(run_dir, checkpoints.save(), flag["signum"])
+    final = run_dir / "final" / bundle_name(model.num_timesteps)
+    if not final.exists():
+        save_bundle(final, model, normalization_of(model), algo=args.algo,
+                    scenario=args.scenario, extra=info)
+    prune_slot(run_dir / "final", keep=final)
+    evaluation.evaluate()  # the final model's figures, and the best model if it is the best
+    atomic_write_text(run_dir / "wall_time_s.txt", f"{time.time() - start:.1f}\n")
     return run_dir
 
 
-def _run_folder_and_params(args: TrainArgs) -> tuple[Path, dict[str, Any], bool]:
-    """The run folder, the resolved hyperparameters and whether this is a resume (whose
-    folder's own configuration is checked against the arguments and used)."""
+class _stop_on_signals:
+    """While active (main thread only): the first SIGINT/SIGTERM sets ``flag["stop"]``
+    and restores the default handlers, so a second signal ends the process at once."""
+
+    def __init__(self, flag: dict[str, Any]) -> None:
+        self.flag = flag
+        self.previous: dict[int, Any] = {}
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        self.flag["stop"], self.flag["signum"] = True, signum
+        for sig, old in self.previous.items():
+            signal.signal(sig, old)
+
+    def __enter__(self) -> _stop_on_signals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.previous[sig] = signal.signal(sig, self._handler)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, old in self.previous.items():
+            signal.signal(sig, old)
+
+
+def _run_folder_and_params(args: TrainArgs
+                           ) -> tuple[Path, dict[str, Any], dict[str, Any] | None]:
+    """The run folder, the resolved hyperparameters and, for a resume, the run's saved
+    settings (checked against the arguments)."""
     if not args.resume:
         params = apply_overrides(load_hyperparams(args.algo, ENV_ID, args.hyperparams),
                                  args.set)
@@ -150,48 +262,77 @@ def _run_folder_and_params(args: TrainArgs) -> tuple[Path, dict[str, Any], bool]
         if args.total_timesteps is not None:
             params["n_timesteps"] = args.total_timesteps
         run_dir = new_run_dir(args)
+        if run_dir.exists() and not run_dir.is_dir():
+            raise ValueError(f"--run-dir {run_dir} is a file, not a folder")
         if run_dir.exists() and any(run_dir.iterdir()) and not args.force:
-            raise ValueError(f"run folder {run_dir} exists; pass --force to overwrite it")
-        return run_dir, params, False
+            raise ValueError(f"run folder {run_dir} exists; pass --force to start it anew "
+                             "(its contents are deleted)")
+        return run_dir, params, None
     resume = Path(args.resume)
-    cfg_file = resume / "config.yml"
-    if not cfg_file.exists():
-        raise ValueError(f"--resume {resume}: not a run folder (no config.yml)")
-    saved = yaml.safe_load(cfg_file.read_text())
-    if saved.get("algo") != args.algo:
-        raise ValueError(f"--resume {resume} is a {saved.get('algo')} run, not {args.algo}")
-    if saved.get("scenario") != args.scenario:
-        raise ValueError(f"--resume {resume} trained on scenario {saved.get('scenario')!r}, "
-                         f"not {args.scenario!r}")
-    return resume, saved["hyperparams"], True
+    try:
+        saved_cfg = yaml.safe_load((resume / "config.yml").read_text())
+        saved_args = yaml.safe_load((resume / "args.yml").read_text())
+    except FileNotFoundError as exc:
+        raise ValueError(f"--resume {resume}: not a run folder (no {Path(exc.filename).name})"
+                         ) from None
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"--resume {resume}: its configuration cannot be read: {exc}"
+                         ) from None
+    if not isinstance(saved_cfg, dict) or not isinstance(saved_args, dict):
+        raise ValueError(f"--resume {resume}: config.yml or args.yml is not a mapping")
+    if saved_cfg.get("algo") != args.algo:
+        raise ValueError(f"--resume {resume} is a {saved_cfg.get('algo')} run, not {args.algo}")
+    for name in RESUME_FIXED:
+        given = getattr(args, name)
+        if given is not None and given != saved_args.get(name):
+            raise ValueError(f"--resume {resume}: the run has {name}={saved_args.get(name)!r}; "
+                             f"--{name.replace('_', '-')} {given!r} contradicts it (omit it)")
+    if args.set:
+        raise ValueError(f"--resume {resume} keeps the run's hyperparameters; --set cannot "
+                         "change them")
+    return resume, saved_cfg["hyperparams"], saved_args
 
 
-def _resumed_model(algo_cls: Any, args: TrainArgs, run_dir: Path, n_envs: int,
-                   normalize: bool) -> Any:
-    """The model of the newest checkpoint, with its statistics and replay buffer."""
-    ckpt, steps = latest_checkpoint(run_dir)
+def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
+    """``args`` with every unset setting filled: from the run folder on a resume, else
+    from :data:`DEFAULTS`."""
+    values = asdict(args)
+    for f in fields(TrainArgs):
+        if values[f.name] is None:
+            if saved is not None and f.name in RESUME_FIXED:
+                values[f.name] = saved.get(f.name)
+            elif f.name in DEFAULTS:
+                values[f.name] = DEFAULTS[f.name]
+    return TrainArgs(**values)
+
+
+def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int) -> Any:
+    """The model of a checkpoint bundle, with its statistics and replay buffer."""
+    info = read_manifest(checkpoint)
+    steps = int(info["timesteps"])
     venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=args.scenario))
     venv.seed(args.seed + steps)
-    norm = run_dir / "checkpoints" / f"rl_model_vecnormalize_{steps}_steps.pkl"
-    if normalize:
-        if not norm.exists():
-            raise ValueError(f"--resume {run_dir}: {norm.name} is missing")
-        venv = VecNormalize.load(str(norm), venv)
-    model = algo_cls.load(ckpt, env=venv, device=args.device,
+    if info.get("normalize"):
+        venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
+    run_dir = checkpoint.parent.parent
+    model = algo_cls.load(checkpoint / "model.zip", env=venv, device=args.device,
                           tensorboard_log=str(run_dir / "tb"))
-    buffer = run_dir / "checkpoints" / f"rl_model_replay_buffer_{steps}_steps.pkl"
-    if args.algo == "sac":
-        if not buffer.exists():
-            raise ValueError(f"--resume {run_dir}: {buffer.name} is missing")
-        model.load_replay_buffer(buffer)
+    if REPLAY_BUFFER in info["files"]:
+        model.load_replay_buffer(checkpoint / REPLAY_BUFFER)
+    elif hasattr(model, "replay_buffer"):
+        raise ValueError(f"--resume: {checkpoint} holds no {REPLAY_BUFFER} for this "
+                         f"{args.algo} run")
     return model
 
 
 def _write_run_files(args: TrainArgs, run_dir: Path, params: dict[str, Any],
                      argv: list[str] | None) -> None:
-    """``config.yml``, ``args.yml`` and ``command.txt`` of a new run."""
+    """``config.yml``, ``args.yml``, ``command.txt`` and ``manifest.json`` of a new run."""
     _write_yaml(run_dir / "config.yml", {"algo": args.algo, "env_id": ENV_ID,
                                          "scenario": args.scenario, "hyperparams": params})
     _write_yaml(run_dir / "args.yml", asdict(args))
-    cmd = argv if argv is not None else sys.argv
-    (run_dir / "command.txt").write_text("python " + shlex.join(cmd) + "\n")
+    cmd = list(argv if argv is not None else sys.argv)
+    atomic_write_text(run_dir / "command.txt", "python " + shlex.join(cmd) + "\n")
+    atomic_write_json(run_dir / "manifest.json", manifest(cmd, algo=args.algo,
+                                                          scenario=args.scenario,
+                                                          seed=args.seed))

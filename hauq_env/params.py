@@ -8,12 +8,15 @@ scenario distributions (what is drawn per episode) live in
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 __all__ = [
+    "params_from",
     "VehicleParams",
     "SimParams",
     "TerminationParams",
@@ -21,6 +24,33 @@ __all__ = [
     "check_range",
     "check_finite",
 ]
+
+
+#: Most RK4 sub-steps per control step (a smaller physics_dt only costs time: at the 2 ms
+#: default the closed-loop trajectory is within 3e-8 m of a 1 ms integration).
+MAX_SUBSTEPS = 1000
+
+
+def params_from(cls: type, value: Any, name: str) -> Any:
+    """``value`` as an instance of the parameter dataclass ``cls``: an instance as it is, a
+    dict of its fields converted, ``None`` the defaults.
+
+    Raises:
+        TypeError: another type, or a dict with keys that are not fields of ``cls`` (the
+            message names them and lists the valid ones).
+    """
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, dict):
+        valid = [f.name for f in dataclasses.fields(cls)]
+        unknown = [k for k in value if k not in valid]
+        if unknown:
+            raise TypeError(f"{name}: unknown {cls.__name__} field(s) "
+                            f"{', '.join(map(repr, unknown))}; valid: {', '.join(valid)}")
+        return cls(**value)
+    raise TypeError(f"{name}={value!r} must be a {cls.__name__}, a dict of its fields or None")
 
 
 def check_range(
@@ -153,6 +183,10 @@ class SimParams:
         check_range("control_dt", self.control_dt, 0.0, 1.0, low_inclusive=False)
         check_range("physics_dt", self.physics_dt, 0.0, self.control_dt, low_inclusive=False)
         ratio = self.control_dt / self.physics_dt
+        if ratio > MAX_SUBSTEPS * (1 + 1e-9):
+            raise ValueError(
+                f"physics_dt={self.physics_dt!r} gives {ratio:.0f} RK4 sub-steps per control "
+                f"step; at most {MAX_SUBSTEPS} (physics_dt >= control_dt / {MAX_SUBSTEPS})")
         if abs(ratio - round(ratio)) > 1e-9 * ratio:
             raise ValueError(
                 f"physics_dt={self.physics_dt!r} must divide control_dt={self.control_dt!r} "

@@ -128,7 +128,7 @@ def test_unknown_scenario_lists_valid_names():
 
 
 def test_unknown_override_lists_valid_names():
-    with pytest.raises(ValueError, match=r"unknown scenario parameter 'drain_rate'; valid names: "
+    with pytest.raises(TypeError, match=r"unknown scenario parameter 'drain_rate'; valid names: "
                                          r"water_mass0, drain_base"):
         gym.make("HAUQTakeoff-v0", drain_rate=0.1)
 
@@ -150,7 +150,7 @@ def test_invalid_env_arguments():
         gym.make("HAUQTakeoff-v0", render_mode="ansi")
     with pytest.raises(ValueError, match=r"max_rotor_force=10"):
         gym.make("HAUQTakeoff-v0", vehicle={"max_rotor_force": 10.0})
-    with pytest.raises(ValueError, match=r"expected RewardParams"):
+    with pytest.raises(TypeError, match=r"reward=3 must be a RewardParams"):
         gym.make("HAUQTakeoff-v0", reward=3)
 
 

@@ -15,7 +15,13 @@ from typing import Any
 import numpy as np
 
 from hauq_env.envs import task
-from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
+from hauq_env.params import (
+    RewardParams,
+    SimParams,
+    TerminationParams,
+    VehicleParams,
+    params_from,
+)
 from hauq_env.scenarios import DistributionConfig, UniformVector, make_scenario, sample_episodes
 from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.state import QUAT0
@@ -44,9 +50,14 @@ def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
         ``(n, 4)`` float64 actions clipped to ``[-1, 1]``.
 
     Raises:
+        TypeError: entries that are not real numbers (strings, complex, bools, objects).
         ValueError: wrong shape, or NaN/inf entries.
     """
-    a = np.asarray(action, dtype=np.float64)
+    raw = np.asarray(action)
+    if raw.dtype.kind not in "iuf":
+        raise TypeError(f"action={action!r} has dtype {raw.dtype}; expected real numbers in "
+                        "[-1, 1]")
+    a = raw.astype(np.float64, copy=False)
     expected = (4,) if n_envs is None else (n_envs, 4)
     if a.shape != expected:
         raise ValueError(f"action has shape {a.shape}; expected {expected} (values in [-1, 1])")
@@ -221,6 +232,11 @@ class TakeoffSimulation:
             new, self.target, action, self.prev_action, self._reward_w, self._limits,
             self._obs_high, repaired, model_code,
         )
+        if dist is not None and repaired.any():
+            # The state blew up within this step: what overflowed in the disturbance at its
+            # start is reported as +-1e30 (inf) or 0 (NaN), so no NaN reaches a caller.
+            rows = repaired != 0
+            dist[rows] = np.nan_to_num(dist[rows], nan=0.0, posinf=1e30, neginf=-1e30)
         model.sense(obs, self.theta, noise, self._obs_high)
         self.state = new
         self.time = time
@@ -235,16 +251,6 @@ class TakeoffSimulation:
         """Forces the rotors produce now, ``(n_envs, 4)`` [N] (with the motor lag
         of the physical mode; the commanded ones otherwise)."""
         return self.model.rotor_forces(self.state, commanded)
-
-
-def _as(cls, value):
-    if value is None:
-        return cls()
-    if isinstance(value, cls):
-        return value
-    if isinstance(value, dict):
-        return cls(**value)
-    raise ValueError(f"expected {cls.__name__}, a dict of its fields or None; got {value!r}")
 
 
 def make_simulation(
@@ -267,8 +273,9 @@ def make_simulation(
     return TakeoffSimulation(
         n_envs,
         config,
-        config.default_vehicle() if vehicle is None else _as(VehicleParams, vehicle),
+        config.default_vehicle() if vehicle is None else params_from(VehicleParams, vehicle,
+                                                                      "vehicle"),
         SimParams(control_dt=control_dt, physics_dt=physics_dt),
-        _as(RewardParams, reward),
-        _as(TerminationParams, termination),
+        params_from(RewardParams, reward, "reward"),
+        params_from(TerminationParams, termination, "termination"),
     )

@@ -140,19 +140,25 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.sim = make_simulation(1, scenario, **kwargs)
         self.action_space, self.observation_space = env_spaces(self.sim.termination)
+        self._needs_reset = True
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         obs = self.sim.reset([self.np_random])
+        self._needs_reset = False
         info = state_info(self.sim, euler_of(self.sim.state), 0)
         info["scenario_params"] = {k: float(v[0]) for k, v in self.sim.record.items()}
         return obs[0], info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before step(): the episode has ended "
+                                        "(terminated) or was never started")
         a = check_action(action, None)
         res = self.sim.step(a, [self.np_random])
+        self._needs_reset = bool(res.terminated[0])
         info = step_info(self.sim, res, 0)
         return res.obs[0], float(res.reward[0]), bool(res.terminated[0]), False, info
 

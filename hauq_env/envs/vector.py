@@ -29,6 +29,16 @@ from hauq_env.scenarios import DistributionConfig
 __all__ = ["HAUQTakeoffVectorEnv"]
 
 
+def _check_count(name: str, value: Any) -> None:
+    """Raise unless ``value`` is a whole number >= 1 (an int, or a float that is one)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}={value!r} must be a whole number >= 1")
+    if not (np.isfinite(value) and float(value).is_integer() and value >= 1):
+        raise ValueError(f"{name}={value!r} is outside the allowed range [1, inf) (a whole "
+                         "number)")
+
+
 class HAUQTakeoffVectorEnv(VectorEnv):
     """Native vector version of :class:`HAUQTakeoffEnv`: ``num_envs`` take-offs as one
     batched state, same paper. Each env has its own generator (seeded ``seed + i``
@@ -67,12 +77,8 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         render_mode: str | None = None,
         **kwargs: Any,
     ) -> None:
-        if int(num_envs) != num_envs or num_envs < 1:
-            raise ValueError(f"num_envs={num_envs!r} is outside the allowed range [1, inf)")
-        if int(max_episode_steps) != max_episode_steps or max_episode_steps < 1:
-            raise ValueError(
-                f"max_episode_steps={max_episode_steps!r} is outside the allowed range [1, inf)"
-            )
+        _check_count("num_envs", num_envs)
+        _check_count("max_episode_steps", max_episode_steps)
         modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
         try:
             mode = AutoresetMode(autoreset_mode)

@@ -17,7 +17,7 @@ from typing import Any, ClassVar, Union
 
 import numpy as np
 
-from hauq_env.params import VehicleParams, check_finite, check_range
+from hauq_env.params import VehicleParams, check_finite, check_range, params_from
 from hauq_env.sim.model import PhysicsModel
 
 __all__ = [
@@ -196,17 +196,12 @@ class DistributionConfig:
         changes: dict[str, Any] = {}
         for key, value in overrides.items():
             if key in self.FIXED_FIELDS:
-                cls = self.FIXED_FIELDS[key]
-                if isinstance(value, dict):
-                    value = cls(**value)
-                if not isinstance(value, cls):
-                    raise ValueError(f"{key}={value!r} must be a {cls.__name__} or a dict of "
-                                     "its fields")
-                changes[key] = value
+                changes[key] = params_from(self.FIXED_FIELDS[key], value, key)
                 continue
             if key not in names:
                 valid = ", ".join([*names, *self.FIXED_FIELDS])
-                raise ValueError(f"unknown scenario parameter {key!r}; valid names: {valid}")
+                # TypeError, as Python does for an unknown keyword (clients rely on it)
+                raise TypeError(f"unknown scenario parameter {key!r}; valid names: {valid}")
             changes[key] = _coerce(key, value, getattr(self, key), key in self.VECTOR_FIELDS)
         return dataclasses.replace(self, **changes)
 
@@ -248,25 +243,61 @@ class DistributionConfig:
         return out
 
 
+def _is_real(value: Any) -> bool:
+    """A real number (int, float or numpy scalar), not a bool, string or complex."""
+    return (isinstance(value, (int, float, np.integer, np.floating))
+            and not isinstance(value, (bool, np.bool_)))
+
+
+def _real(name: str, value: Any) -> float:
+    if not _is_real(value):
+        raise TypeError(f"{name}={value!r} must be a real number (got {type(value).__name__})")
+    return float(value)
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    lo, hi = (_real(name, v) for v in value)
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise ValueError(f"{name}={value!r} must be a (low, high) range with finite "
+                         "low <= high")
+    return lo, hi
+
+
 def _coerce(name: str, value: Any, current: Any, vector: bool) -> Any:
+    """A keyword override as a field value: a number, a 3-tuple, or a distribution.
+
+    Raises:
+        TypeError: a bool, a string, a complex number or another non-number.
+        ValueError: a wrong shape, or a reversed or non-finite ``(low, high)`` range.
+    """
     if isinstance(value, (Uniform, LogUniform, UniformVector, UnitVector)):
         return value
     if vector:
-        arr = np.asarray(value, dtype=float)
-        if arr.shape == (2, 3):
-            return UniformVector(tuple(arr[0]), tuple(arr[1]))
-        if arr.shape == (3,):
-            return tuple(float(v) for v in arr)
+        if not isinstance(value, (tuple, list, np.ndarray)):
+            raise TypeError(f"{name}={value!r} must be 3 numbers or a (low, high) pair of 3")
+        rows = [value] if len(value) != 2 else list(value)
+        if len(value) == 2 and all(isinstance(r, (tuple, list, np.ndarray)) and len(r) == 3
+                                   for r in rows):
+            lo = tuple(_real(name, v) for v in rows[0])
+            hi = tuple(_real(name, v) for v in rows[1])
+            if not all(math.isfinite(a) and math.isfinite(b) and a <= b
+                       for a, b in zip(lo, hi, strict=True)):
+                raise ValueError(f"{name}={value!r} must be a (low, high) range with finite "
+                                 "low <= high in every component")
+            return UniformVector(lo, hi)
+        if len(value) == 3:
+            return tuple(_real(name, v) for v in value)
         raise ValueError(f"{name}={value!r} must be 3 numbers or a (low, high) pair of 3")
     if isinstance(value, (tuple, list)):
         if len(value) != 2:
             raise ValueError(f"{name}={value!r} must be a number or a (low, high) pair")
+        lo, hi = _pair(name, value)
         cls = LogUniform if isinstance(current, LogUniform) else Uniform
-        return cls(float(value[0]), float(value[1]))
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r} is not a number") from None
+        try:
+            return cls(lo, hi)
+        except ValueError as exc:
+            raise ValueError(f"{name}={value!r}: {exc}") from None
+    return _real(name, value)
 
 
 @dataclass(frozen=True)

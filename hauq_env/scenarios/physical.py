@@ -35,7 +35,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from hauq_env.params import VehicleParams, check_range
+from hauq_env.params import VehicleParams
 from hauq_env.scenarios.distributions import (
     DistributionConfig,
     EpisodeDraw,
@@ -55,7 +55,12 @@ from hauq_env.sim.physical.params import HullParams
 from hauq_env.sim.physical.waves import sample_components
 from hauq_env.sim.rotations import quat_from_euler
 
-__all__ = ["PhysicalScenarioConfig", "PHYSICAL_SCENARIOS", "PHYSICAL_VEHICLE"]
+__all__ = ["PhysicalScenarioConfig", "PHYSICAL_SCENARIOS", "PHYSICAL_VEHICLE",
+           "MIN_WAVE_HEIGHT"]
+
+#: Smallest non-zero significant wave height [m] (below it the spectrum under- and
+#: overflows; 0 is calm water).
+MIN_WAVE_HEIGHT = 1e-3
 
 #: Nominal vehicle of the physical mode: the paper's mass, arm and inertia (so the
 #: modes compare), g = 9.81, a realistic yaw coefficient (the paper's C = 1 m is
@@ -206,6 +211,11 @@ class PhysicalScenarioConfig(DistributionConfig):
 
     def __post_init__(self) -> None:
         self._check_fields()
+        hs = self.significant_wave_height
+        for bound in (hs.support() if isinstance(hs, (Uniform, LogUniform)) else (hs,)):
+            if 0.0 < bound < MIN_WAVE_HEIGHT:
+                raise ValueError(f"significant_wave_height={hs!r}: {bound!r} m is below "
+                                 f"{MIN_WAVE_HEIGHT} m; use 0 for calm water")
         if self.wind_gust_step not in (0, 1):  # a distribution or any other number
             raise ValueError(f"wind_gust_step={self.wind_gust_step!r} must be 0 (pulse form) "
                              "or 1 (step form)")
@@ -216,8 +226,14 @@ class PhysicalScenarioConfig(DistributionConfig):
         return PHYSICAL
 
     def default_vehicle(self) -> VehicleParams:
-        """:data:`PHYSICAL_VEHICLE`."""
-        return PHYSICAL_VEHICLE
+        """:data:`PHYSICAL_VEHICLE`; for water denser than sea water, the same vehicle
+        with the most water its bays hold in it."""
+        rho = self.water_density
+        top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform)) else float(rho)
+        held = math.ceil(2.0 * self.hull.bay_volume * top * 1000.0) / 1000.0
+        if held <= PHYSICAL_VEHICLE.max_water_mass:
+            return PHYSICAL_VEHICLE
+        return replace(PHYSICAL_VEHICLE, max_water_mass=held)
 
     def check_vehicle(self, vehicle: VehicleParams) -> None:
         """Raise ``ValueError`` if the bays could hold more water than the vehicle's
@@ -225,7 +241,10 @@ class PhysicalScenarioConfig(DistributionConfig):
         rho = self.water_density
         top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform)) else float(rho)
         bays = 2.0 * self.hull.bay_volume * top
-        check_range("max_water_mass", vehicle.max_water_mass, 0.999 * bays)
+        if vehicle.max_water_mass < 0.999 * bays:
+            raise ValueError(f"vehicle max_water_mass={vehicle.max_water_mass!r} kg is below the "
+                             f"{bays:.3f} kg the bays hold at water_density={top!r}; give a "
+                             f"vehicle with max_water_mass >= {bays:.3f}")
 
     def sample(self, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
                ) -> EpisodeDraw:

@@ -9,6 +9,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+from agents.bundle import Normalization, save_bundle
 from agents.config import apply_overrides, load_hyperparams, split_hyperparams
 from agents.policy import LearnedPolicy
 from agents.vec_env import HAUQVecEnv
@@ -80,16 +81,19 @@ def test_learned_policy_applies_the_normalisation(tmp_path):
     for _ in range(50):  # gather some statistics
         venv.step(np.random.default_rng(0).uniform(-1, 1, size=(4, 4)))
     model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, seed=0, device="cpu")
-    model.save(tmp_path / "model.zip")
-    venv.save(str(tmp_path / "vecnormalize.pkl"))
+    save_bundle(tmp_path / "bundle", model, Normalization.from_vecnormalize(venv), algo="ppo",
+                scenario="randomized")
     obs = np.random.default_rng(1).normal(size=(6, 22)).astype(np.float32)
     expected, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
-    loaded = LearnedPolicy.load(tmp_path, algo="ppo")
+    loaded = LearnedPolicy.load(tmp_path / "bundle", algo="ppo")
     got, _ = loaded.predict(obs, deterministic=True)
     np.testing.assert_array_equal(got, expected)
+    np.testing.assert_array_equal(loaded.normalize(obs), venv.normalize_obs(obs))  # bit for bit
     raw, _ = model.predict(obs, deterministic=True)
     assert not np.allclose(got, raw)  # dropping the statistics would change the actions
-    assert loaded.normalizer.training is False and loaded.normalizer.norm_reward is False
+    (tmp_path / "bundle" / "vecnormalize.npz").unlink()
+    with pytest.raises(ValueError, match=r"vecnormalize\.npz is missing"):
+        LearnedPolicy.load(tmp_path / "bundle", algo="ppo")
     empty = tmp_path / "empty"
     empty.mkdir()
     with pytest.raises(ValueError, match="holds no model"):

@@ -9,7 +9,7 @@ import gymnasium as gym
 import pytest
 import yaml
 
-from agents.policy import LearnedPolicy
+from agents.policy import LearnedPolicy, check_shipped, load_learned
 from hauq_env.evaluation import metrics, run_episodes
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
@@ -17,8 +17,10 @@ MODELS = Path(__file__).resolve().parents[2] / "models"
 
 def _fly(folder_name: str, algo: str, scenario: str) -> list[dict[str, float]]:
     folder = MODELS / folder_name
+    check_shipped(folder)  # the files match models/SHA256SUMS
     policy = LearnedPolicy.load(folder, algo=algo)
-    assert policy.normalizer is not None  # trained with VecNormalize: statistics ship too
+    assert policy.normalization is not None  # trained with VecNormalize: statistics ship too
+    assert policy.files.scenario == scenario
     cfg = yaml.safe_load((folder / "config.yml").read_text())
     assert cfg["algo"] == algo and cfg["env_id"] == "HAUQTakeoff-v0"
     assert cfg["scenario"] == scenario
@@ -37,3 +39,29 @@ def test_shipped_model_takes_off(folder, algo, scenario):
     results = _fly(folder, algo, scenario)
     assert sum(r["success"] for r in results) >= 5, [r["success"] for r in results]
     assert not any(r["crashed"] for r in results)
+
+
+def test_a_damaged_shipped_model_is_refused(tmp_path, monkeypatch):
+    import shutil
+
+    import agents.policy as policy_module
+
+    copy = tmp_path / "models"
+    shutil.copytree(MODELS, copy)
+    monkeypatch.setattr(policy_module, "SHIPPED_MODELS", copy)
+    monkeypatch.setattr(policy_module, "SHIPPED_SUMS", copy / "SHA256SUMS")
+    assert load_learned(algo="ppo", name="ppo").normalization is not None
+    stats = copy / "ppo" / "vecnormalize.npz"
+    stats.write_bytes(stats.read_bytes()[:-10])
+    with pytest.raises(ValueError, match=r"does not match .*SHA256SUMS"):
+        load_learned(algo="ppo", name="ppo")
+
+
+def test_safe_loading_replaces_every_pickle_and_gives_the_same_actions():
+    import numpy as np
+
+    obs = np.random.default_rng(3).normal(size=(8, 22)).astype(np.float32)
+    for folder, algo in (("ppo", "ppo"), ("sac", "sac")):
+        plain = LearnedPolicy.load(MODELS / folder, algo=algo)
+        safe = LearnedPolicy.load(MODELS / folder, algo=algo, safe=True)
+        np.testing.assert_array_equal(plain.predict(obs)[0], safe.predict(obs)[0])

@@ -4,6 +4,7 @@ on the result."""
 from __future__ import annotations
 
 import csv
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
+from agents.bundle import verify_bundle
 from agents.policy import LearnedPolicy
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -35,12 +37,25 @@ def ppo_run(tmp_path_factory) -> Path:
     return run
 
 
+def _bundle(slot: Path) -> Path:
+    (folder,) = sorted(slot.glob("step-*"))[-1:]
+    return folder
+
+
 def test_ppo_run_folder_is_complete(ppo_run):
-    for name in ("model.zip", "vecnormalize.pkl", "config.yml", "args.yml", "command.txt",
-                 "best_model.zip", "best_vecnormalize.pkl", "evaluations.csv"):
+    for name in ("config.yml", "args.yml", "command.txt", "manifest.json", "evaluations.csv"):
         assert (ppo_run / name).is_file(), name
+    for slot in ("final", "best", "checkpoints"):
+        folder = _bundle(ppo_run / slot)
+        assert verify_bundle(folder)["normalize"] is True
+        assert {p.name for p in folder.iterdir()} == {"model.zip", "vecnormalize.npz",
+                                                      "manifest.json"}
+    assert len(list((ppo_run / "final").iterdir())) == 1  # older finals/bests are removed
+    assert len(list((ppo_run / "best").iterdir())) == 1
     assert any((ppo_run / "tb").rglob("events.out.tfevents.*"))
-    assert any((ppo_run / "checkpoints").glob("rl_model_*_steps.zip"))
+    assert not list(ppo_run.rglob("*.pkl"))  # statistics are plain arrays
+    manifest = json.loads((ppo_run / "manifest.json").read_text())
+    assert manifest["versions"]["stable_baselines3"] and manifest["seed"] == 0
     cfg = yaml.safe_load((ppo_run / "config.yml").read_text())
     assert cfg["algo"] == "ppo" and cfg["hyperparams"]["n_steps"] == 64
     assert cfg["hyperparams"]["n_envs"] == 4
@@ -53,8 +68,9 @@ def test_sac_run_folder_has_a_replay_buffer_checkpoint(tmp_path):
                "--set", "learning_starts=100", "buffer_size=1000", "batch_size=32",
                "--run-dir", str(run), *TINY)
     assert res.returncode == 0, res.stderr
-    assert (run / "model.zip").is_file() and (run / "best_model.zip").is_file()
-    assert any((run / "checkpoints").glob("rl_model_replay_buffer_*_steps.pkl"))
+    assert (_bundle(run / "final") / "model.zip").is_file()
+    assert (_bundle(run / "checkpoints") / "replay_buffer.pkl").is_file()
+    assert "replay_buffer.pkl" in verify_bundle(_bundle(run / "checkpoints"))["files"]
     res = _run("evaluate.py", "--policy", "sac", "--model", str(run), "--episodes", "2",
                "--gust", "none", "--no-plots", "--out", str(tmp_path / "ev"), "--no-progress")
     assert res.returncode == 0, res.stderr
@@ -70,20 +86,23 @@ def test_evaluate_runs_a_trained_folder(ppo_run, tmp_path):
 
 def test_save_load_gives_identical_deterministic_actions(ppo_run):
     a = LearnedPolicy.load(ppo_run, which="final")
-    b = LearnedPolicy.load(ppo_run / "model.zip", algo="ppo")
+    b = LearnedPolicy.load(_bundle(ppo_run / "final"))
     obs = np.random.default_rng(0).normal(size=(16, 22)).astype(np.float32)
     np.testing.assert_array_equal(a.predict(obs)[0], b.predict(obs)[0])
     np.testing.assert_array_equal(a.predict(obs)[0], a.predict(obs)[0])
+    bare = LearnedPolicy.load(_bundle(ppo_run / "final") / "model.zip", algo="ppo")
+    assert bare.normalization is None and "without normalisation" in bare.files.warnings[0]
 
 
 def test_resume_continues_the_timestep_count(ppo_run):
     from stable_baselines3 import PPO
 
-    before = PPO.load(ppo_run / "model.zip").num_timesteps
+    before = PPO.load(_bundle(ppo_run / "final") / "model.zip").num_timesteps
     res = _run("train.py", "--algo", "ppo", "--resume", str(ppo_run), "--total-timesteps",
                str(before + 512), *TINY)
     assert res.returncode == 0, res.stderr
-    after = PPO.load(ppo_run / "model.zip").num_timesteps
+    assert "resuming from" in res.stdout and "checkpoints/step-" in res.stdout
+    after = PPO.load(_bundle(ppo_run / "final") / "model.zip").num_timesteps
     assert after >= before + 512 - 256 and after > before
     rows = list(csv.DictReader((ppo_run / "evaluations.csv").open()))
     steps = [float(r["timesteps"]) for r in rows]
@@ -106,10 +125,24 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path):
         (["--algo", "ppo", "--hyperparams", str(tmp_path / "none.yml")], "does not exist"),
         (["--algo", "ppo", "--set", "policy_kwargs.activation_fn=swish", "--run-dir",
           str(tmp_path / "r")], "activation_fn='swish' is unknown"),
+        (["--algo", "ppo", "--set", "gamma=2", "--run-dir", str(tmp_path / "g")],
+         "hyperparameter gamma=2 must be a finite number in (0, 1]"),
+        (["--algo", "ppo", "--set", "clip_range=nan", "--run-dir", str(tmp_path / "c")],
+         "hyperparameter clip_range=nan must be a finite number"),
+        (["--algo", "ppo", "--set", "n_steps=12.5", "--run-dir", str(tmp_path / "n")],
+         "hyperparameter n_steps=12.5 must be a whole number"),
+        (["--algo", "ppo", "--set", "bogus=1", "--run-dir", str(tmp_path / "b")],
+         "hyperparameter 'bogus' is not a ppo argument"),
+        (["--algo", "ppo", "--device", "cuda:0"], "CUDA is not available"),
+        (["--algo", "ppo", "--device", "nonsense"], "is not a torch device"),
+        (["--algo", "ppo", "--resume", str(ppo_run), "--force"], "--force would delete it"),
     ]
     for args, msg in cases:
         res = _run("train.py", *args, "--no-progress")
         assert res.returncode == 2 and msg in res.stderr, (args, res.stderr[-500:])
+        assert "Traceback" not in res.stderr
+    for name in ("g", "c", "n", "b"):
+        assert not (tmp_path / name).exists()  # refused before any work
 
 
 def test_train_and_evaluate_on_the_physical_mode(tmp_path):

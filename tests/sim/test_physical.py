@@ -632,7 +632,7 @@ def test_hull_parameters_pass_through_the_env(n_strips):
     wrench = physical.hydrostatics(np.zeros(1), x, sim.theta)[0]
     assert wrench[2] == pytest.approx(RHO * G * (1.007 * 7.0 / RHO + 2 * HULL.bay_volume),
                                       rel=1e-12)
-    with pytest.raises(ValueError, match="hull=3 must be a HullParams"):
+    with pytest.raises(TypeError, match="hull=3 must be a HullParams"):
         gym.make("HAUQTakeoff-v0", scenario="physical", hull=3)
     with pytest.raises(ValueError, match="n_strips=1 is outside"):
         gym.make("HAUQTakeoff-v0", scenario="physical", hull={"n_strips": 1})

@@ -1,0 +1,165 @@
+"""train.py under faults: SIGINT/SIGTERM, kill -9 during checkpoint and best-model writes,
+a damaged newest checkpoint, --force on an old run, --resume with the run's own settings.
+Every checkpoint, best and final model on disk is complete, and --resume continues from the
+newest complete checkpoint and says which."""
+
+from __future__ import annotations
+
+import csv
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents.bundle import bundles, is_bundle, read_manifest, verify_bundle
+
+ROOT = Path(__file__).resolve().parents[2]
+PPO = ["--algo", "ppo", "--n-envs", "4", "--set", "n_steps=64", "batch_size=64",
+       "n_epochs=1", "--no-progress", "--eval-episodes", "2"]
+
+
+def _train(*args: str, timeout: int = 600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "train.py"), *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def _start(*args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, str(ROOT / "train.py"), *args], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for(path_glob, timeout: float = 120.0) -> None:
+    end = time.time() + timeout
+    while time.time() < end:
+        if path_glob():
+            return
+        time.sleep(0.2)
+    raise AssertionError("timed out")
+
+
+def _all_complete(run: Path) -> None:
+    for slot in ("checkpoints", "best", "final"):
+        for _, folder in bundles(run / slot):
+            verify_bundle(folder)  # raises, naming the file, if anything is off
+
+
+def test_sigint_saves_a_checkpoint_and_exits_with_one_line(tmp_path):
+    run = tmp_path / "r"
+    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "1024",
+                  "--eval-freq", "1000000", "--run-dir", str(run))
+    _wait_for(lambda: bundles(run / "checkpoints"))
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGINT, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("train.py: SIGINT: stopped at step-"), err
+    assert "Traceback" not in err
+    _all_complete(run)
+    newest = bundles(run / "checkpoints")[-1][1]
+    assert newest.name in lines[0]
+    steps = read_manifest(newest)["timesteps"]
+    res = _train("--algo", "ppo", "--resume", str(run), "--total-timesteps",
+                 str(steps + 256), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    assert f"resuming from {newest}" in res.stdout.replace("\n", "")
+    assert read_manifest(bundles(run / "final")[-1][1])["timesteps"] >= steps + 256
+
+
+def test_sigterm_saves_a_checkpoint_too(tmp_path):
+    run = tmp_path / "t"
+    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "100000000",
+                  "--eval-freq", "1000000", "--run-dir", str(run))
+    _wait_for(lambda: (run / "manifest.json").exists())
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "SIGTERM: stopped at step-" in err and "Traceback" not in err
+    assert len(bundles(run / "checkpoints")) == 1  # the one the signal saved
+    _all_complete(run)
+
+
+@pytest.mark.parametrize("delay", [4.0, 7.0, 10.0])
+def test_kill_9_at_any_moment_leaves_every_saved_model_complete(tmp_path, delay):
+    run = tmp_path / "k"
+    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "256",
+                  "--eval-freq", "256", "--run-dir", str(run))
+    time.sleep(delay)
+    proc.kill()
+    proc.communicate()
+    _all_complete(run)
+    if not bundles(run / "checkpoints"):
+        return  # killed before the first checkpoint: nothing to resume, nothing lost
+    res = _train("--algo", "ppo", "--resume", str(run), "--total-timesteps", "1", "--no-progress")
+    # (1 timestep is below what was reached: the run refuses, after finding its checkpoint)
+    assert res.returncode == 2 and "raise --total-timesteps" in res.stderr
+
+
+def test_resume_passes_over_a_damaged_newest_checkpoint(tmp_path):
+    run = tmp_path / "d"
+    res = _train(*PPO, "--total-timesteps", "512", "--checkpoint-freq", "256",
+                 "--eval-freq", "256", "--run-dir", str(run))
+    assert res.returncode == 0, res.stderr
+    good = bundles(run / "checkpoints")[-1][1]
+    broken = run / "checkpoints" / "step-000000999999"
+    broken.mkdir()
+    (broken / "model.zip").write_bytes((good / "model.zip").read_bytes()[:100])
+    (broken / "manifest.json").write_text((good / "manifest.json").read_text())
+    assert not is_bundle(broken)
+    res = _train("--algo", "ppo", "--resume", str(run), "--total-timesteps", "1024",
+                 "--no-progress")
+    assert res.returncode == 0, res.stderr
+    text = res.stdout.replace("\n", "")
+    assert f"passing over the incomplete checkpoint {broken}" in text
+    assert f"resuming from {good}" in text
+
+
+def test_resume_keeps_the_run_settings_and_refuses_contradicting_flags(tmp_path):
+    run = tmp_path / "s"
+    res = _train(*PPO, "--total-timesteps", "512", "--checkpoint-freq", "256",
+                 "--eval-freq", "384", "--seed", "3", "--run-dir", str(run))
+    assert res.returncode == 0, res.stderr
+    res = _train("--algo", "ppo", "--resume", str(run), "--eval-freq", "100", "--no-progress")
+    assert res.returncode == 2 and "the run has eval_freq=384" in res.stderr
+    res = _train("--algo", "ppo", "--resume", str(run), "--seed", "4", "--no-progress")
+    assert res.returncode == 2 and "the run has seed=3" in res.stderr
+    res = _train("--algo", "ppo", "--resume", str(run), "--total-timesteps", "1280",
+                 "--no-progress")
+    assert res.returncode == 0, res.stderr
+    rows = list(csv.DictReader((run / "evaluations.csv").open()))
+    resumed = sorted({float(r["timesteps"]) for r in rows if float(r["timesteps"]) > 512})
+    assert resumed and all(b - a >= 384 for a, b in zip([512.0, *resumed], resumed, strict=False))
+    assert yaml.safe_load((run / "args.yml").read_text())["seed"] == 3
+
+
+def test_force_starts_an_old_run_folder_from_empty(tmp_path):
+    run = tmp_path / "f"
+    res = _train(*PPO, "--total-timesteps", "512", "--checkpoint-freq", "256",
+                 "--eval-freq", "256", "--run-dir", str(run))
+    assert res.returncode == 0, res.stderr
+    (run / "stale.txt").write_text("from the old run")
+    res = _train(*PPO, "--total-timesteps", "256", "--checkpoint-freq", "256",
+                 "--eval-freq", "256", "--run-dir", str(run), "--force")
+    assert res.returncode == 0, res.stderr
+    assert not (run / "stale.txt").exists()
+    rows = list(csv.DictReader((run / "evaluations.csv").open()))
+    assert max(float(r["timesteps"]) for r in rows) <= 512  # none of the old curve is left
+    assert all(read_manifest(f)["timesteps"] <= 512 for _, f in bundles(run / "checkpoints"))
+
+
+def test_a_second_sigint_stops_at_once(tmp_path):
+    run = tmp_path / "twice"
+    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "100000000",
+                  "--eval-freq", "1000000", "--run-dir", str(run))
+    _wait_for(lambda: (run / "manifest.json").exists())
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGINT
+    assert "Traceback" not in err and len([x for x in err.splitlines() if x.strip()]) == 1
+    _all_complete(run)  # whatever was written is whole
