@@ -76,6 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="model folder, run folder (its best model) or .zip of the (one) "
                         "learned policy selected; default: the model shipped in "
                         "models/<algo>/. Model files are pickles: load only files you trust")
+    p.add_argument("--safe-load", action="store_true",
+                   help="load learned models without unpickling the entries of their zip "
+                        "(rebuilt from the model folder's manifest; SB3's custom_objects)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--gust", default="standard", choices=list(GUST_PROTOCOLS),
                    help="disturbance-rejection gust protocol ('none' skips the gust runs)")
@@ -164,7 +167,8 @@ def _check_args(parser: argparse.ArgumentParser,
     for name, spec in specs.items():
         try:
             policies[name] = spec(model, seed=args.seed,
-                                  path=args.model if spec.learned else None)
+                                  path=args.model if spec.learned else None,
+                                  safe=args.safe_load)
         except ValueError as exc:
             parser.error(f"--policy {name}: {exc}")
         files = getattr(policies[name], "files", None)

@@ -242,7 +242,7 @@ class LearnedPolicy:
 
 
 def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None,
-                 name: str | None = None, **_: Any) -> LearnedPolicy:
+                 name: str | None = None, safe: bool = False, **_: Any) -> LearnedPolicy:
     """The policy registry's factory of learned policies.
 
     Args:
@@ -251,16 +251,17 @@ def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None
         path: a model folder, a run folder or a ``.zip``; default the model shipped in
             ``models/<name>/`` (checked against ``models/SHA256SUMS`` first).
         name: the registry name (the shipped folder's name).
+        safe: load without unpickling the zip's entries (see :meth:`LearnedPolicy.load`).
 
     Raises:
         ValueError: as :meth:`LearnedPolicy.load`; a missing shipped model names the
             ``train.py`` command that makes one.
     """
     if path is not None:
-        return LearnedPolicy.load(path, algo=algo)
+        return LearnedPolicy.load(path, algo=algo, safe=safe)
     folder = SHIPPED_MODELS / (name or algo)
     try:
         check_shipped(folder)
-        return LearnedPolicy.load(folder, algo=algo)
+        return LearnedPolicy.load(folder, algo=algo, safe=safe)
     except ValueError as exc:
         raise ValueError(f"{exc} (train one with: python train.py --algo {algo})") from None

@@ -76,7 +76,7 @@ class PolicySpec:
     description: str = ""
 
     def __call__(self, model: NominalModel, *, seed: int = 0,
-                 path: Path | str | None = None) -> Any:
+                 path: Path | str | None = None, safe: bool = False) -> Any:
         """Build the policy for ``model``.
 
         Raises:
@@ -89,11 +89,22 @@ class PolicySpec:
         if "seed" in params:
             kwargs["seed"] = seed
         if self.learned:
-            kwargs.update(path=path, name=self.name)
+            kwargs.update(path=path, name=self.name, safe=safe)
         elif path is not None:
             raise ValueError(f"policy {self.name!r} loads no trained model (got a model path "
                              f"{path})")
-        return factory(model, **kwargs)
+        if self.name != self.entry_point:  # registered: its errors are the project's own
+            return factory(model, **kwargs)
+        try:  # a user's plug-in: whatever it raises is a one-line error naming it
+            policy = factory(model, **kwargs)
+        except Exception as exc:
+            raise ValueError(f"policy plug-in {self.name!r}: {self.entry_point}(model) raised "
+                             f"{type(exc).__name__}: {exc}") from None
+        if not callable(getattr(policy, "predict", None)):
+            raise ValueError(f"policy plug-in {self.name!r} returned {type(policy).__name__}, "
+                             "which has no predict(observation, state, episode_start, "
+                             "deterministic)")
+        return policy
 
 
 def _parameters(factory: Callable[..., Any]) -> set[str]:

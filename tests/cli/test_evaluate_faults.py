@@ -91,3 +91,32 @@ def test_bad_out_folders_are_refused_before_any_work(tmp_path):
                              timeout=300)
         assert res.returncode == 2 and msg in res.stderr, (out, res.stderr)
         assert "Traceback" not in res.stderr
+
+
+_KILL_BETWEEN_FILES = r"""
+import os, signal, sys
+sys.argv = sys.argv[1:]
+sys.path.insert(0, os.path.dirname(sys.argv[0]))
+import evaluate
+
+def dying_csv(*args, **kwargs):  # summary.json is written already, episodes.csv is next
+    os.kill(os.getpid(), signal.SIGKILL)
+
+evaluate._write_csv = dying_csv
+sys.exit(evaluate.main())
+"""
+
+
+def test_a_kill_between_result_files_leaves_the_old_results_whole(tmp_path):
+    out = tmp_path / "cmp"
+    res = subprocess.run(_cmd(out, "--no-plots"), cwd=ROOT, capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stderr
+    before = json.loads((out / "summary.json").read_text())
+    res = subprocess.run([sys.executable, "-c", _KILL_BETWEEN_FILES, str(ROOT / "evaluate.py"),
+                          "--policy", "zero", "--episodes", "1", "--no-plots", "--no-progress",
+                          "--out", str(out), "--force"], cwd=ROOT, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == -signal.SIGKILL
+    assert json.loads((out / "summary.json").read_text()) == before  # no mix of two runs
+    assert _complete(out)

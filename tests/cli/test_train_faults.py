@@ -163,3 +163,51 @@ def test_a_second_sigint_stops_at_once(tmp_path):
     assert proc.returncode == 128 + signal.SIGINT
     assert "Traceback" not in err and len([x for x in err.splitlines() if x.strip()]) == 1
     _all_complete(run)  # whatever was written is whole
+
+
+_KILL_IN_WRITE = r"""
+import os, signal, sys
+sys.argv = sys.argv[1:]  # [train.py, its arguments...]
+import agents.bundle as bundle
+target, nth = os.environ["KILL_AT"], int(os.environ["KILL_NTH"])
+calls = {"n": 0}
+original = bundle.Normalization.save
+
+def dying_save(self, path):
+    # model.zip is already written into the staged folder: die before the statistics
+    in_slot = f"/{target}/" in str(path)
+    if in_slot:
+        calls["n"] += 1
+        if calls["n"] == nth:
+            os.kill(os.getpid(), signal.SIGKILL)
+    return original(self, path)
+
+bundle.Normalization.save = dying_save
+import runpy
+runpy.run_path(sys.argv[0], run_name="__main__")
+"""
+
+
+@pytest.mark.parametrize(("slot", "nth"), [("checkpoints", 3), ("best", 2)])
+def test_a_kill_inside_a_model_write_loses_nothing_complete(tmp_path, slot, nth):
+    """Killed at a chosen moment: inside the write of a checkpoint (or of a new best model),
+    after its model.zip and before its statistics. The previous ones stay complete and the
+    run resumes."""
+    run = tmp_path / "w"
+    env = {**__import__("os").environ, "KILL_AT": slot, "KILL_NTH": str(nth)}
+    res = subprocess.run([sys.executable, "-c", _KILL_IN_WRITE, str(ROOT / "train.py"), *PPO,
+                          "--total-timesteps", "100000", "--checkpoint-freq", "256",
+                          "--eval-freq", "256", "--run-dir", str(run)], cwd=ROOT,
+                         capture_output=True, text=True, timeout=600, env=env)
+    assert res.returncode == -signal.SIGKILL, res.stderr[-2000:]
+    _all_complete(run)
+    assert len(bundles(run / slot)) >= 1  # the earlier one survived, whole
+    leftovers = [p.name for p in (run / slot).iterdir() if ".partial-" in p.name]
+    assert leftovers  # the interrupted write is visible only under its temporary name
+    newest = bundles(run / "checkpoints")[-1][1]
+    steps = read_manifest(newest)["timesteps"]
+    res = _train("--algo", "ppo", "--resume", str(run), "--total-timesteps",
+                 str(steps + 256), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    assert f"resuming from {newest}" in res.stdout.replace("\n", "")
+    _all_complete(run)
