@@ -64,7 +64,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "'package.module:factory' (factory(nominal_model) -> an object with "
                         "SB3's predict)")
     p.add_argument("--scenario", default="paper", choices=sorted(SCENARIOS))
-    p.add_argument("--episodes", type=int, default=10, help="episodes per policy (>= 1)")
+    p.add_argument("--episodes", type=int, default=10,
+                   help=f"episodes per policy (1 to {MAX_EPISODES})")
+    p.add_argument("--batch-size", type=int, default=256,
+                   help="episodes flown at once (memory grows with it; the controllers' "
+                        "flights do not depend on it)")
     p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
     p.add_argument("--out", type=_out_path, default=None,
                    help="output folder (default results/<timestamp>/); must not exist or be "
@@ -87,6 +91,10 @@ def build_parser() -> argparse.ArgumentParser:
                         f"{len(GUST_GRID.cells())} step-form 1-cosine gusts per episode")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
+
+
+#: Most episodes per policy: every episode's metrics are kept for the summary.
+MAX_EPISODES = 100_000
 
 
 def _out_path(text: str) -> Path:
@@ -125,8 +133,11 @@ def _check_args(parser: argparse.ArgumentParser,
                 args: argparse.Namespace) -> tuple[Path, dict[str, Any]]:
     """Validate the arguments and build every policy; returns the output folder and the
     policies by name."""
-    if args.episodes < 1:
-        parser.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        parser.error(f"--episodes={args.episodes} is outside the allowed range "
+                     f"[1, {MAX_EPISODES}]")
+    if args.batch_size < 1:
+        parser.error(f"--batch-size={args.batch_size} is outside the allowed range [1, inf)")
     if args.seed < 0:
         parser.error(f"--seed={args.seed} is outside the allowed range [0, inf)")
     out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
@@ -299,10 +310,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         for name in args.policy:
             task = progress.add_task(f"{name:>18}", total=args.episodes * (runs + grid_runs))
             policy = policies[name]
-            r, base = evaluate_policy(policy, args.scenario, args.episodes, args.seed, gust,
-                                      on_episode_end=lambda t=task: progress.advance(t))
-            rows[name], trajs[name] = r, base
-            params[name] = [b.scenario_params for b in base]
+            rows[name], params[name] = [], []
+            for start in range(0, args.episodes, args.batch_size):  # memory: one batch
+                n = min(args.batch_size, args.episodes - start)
+                r, base = evaluate_policy(policy, args.scenario, n, args.seed + start, gust,
+                                          on_episode_end=lambda t=task: progress.advance(t))
+                rows[name] += r
+                params[name] += [b.scenario_params for b in base]
+                trajs.setdefault(name, base[0])  # episode 0, for the figures
             if args.gust_grid:
                 grid[name] = evaluate_gust_grid(
                     policy, args.scenario, args.episodes, args.seed,
@@ -330,8 +345,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         if not args.no_plots:
             from hauq_env.evaluation.plots import episode_figures, metric_boxplots
 
-            for name, base in trajs.items():
-                episode_figures(base[0], name, stage / "figures")
+            for name, first in trajs.items():
+                episode_figures(first, name, stage / "figures")
             metric_boxplots(rows, stage / "figures" / "metrics_boxplot.png")
             if grid:
                 from hauq_env.evaluation.plots import gust_grid_heatmaps

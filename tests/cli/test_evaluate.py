@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -87,3 +89,31 @@ def test_evaluate_gust_grid_on_a_physical_scenario(tmp_path):
     assert all(float(r["gust_crashed"]) == 0.0 for r in rows)
     assert (out / "figures" / "gust_grid.png").stat().st_size > 10_000
     assert json.loads((out / "summary.json").read_text())["meta"]["gust_grid"] is True
+
+
+def test_batches_bound_memory_without_changing_a_controller_result(tmp_path):
+    outs = {}
+    for batch in ("2", "256"):
+        out = tmp_path / f"b{batch}"
+        res = _run("--policy", "dob", "pid", "--scenario", "randomized", "--episodes", "5",
+                   "--seed", "3", "--batch-size", batch, "--no-plots", "--no-progress",
+                   "--out", str(out))
+        assert res.returncode == 0, res.stderr
+        outs[batch] = list(csv.DictReader((out / "episodes.csv").open()))
+    for small, large in zip(outs["2"], outs["256"], strict=True):
+        for key, value in small.items():
+            if key.startswith("observer_error_rms"):  # a diagnostic: BLAS rounding by batch
+                assert float(value) == pytest.approx(float(large[key]), rel=1e-12, abs=1e-15,
+                                                     nan_ok=True)
+            else:
+                assert value == large[key], (key, value, large[key])
+    res = _run("--policy", "pid", "--episodes", "100000000", "--out", str(tmp_path / "x"))
+    assert res.returncode == 2 and "--episodes=100000000 is outside the allowed range" in res.stderr
+    res = _run("--policy", "pid", "--batch-size", "0", "--out", str(tmp_path / "x"))
+    assert res.returncode == 2 and "--batch-size=0" in res.stderr
+
+
+def test_safe_load_flies_the_shipped_models(tmp_path):
+    res = _run("--policy", "ppo", "sac", "--safe-load", "--episodes", "1", "--gust", "none",
+               "--no-plots", "--no-progress", "--out", str(tmp_path / "s"))
+    assert res.returncode == 0, res.stderr
