@@ -107,8 +107,13 @@ def _check_out(parser: argparse.ArgumentParser, out: Path, force: bool) -> None:
     """Refuse an output folder that cannot be written, or holds results, before any work."""
     if out.exists() and not out.is_dir():
         parser.error(f"--out {out} is a file, not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        parser.error(f"--out {out} exists and is not empty; pass --force to replace it")
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            parser.error(f"--out {out} exists and is not empty; pass --force to replace it")
+        if not ((out / "manifest.json").is_file() or (out / "summary.json").is_file()):
+            parser.error(f"--out {out} is not a results folder of evaluate.py (no "
+                         "manifest.json or summary.json); --force replaces only results "
+                         "folders")
     ancestor = out.parent
     while not ancestor.exists():
         ancestor = ancestor.parent

@@ -65,7 +65,7 @@ from hauq_env.fileio import atomic_write_json, atomic_write_text
 from hauq_env.provenance import manifest
 
 __all__ = ["TrainArgs", "TrainingInterrupted", "make_vec_env", "new_run_dir", "train",
-           "latest_checkpoint", "RESUME_FIXED"]
+           "latest_checkpoint", "is_run_folder", "RESUME_FIXED"]
 
 
 @dataclass
@@ -148,6 +148,11 @@ def latest_checkpoint(run_dir: Path) -> tuple[Path, list[Path]]:
         return newest_bundle(Path(run_dir) / "checkpoints")
     except ValueError as exc:
         raise ValueError(f"--resume {run_dir}: {exc}") from None
+
+
+def is_run_folder(path: Path) -> bool:
+    """Whether ``path`` holds a train.py run (its ``config.yml`` and ``args.yml``)."""
+    return (path / "config.yml").is_file() and (path / "args.yml").is_file()
 
 
 def _write_yaml(path: Path, data: dict[str, Any]) -> None:
@@ -261,12 +266,18 @@ def _run_folder_and_params(args: TrainArgs
             params["n_envs"] = args.n_envs
         if args.total_timesteps is not None:
             params["n_timesteps"] = args.total_timesteps
+        if args.run_dir is not None and not str(args.run_dir).strip():
+            raise ValueError(f"--run-dir {args.run_dir!r} is empty; give a folder")
         run_dir = new_run_dir(args)
         if run_dir.exists() and not run_dir.is_dir():
             raise ValueError(f"--run-dir {run_dir} is a file, not a folder")
-        if run_dir.exists() and any(run_dir.iterdir()) and not args.force:
-            raise ValueError(f"run folder {run_dir} exists; pass --force to start it anew "
-                             "(its contents are deleted)")
+        if run_dir.exists() and any(run_dir.iterdir()):
+            if not args.force:
+                raise ValueError(f"run folder {run_dir} exists; pass --force to start it anew "
+                                 "(its contents are deleted)")
+            if not is_run_folder(run_dir):
+                raise ValueError(f"--run-dir {run_dir} is not a run folder of train.py (no "
+                                 "config.yml and args.yml); --force deletes only run folders")
         return run_dir, params, None
     resume = Path(args.resume)
     try:

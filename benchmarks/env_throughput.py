@@ -16,7 +16,6 @@ compare ratios, not absolute rates, and repeat with ``--repeats``.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -26,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 import hauq_env  # noqa: F401
+from hauq_env.fileio import atomic_write_json
 
 TARGETS = {"single": 0.3, "vector-1024": 3.0}
 #: Physical-mode vector env at N = 256 against the paper mode's at N = 256.
@@ -122,8 +122,8 @@ def main() -> None:
     if "single-no-jit" in rates:
         print(f"numba speed-up of the single env: {rates['single'] / rates['single-no-jit']:.0f}x")
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"rates": rates, "ratios": {k: v / ref for k, v in rates.items()}}, fh,
+        atomic_write_json(args.json, {"rates": rates,
+                                      "ratios": {k: v / ref for k, v in rates.items()}},
                       indent=2)
 
 

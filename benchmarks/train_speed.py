@@ -28,6 +28,7 @@ import hauq_env
 from agents.algorithms import algorithm_class
 from agents.config import load_hyperparams, split_hyperparams
 from agents.vec_env import HAUQVecEnv
+from hauq_env.fileio import atomic_save
 
 
 class TimedVecEnv(VecEnvWrapper):
@@ -102,7 +103,7 @@ def curve(runs: list[Path], out: Path) -> None:
         ax.set_ylim(-0.02, 1.02)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    atomic_save(out, lambda tmp: fig.savefig(tmp, dpi=110))
     print(f"wrote {out}")
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 import hauq_env
 from baselines import NominalModel, make_policy
+from hauq_env.fileio import atomic_save
 from hauq_env.scenarios.physical import PHYSICAL_SCENARIOS
 from hauq_env.sim import physical
 from hauq_env.sim.physical import waves
@@ -89,7 +90,7 @@ def plot(log: dict[str, np.ndarray], title: str, out: Path) -> None:
     ax[0].set_title(title)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
+    atomic_save(out, lambda tmp: fig.savefig(tmp, dpi=110))
     plt.close(fig)
 
 

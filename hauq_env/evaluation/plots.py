@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from hauq_env.evaluation.metrics import METRIC_UNITS, Trajectory
+from hauq_env.fileio import atomic_save
 
 __all__ = ["episode_figures", "metric_boxplots", "gust_grid_heatmaps", "BOXPLOT_METRICS"]
 
@@ -35,7 +36,7 @@ BOXPLOT_METRICS = (
 
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=110))
     plt.close(fig)
     return path
 
@@ -163,6 +164,6 @@ def gust_grid_heatmaps(rows: dict[str, list[dict]], path: Path) -> Path:
             ax.set_title(f"{n}: gust along {label}", fontsize=9)
     fig.colorbar(im, ax=axs, shrink=0.8, label="mean peak deviation [mm]")
     fig.suptitle("1-cosine wind gusts (step form)")
-    fig.savefig(path, dpi=110)
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=110))
     plt.close(fig)
     return path

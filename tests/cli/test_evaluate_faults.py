@@ -120,3 +120,13 @@ def test_a_kill_between_result_files_leaves_the_old_results_whole(tmp_path):
     assert res.returncode == -signal.SIGKILL
     assert json.loads((out / "summary.json").read_text()) == before  # no mix of two runs
     assert _complete(out)
+
+
+def test_force_replaces_only_a_results_folder(tmp_path):
+    precious = tmp_path / "data"
+    precious.mkdir()
+    (precious / "measurements.csv").write_text("1,2,3")
+    res = subprocess.run(_cmd(precious, "--force"), cwd=ROOT, capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 2 and "is not a results folder of evaluate.py" in res.stderr
+    assert (precious / "measurements.csv").read_text() == "1,2,3"

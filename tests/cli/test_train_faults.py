@@ -211,3 +211,15 @@ def test_a_kill_inside_a_model_write_loses_nothing_complete(tmp_path, slot, nth)
     assert res.returncode == 0, res.stderr
     assert f"resuming from {newest}" in res.stdout.replace("\n", "")
     _all_complete(run)
+
+
+def test_force_deletes_only_a_run_folder(tmp_path):
+    precious = tmp_path / "thesis"
+    precious.mkdir()
+    (precious / "chapter1.tex").write_text("months of work")
+    for run_dir in (str(precious), ""):
+        res = _train(*PPO, "--total-timesteps", "64", "--run-dir", run_dir, "--force")
+        assert res.returncode == 2, res.stderr
+        assert ("is not a run folder of train.py" in res.stderr
+                or "is empty; give a folder" in res.stderr), res.stderr
+    assert (precious / "chapter1.tex").read_text() == "months of work"
