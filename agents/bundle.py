@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -253,8 +254,6 @@ def newest_bundle(slot: Path | str, *, hashes: bool = True) -> tuple[Path, list[
 
 def prune_slot(slot: Path | str, keep: Path) -> None:
     """Remove every bundle of a slot but ``keep`` (call after ``keep`` is in place)."""
-    import shutil
-
     for _, folder in bundles(slot):
         if folder != Path(keep):
             shutil.rmtree(folder, ignore_errors=True)

@@ -242,8 +242,8 @@ class DOBGains:
         return bandwidth_gains(self.observer_bandwidth)
 
 
-#: ``dob-physical``: the paper's controller redesigned for the physical mode (README,
-#: "Physical mode"), the smallest change found that flies it; each change is a design
+#: ``dob-physical``: the paper's controller redesigned for the physical mode
+#: (``docs/controllers.md``), the smallest change found that flies it; each change is a design
 #: decision from nominal knowledge (the rotor-lag range, the inertia range), none reads
 #: the simulator (``benchmarks/physical_dob.py`` undoes them one at a time):
 #:

@@ -30,7 +30,7 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     (mass ``M + m0 b^t``, inertia ``J + J_Delta(t)``, arm changes
     ``L_Delta(t)``) and unknown velocity-coupling, wave, gust and noise terms
     push the vehicle. The model is the paper's eq. (3)/(12) rewritten with z up
-    (see ``hauq_env.sim.paper`` and the README's deviations table). The
+    (see ``hauq_env.sim.paper`` and ``docs/paper-model.md``). The
     ``physical-*`` scenarios replace the lumped terms with a first-principles
     water exit (``hauq_env.sim.physical``: hull strips against the wave surface,
     Torricelli-drained bays, added mass, drag, waves, Dryden gusts, rotor lag,

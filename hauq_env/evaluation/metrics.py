@@ -1,7 +1,7 @@
 """Control metrics: pure functions over a recorded trajectory (the true state from
 ``info``, never a policy's own view).
 
-Bands (documented in the README): an episode is *in band* when
+Bands (documented in ``docs/evaluation.md``): an episode is *in band* when
 ``|z - z_target| <= Z_BAND_FRAC * |step|`` (2 % of the commanded climb) and the
 3-D position error ``|p - p_target| <= POSITION_BAND_M`` (5 cm); it has settled
 when it stays in band to the end, for at least ``MIN_DWELL_S`` (0.5 s).

@@ -1,5 +1,5 @@
 """The trained models shipped in models/ load and take off (a quick check: the
-100-episode evaluation is in the README)."""
+100-episode evaluation is in docs/results.md)."""
 
 from __future__ import annotations
 

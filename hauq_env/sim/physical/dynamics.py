@@ -40,7 +40,7 @@ the rotor-immersion timer; the last two change only between control steps
 
 The exit term ``-m_A' nu_r`` of the changing added mass is optional
 (``HullParams.added_mass_rate``, off by default as the spec recommends). Not
-modelled (documented in the README): the jet thrust of the draining water,
+modelled (documented in ``docs/physical-mode.md``): the jet thrust of the draining water,
 ``c'`` terms of the moving water, the acceleration-dependent ``g_eff`` of the
 drainage, sensor latency and dropouts.
 """
