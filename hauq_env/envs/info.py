@@ -16,11 +16,7 @@ from hauq_env.envs.simulation import StepResult, TakeoffSimulation
 from hauq_env.sim.rotations import euler_from_quat
 from hauq_env.sim.state import POS, QUAT, RATE, VEL
 
-__all__ = ["STEP_ONLY_KEYS", "euler_of", "state_info", "step_info", "masked_record", "mask_all"]
-
-#: Info keys that describe a step taken, absent for envs that were just reset.
-STEP_ONLY_KEYS = ("rotor_forces", "disturbance", "reward_terms", "termination")
-
+__all__ = ["euler_of", "state_info", "step_info", "masked_record", "merge_rows"]
 
 def euler_of(state: np.ndarray) -> np.ndarray:
     """``(n, 3)`` roll, pitch, yaw [rad] of ``(n, state_dim)`` states."""
@@ -83,10 +79,37 @@ def masked_record(sim: TakeoffSimulation, mask: np.ndarray) -> dict[str, np.ndar
     return rec
 
 
-def mask_all(info: dict[str, Any], mask: np.ndarray) -> None:
-    """Add Gymnasium's ``_key`` masks for every key that has none yet."""
-    for k in [k for k in info if not k.startswith("_")]:
-        if "_" + k not in info:
-            info["_" + k] = mask.copy()
-        if isinstance(info[k], dict) and k not in ("final_info",):
-            mask_all(info[k], mask)
+def merge_rows(parts: list[tuple[dict[str, Any], np.ndarray]], n: int) -> dict[str, Any]:
+    """One vector-env info from batched parts, as Gymnasium's ``SyncVectorEnv`` builds it
+    from per-env dicts: each part gives its keys' rows where its mask is true; a key is
+    present if any part has it, its ``_key`` mask is where a part gave it, and the other
+    rows are zeros (``None`` for objects). Nested dicts merge the same way.
+
+    Args:
+        parts: ``(batched info, (n,) bool mask)`` pairs; ``_key`` entries are ignored.
+        n: number of envs.
+    """
+    out: dict[str, Any] = {}
+    masks: dict[str, np.ndarray] = {}
+    nested: dict[str, list[tuple[dict[str, Any], np.ndarray]]] = {}
+    for values, mask in parts:
+        if not mask.any():
+            continue
+        for key, value in values.items():
+            if key.startswith("_"):
+                continue
+            if isinstance(value, dict):
+                nested.setdefault(key, []).append((value, mask))
+                continue
+            if key not in out:
+                out[key] = (np.full(value.shape, None, dtype=object) if value.dtype == object
+                            else np.zeros_like(value))
+                masks[key] = np.zeros(n, dtype=bool)
+            out[key][mask] = value[mask]
+            masks[key] |= mask
+    for key, sub in nested.items():
+        out[key] = merge_rows(sub, n)
+        masks[key] = np.logical_or.reduce([m for _, m in sub])
+    for key in list(out):
+        out["_" + key] = masks[key]
+    return out

@@ -12,14 +12,7 @@ from gymnasium.utils.seeding import np_random
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from hauq_env.envs.info import (
-    STEP_ONLY_KEYS,
-    euler_of,
-    mask_all,
-    masked_record,
-    state_info,
-    step_info,
-)
+from hauq_env.envs.info import euler_of, masked_record, merge_rows, state_info, step_info
 from hauq_env.envs.rendering import render_env
 from hauq_env.envs.simulation import check_action, make_simulation
 from hauq_env.envs.spaces import env_spaces
@@ -45,9 +38,11 @@ class HAUQTakeoffVectorEnv(VectorEnv):
     by ``reset(seed=seed)``) for its episode draws and noise, so env ``i`` is the
     single env reset with ``seed + i``, bit for bit.
 
-    Infos are dicts of arrays over envs (with ``_key`` masks, Gymnasium's
-    convention); ``"scenario_params"`` appears for the envs that were (auto-)
-    reset in that call.
+    Infos are dicts of arrays over envs with ``_key`` masks, exactly as Gymnasium's
+    ``SyncVectorEnv`` builds them from single envs with the same seeds (tested): an env
+    that was (auto-)reset in the call gives its reset info (state and
+    ``"scenario_params"``) and no step entries; masked-out rows are zeros (``None`` for
+    objects); in ``SAME_STEP`` mode ``"final_info"`` holds only the finished envs' rows.
 
     Args:
         num_envs: Number of envs.
@@ -142,12 +137,8 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         obs = self.sim.reset(self._rngs)
         self._steps[:] = 0
         self._needs_reset[:] = False
-        info = state_info(self.sim, euler_of(self.sim.state))
         all_envs = np.ones(self.num_envs, dtype=bool)
-        mask_all(info, all_envs)
-        info["scenario_params"] = masked_record(self.sim, all_envs)
-        info["_scenario_params"] = all_envs.copy()
-        return obs, info
+        return obs, merge_rows([(self._reset_info(all_envs), all_envs)], self.num_envs)
 
     def step(
         self, actions: np.ndarray
@@ -172,51 +163,54 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         truncated = (self._steps >= self.max_episode_steps) & ~terminated
         reward = res.reward
         obs = res.obs
-        info = step_info(self.sim, res) if with_info else None
+        stepped = step_info(self.sim, res) if with_info else None
+        parts: list[tuple[dict[str, Any], np.ndarray]] = []
         if restart.any():
             # NEXT_STEP: envs done last step ignore this action and start anew.
-            obs = self._restart(restart, obs, info)
+            obs = self._restart(restart, obs)
+            if with_info:
+                parts.append((self._reset_info(restart), restart))
             reward = np.where(restart, 0.0, reward)
             terminated = terminated & ~restart
             truncated = truncated & ~restart
         done = terminated | truncated
         final: tuple[Any, Any] = (None, None)
+        extra: dict[str, Any] = {}
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
             final = (final_obs, np.where(done, res.code, 0))
-            if info is not None:
-                final_info = {k: dict(v) if isinstance(v, dict) else v for k, v in info.items()}
-                mask_all(final_info, done)
-                info["final_obs"], info["_final_obs"] = final_obs, done.copy()
-                info["final_info"], info["_final_info"] = final_info, done.copy()
-            obs = self._restart(done, obs.copy(), info)
+            if with_info:
+                extra = {"final_obs": final_obs, "_final_obs": done.copy(),
+                         "final_info": merge_rows([(stepped, done)], self.num_envs),
+                         "_final_info": done.copy()}
+            obs = self._restart(done, obs.copy())
+            if with_info:
+                parts.append((self._reset_info(done), done))
+            live = ~restart & ~done
         else:
             self._needs_reset = done
-        if info is None:
+            live = ~restart
+        if not with_info:
             return obs, reward, terminated, truncated, final
-        mask_all(info, np.ones(self.num_envs, dtype=bool))
+        info = merge_rows([(stepped, live), *parts], self.num_envs)
+        info.update(extra)
         return obs, reward, terminated, truncated, info
 
-    def _restart(self, mask: np.ndarray, obs: np.ndarray,
-                 info: dict[str, Any] | None) -> np.ndarray:
-        """Reset the envs in ``mask`` and overwrite their rows of ``obs`` and ``info``."""
+    def _restart(self, mask: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """Reset the envs in ``mask`` and overwrite their rows of ``obs``."""
         new_obs = self.sim.reset(self._rngs, mask)
         obs[mask] = new_obs[mask]
         self._steps[mask] = 0
         self._needs_reset[mask] = False
-        if info is None:
-            return obs
-        fresh = state_info(self.sim, euler_of(self.sim.state))
-        for k, v in fresh.items():
-            info[k] = info[k].copy()
-            info[k][mask] = v[mask]
-        for k in STEP_ONLY_KEYS:
-            info["_" + k] = ~mask
-        info["scenario_params"] = masked_record(self.sim, mask)
-        info["_scenario_params"] = mask.copy()
         return obs
+
+    def _reset_info(self, mask: np.ndarray) -> dict[str, Any]:
+        """Batched info of a reset (state and ``scenario_params``) for the envs in ``mask``."""
+        info: dict[str, Any] = state_info(self.sim, euler_of(self.sim.state))
+        info["scenario_params"] = masked_record(self.sim, mask)
+        return info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

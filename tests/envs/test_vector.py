@@ -160,7 +160,9 @@ def test_same_step_autoreset_reports_the_final_observation():
                                    + sum(info["final_info"]["reward_terms"][t][2]
                                          for t in ("position", "precision", "alive", "tilt",
                                                    "rate", "action_change")))
-    assert info["reward_terms"]["_position"].all()  # main info: every env has step terms
+    # main info, as SyncVectorEnv builds it: the reset env's row is its reset info
+    assert info["reward_terms"]["_position"].tolist() == [True, True, False]
+    assert info["_scenario_params"].tolist() == [False, False, True]
     assert info["final_info"]["reward_terms"]["_position"].tolist() == [False, False, True]
     obs2, rew2, *_ = envs.step(action)
     assert rew2[2] != 0.0  # no wasted step in SAME_STEP mode
