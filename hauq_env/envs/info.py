@@ -89,12 +89,17 @@ def merge_rows(parts: list[tuple[dict[str, Any], np.ndarray]], n: int) -> dict[s
         parts: ``(batched info, (n,) bool mask)`` pairs; ``_key`` entries are ignored.
         n: number of envs.
     """
+    parts = [(values, mask) for values, mask in parts if mask.any()]
+    if len(parts) == 1 and parts[0][1].all():  # every env from one part: no copies needed
+        values = parts[0][0]
+        whole = {k: merge_rows([(v, parts[0][1])], n) if isinstance(v, dict) else v
+                 for k, v in values.items() if not k.startswith("_")}
+        whole.update({"_" + k: np.ones(n, dtype=bool) for k in list(whole)})
+        return whole
     out: dict[str, Any] = {}
     masks: dict[str, np.ndarray] = {}
     nested: dict[str, list[tuple[dict[str, Any], np.ndarray]]] = {}
     for values, mask in parts:
-        if not mask.any():
-            continue
         for key, value in values.items():
             if key.startswith("_"):
                 continue
