@@ -16,7 +16,7 @@ from hauq_env.envs.simulation import StepResult, TakeoffSimulation
 from hauq_env.sim.rotations import euler_from_quat
 from hauq_env.sim.state import POS, QUAT, RATE, VEL
 
-__all__ = ["euler_of", "state_info", "step_info", "masked_record", "merge_rows"]
+__all__ = ["euler_of", "state_info", "step_info", "record_info", "merge_rows"]
 
 def euler_of(state: np.ndarray) -> np.ndarray:
     """``(n, 3)`` roll, pitch, yaw [rad] of ``(n, state_dim)`` states."""
@@ -72,11 +72,9 @@ def _pick(values: np.ndarray, i: int | None, copy: bool = False) -> Any:
     return float(values[i]) if values.ndim == 1 else values[i]
 
 
-def masked_record(sim: TakeoffSimulation, mask: np.ndarray) -> dict[str, np.ndarray]:
-    rec = {k: np.where(mask, v, 0.0) for k, v in sim.record.items()}
-    for k in list(rec):
-        rec["_" + k] = mask.copy()
-    return rec
+def record_info(sim: TakeoffSimulation) -> dict[str, np.ndarray]:
+    """A copy of every env's episode record, batched (``merge_rows`` masks the rows)."""
+    return {k: v.copy() for k, v in sim.record.items()}
 
 
 def merge_rows(parts: list[tuple[dict[str, Any], np.ndarray]], n: int) -> dict[str, Any]:

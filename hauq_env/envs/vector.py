@@ -12,7 +12,7 @@ from gymnasium.utils.seeding import np_random
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from hauq_env.envs.info import euler_of, masked_record, merge_rows, state_info, step_info
+from hauq_env.envs.info import euler_of, merge_rows, record_info, state_info, step_info
 from hauq_env.envs.rendering import render_env
 from hauq_env.envs.simulation import check_action, make_simulation
 from hauq_env.envs.spaces import env_spaces
@@ -138,7 +138,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._steps[:] = 0
         self._needs_reset[:] = False
         all_envs = np.ones(self.num_envs, dtype=bool)
-        return obs, merge_rows([(self._reset_info(all_envs), all_envs)], self.num_envs)
+        return obs, merge_rows([(self._reset_info(), all_envs)], self.num_envs)
 
     def step(
         self, actions: np.ndarray
@@ -169,7 +169,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
             # NEXT_STEP: envs done last step ignore this action and start anew.
             obs = self._restart(restart, obs)
             if with_info:
-                parts.append((self._reset_info(restart), restart))
+                parts.append((self._reset_info(), restart))
             reward = np.where(restart, 0.0, reward)
             terminated = terminated & ~restart
             truncated = truncated & ~restart
@@ -187,7 +187,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
                          "_final_info": done.copy()}
             obs = self._restart(done, obs.copy())
             if with_info:
-                parts.append((self._reset_info(done), done))
+                parts.append((self._reset_info(), done))
             live = ~restart & ~done
         else:
             self._needs_reset = done
@@ -206,10 +206,11 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._needs_reset[mask] = False
         return obs
 
-    def _reset_info(self, mask: np.ndarray) -> dict[str, Any]:
-        """Batched info of a reset (state and ``scenario_params``) for the envs in ``mask``."""
+    def _reset_info(self) -> dict[str, Any]:
+        """Batched info of a reset: state and ``scenario_params`` (rows chosen by
+        :func:`merge_rows`)."""
         info: dict[str, Any] = state_info(self.sim, euler_of(self.sim.state))
-        info["scenario_params"] = masked_record(self.sim, mask)
+        info["scenario_params"] = record_info(self.sim)
         return info
 
     def render(self) -> np.ndarray | None:

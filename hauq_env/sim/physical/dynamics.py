@@ -135,7 +135,6 @@ _TIMM = PARAMS.offset("max_immersion_time")
 _S_MA, _S_AUG, _S_WAVE, _S_MP, _S_NU, _S_AV, _S_CS, _S_W = (SCRATCH.offset(k) for k in (
     "added_mass", "augmented", "wave", "mass_properties", "nu_dot", "added_momentum",
     "phases", "wrench"))
-_SCRATCH_DIM = SCRATCH_DIM
 
 #: Termination code of a rotor that stayed under the surface too long.
 ROTOR_IMMERSED_CODE = ROTOR_IMMERSED
@@ -342,7 +341,7 @@ def _derivative_into(
 
 
 # The one RK4 code (hauq_env.sim.integrator) compiled against this derivative.
-_KERNELS = compile_integrators(_derivative_into, _SCRATCH_DIM, __file__, prefix="physical_")
+_KERNELS = compile_integrators(_derivative_into, SCRATCH_DIM, __file__, prefix="physical_")
 integrate = _KERNELS.integrate
 integrate_parallel = _KERNELS.integrate_parallel
 #: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
@@ -365,7 +364,7 @@ def lumped_disturbance(t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: 
     dx = np.empty(x.shape[1])
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.empty(_SCRATCH_DIM)
+    sc = np.empty(SCRATCH_DIM)
     for i in range(n):
         th = theta[i]
         _derivative_into(t[i], x[i], forces[i], th, noise[i], r, wr, sc, dx)
@@ -407,7 +406,7 @@ def mass_matrix(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
     dx = np.empty(x.shape[1])
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.empty(_SCRATCH_DIM)
+    sc = np.empty(SCRATCH_DIM)
     f = np.zeros(4)
     nz = np.zeros(NOISE_DIM)
     for i in range(n):
@@ -441,7 +440,7 @@ def hydrostatics(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
     out = np.empty((n, 6))
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.empty(_SCRATCH_DIM)
+    sc = np.empty(SCRATCH_DIM)
     dx = np.empty(x.shape[1])
     for i in range(n):
         xs = x[i].copy()
