@@ -3,7 +3,10 @@
 
 Zoo keys (``n_envs``, ``n_timesteps``, ``normalize``, ``policy``) are taken out;
 everything else is passed to the stable-baselines3 algorithm. ``policy_kwargs``
-is plain YAML; its ``activation_fn`` is a name looked up in :data:`ACTIVATIONS`.
+and ``normalize`` may be written as the zoo writes them, a string such as
+``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"``, which is parsed by
+:mod:`agents.zoo_syntax` (literals and ``torch.nn`` activations only, never
+``eval``), or as a plain YAML mapping.
 """
 
 from __future__ import annotations
@@ -13,19 +16,19 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from torch import nn
 
 from agents.algorithms import ALGORITHM_NAMES
+from agents.zoo_syntax import activation_class, parse_kwargs
 
-__all__ = ["ALGOS", "ACTIVATIONS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
+__all__ = ["ALGOS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
            "split_hyperparams", "check_hyperparams", "HYPERPARAM_RANGES"]
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 #: The algorithms with a hyperparameter file (:data:`agents.algorithms.ALGORITHM_NAMES`).
 ALGOS = ALGORITHM_NAMES
-ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
-                                            "leaky_relu": nn.LeakyReLU}
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy")
+#: Hyperparameters that may be a zoo keyword-argument string.
+KWARGS_STRINGS = ("policy_kwargs", "normalize")
 
 
 def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[str, Any]:
@@ -73,6 +76,8 @@ def apply_overrides(params: dict[str, Any], overrides: list[str]) -> dict[str, A
         node = out
         parts = key.strip().split(".")
         for part in parts[:-1]:
+            if isinstance(node.get(part), str) and part in KWARGS_STRINGS:
+                node[part] = parse_kwargs(node[part], part)  # zoo string -> mapping
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
                 raise ValueError(f"--set {item!r}: {part!r} is not a mapping")
@@ -84,19 +89,22 @@ def split_hyperparams(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str,
     """(zoo settings, algorithm kwargs with ``policy_kwargs`` resolved to objects).
 
     Raises:
-        ValueError: for a missing zoo key or an unknown activation name.
+        ValueError: for a missing zoo key, a zoo string outside the accepted forms, or
+            an unknown activation name.
     """
     missing = [k for k in ZOO_KEYS if k not in params]
     if missing:
         raise ValueError(f"hyperparameters miss {', '.join(missing)}")
+    params = {k: parse_kwargs(v, k) if k in KWARGS_STRINGS and isinstance(v, str) else v
+              for k, v in params.items()}
     zoo = {k: params[k] for k in ZOO_KEYS}
     kwargs = {k: v for k, v in params.items() if k not in ZOO_KEYS}
-    pk = dict(kwargs.get("policy_kwargs") or {})
+    pk = kwargs.get("policy_kwargs") or {}
+    if not isinstance(pk, dict):
+        raise ValueError(f"policy_kwargs={pk!r} must be a mapping or a zoo dict(...) string")
+    pk = dict(pk)
     if "activation_fn" in pk:
-        name = pk["activation_fn"]
-        if name not in ACTIVATIONS:
-            raise ValueError(f"activation_fn={name!r} is unknown; valid: {', '.join(ACTIVATIONS)}")
-        pk["activation_fn"] = ACTIVATIONS[name]
+        pk["activation_fn"] = activation_class(pk["activation_fn"])
     if pk:
         kwargs["policy_kwargs"] = pk
     norm = zoo["normalize"]

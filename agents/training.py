@@ -201,7 +201,10 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         if run_dir.exists() and args.force:
             shutil.rmtree(run_dir)  # --force starts from an empty folder
         run_dir.mkdir(parents=True, exist_ok=True)
-        venv = make_vec_env(n_envs, args.scenario, args.seed, zoo["normalize"] or None)
+        norm = dict(zoo["normalize"])
+        if norm and "gamma" in kwargs:  # as the zoo does: returns discounted like the agent
+            norm["gamma"] = kwargs["gamma"]
+        venv = make_vec_env(n_envs, args.scenario, args.seed, norm or None)
         model = algo_cls(zoo["policy"], venv, seed=args.seed, device=args.device,
                          tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
         remaining = total

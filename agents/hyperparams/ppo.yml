@@ -1,6 +1,7 @@
 # PPO hyperparameters, rl-baselines3-zoo format: keyed by env id; zoo keys (n_envs,
-# n_timesteps, normalize, policy) mixed with stable-baselines3 PPO arguments.
-# Loaded with yaml.safe_load; activation_fn is a name from agents.config.ACTIVATIONS.
+# n_timesteps, normalize, policy) mixed with stable-baselines3 PPO arguments. The zoo
+# trains from this file unchanged (python -m rl_zoo3.train --conf-file ...); train.py
+# reads policy_kwargs with a restricted parser (literals and nn.<activation>, no eval).
 HAUQTakeoff-v0:
   n_envs: 32
   n_timesteps: 3000000
@@ -9,12 +10,8 @@ HAUQTakeoff-v0:
     norm_reward: true
     clip_obs: 10.0
   policy: MlpPolicy
-  policy_kwargs:
-    net_arch:
-      pi: [64, 64]
-      vf: [64, 64]
-    activation_fn: tanh
-    log_std_init: -0.5
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh,
+    log_std_init=-0.5)"
   n_steps: 256
   batch_size: 2048
   n_epochs: 10

@@ -7,9 +7,7 @@ HAUQTakeoff-v0:
     norm_reward: false
     clip_obs: 10.0
   policy: MlpPolicy
-  policy_kwargs:
-    net_arch: [64, 64]
-    activation_fn: relu
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.ReLU)"
   learning_rate: 5.0e-4
   buffer_size: 300000
   learning_starts: 5000
