@@ -21,7 +21,6 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from hauq_env import MAX_EPISODE_STEPS
 from hauq_env.envs.vector import HAUQTakeoffVectorEnv
-from hauq_env.sim.termination import TERMINATION_REASONS
 
 __all__ = ["HAUQVecEnv"]
 
@@ -64,7 +63,7 @@ class HAUQVecEnv(VecEnv):
             infos[i]["terminal_observation"] = final_obs[i]
             infos[i]["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
             if codes[i]:
-                infos[i]["termination"] = TERMINATION_REASONS[codes[i]]
+                infos[i]["termination"] = int(codes[i])  # a code of TERMINATION_REASONS
         return obs, rew.astype(np.float32), dones, infos
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:

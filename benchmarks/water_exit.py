@@ -27,6 +27,7 @@ from hauq_env.fileio import atomic_save
 from hauq_env.scenarios.physical import PHYSICAL_SCENARIOS
 from hauq_env.sim import physical
 from hauq_env.sim.physical import waves
+from hauq_env.sim.termination import TERMINATION_REASONS
 
 
 def record(policy_name: str, scenario: str, seed: int, seconds: float) -> dict[str, np.ndarray]:
@@ -63,7 +64,7 @@ def record(policy_name: str, scenario: str, seed: int, seconds: float) -> dict[s
         if term or trunc:
             break
     out = {k: np.asarray(v) for k, v in log.items()}
-    out["termination"] = np.array(info["termination"] or "none")
+    out["termination"] = np.array(TERMINATION_REASONS[info["termination"]])
     return out
 
 

@@ -17,6 +17,7 @@ from gymnasium.envs.registration import register, registry
 from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
 from hauq_env.scenarios import SCENARIOS, PhysicalScenarioConfig, ScenarioConfig, make_scenario
 from hauq_env.sim.physical.params import HullParams
+from hauq_env.sim.termination import TERMINATION_REASONS
 
 __all__ = [
     "ENV_ID",
@@ -30,6 +31,7 @@ __all__ = [
     "HullParams",
     "SCENARIOS",
     "make_scenario",
+    "TERMINATION_REASONS",
 ]
 
 __version__ = "0.1.0"

@@ -128,7 +128,8 @@ def test_unknown_scenario_lists_valid_names():
 
 
 def test_unknown_override_lists_valid_names():
-    with pytest.raises(TypeError, match=r"unknown scenario parameter 'drain_rate'; valid names: "
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'drain_rate' \(not a "
+                                         r"scenario parameter\); valid names: "
                                          r"water_mass0, drain_base"):
         gym.make("HAUQTakeoff-v0", drain_rate=0.1)
 

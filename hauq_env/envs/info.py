@@ -47,21 +47,18 @@ def state_info(sim: TakeoffSimulation, euler: np.ndarray,
 
 def step_info(sim: TakeoffSimulation, res: StepResult, i: int | None = None) -> dict[str, Any]:
     """Info of a step: :func:`state_info` plus rotor forces [N], the true lumped
-    disturbance, the reward terms and the termination reason (``i`` as there)."""
+    disturbance, the reward terms and the termination code (``i`` as there; names in
+    ``TERMINATION_REASONS``)."""
     info = state_info(sim, res.euler, i)
     info["rotor_forces"] = _pick(sim.rotor_forces(res.forces), i)
     info["disturbance"] = _pick(res.disturbance, i)
     if i is None:
         info["reward_terms"] = {k: res.terms[:, j] for j, k in enumerate(task.REWARD_TERMS)}
-        info["termination"] = _REASONS[res.code]
+        info["termination"] = res.code.astype(np.int64)
     else:
         info["reward_terms"] = dict(zip(task.REWARD_TERMS, res.terms[i].tolist(), strict=True))
-        info["termination"] = task.TERMINATION_REASONS[res.code[i]]
+        info["termination"] = int(res.code[i])
     return info
-
-
-#: The termination reasons as an object array, for the batched ``info["termination"]``.
-_REASONS = np.array(task.TERMINATION_REASONS, dtype=object)
 
 
 def _pick(values: np.ndarray, i: int | None, copy: bool = False) -> Any:

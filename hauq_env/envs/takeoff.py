@@ -93,8 +93,9 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
       (20 m/s) or body rate above ``max_body_rate`` (30 rad/s) (``"overspeed"``),
       or a non-finite state (``"non_finite"``; the last finite state is
       reported); in the physical mode also a rotor under the water for more than
-      0.1 s (``"rotor_immersed"``). The reason is in ``info["termination"]``
-      (``None`` otherwise).
+      0.1 s (``"rotor_immersed"``). ``info["termination"]`` is the reason's code,
+      an int (0, ``"none"``, otherwise): its name is
+      ``hauq_env.TERMINATION_REASONS[code]``.
     - Truncation: 500 steps (5 s at the default 100 Hz), through the registered
       ``max_episode_steps``.
 

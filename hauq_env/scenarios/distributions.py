@@ -190,7 +190,7 @@ class DistributionConfig:
         uniformly; a distribution object is used as given.
 
         Raises:
-            ValueError: for an unknown field name, listing the valid ones.
+            TypeError: for an unknown field name, listing the valid ones.
         """
         names = self.field_names()
         changes: dict[str, Any] = {}
@@ -200,8 +200,10 @@ class DistributionConfig:
                 continue
             if key not in names:
                 valid = ", ".join([*names, *self.FIXED_FIELDS])
-                # TypeError, as Python does for an unknown keyword (clients rely on it)
-                raise TypeError(f"unknown scenario parameter {key!r}; valid names: {valid}")
+                # TypeError in Python's own words for an unknown keyword: clients such
+                # as TorchRL's GymEnv recognise "unexpected keyword argument 'name'"
+                raise TypeError(f"unexpected keyword argument {key!r} (not a scenario "
+                                f"parameter); valid names: {valid}")
             changes[key] = _coerce(key, value, getattr(self, key), key in self.VECTOR_FIELDS)
         return dataclasses.replace(self, **changes)
 

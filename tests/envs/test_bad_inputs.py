@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 import hauq_env
 from hauq_env import VehicleParams
+from hauq_env.sim.termination import code_of
 
 
 @pytest.mark.parametrize(("kwargs", "error", "pattern"), [
@@ -24,8 +25,9 @@ from hauq_env import VehicleParams
     ({"drain_base": (0.1, "x")}, TypeError, r"drain_base='x'"),
     ({"target": (0.0, 0.0, "1")}, TypeError, r"target='1'"),
     ({"target": ((0, 0, 1), (0, 0, 0.5))}, ValueError, r"target=.*low <= high"),
-    ({"drain_rate": 0.1}, TypeError, r"unknown scenario parameter 'drain_rate'; valid names"),
-    ({"frameskip": 1}, TypeError, r"unknown scenario parameter 'frameskip'"),
+    ({"drain_rate": 0.1}, TypeError,
+     r"unexpected keyword argument 'drain_rate' \(not a scenario parameter\); valid names"),
+    ({"frameskip": 1}, TypeError, r"unexpected keyword argument 'frameskip'"),
     ({"vehicle": {"mass": 7.0}}, TypeError, r"vehicle: unknown VehicleParams field\(s\) 'mass'; "
                                             r"valid: dry_mass"),
     ({"reward": {"alive": 1, "bonus": 2}}, TypeError, r"reward: unknown RewardParams field"),
@@ -94,7 +96,7 @@ def test_a_non_finite_step_reports_finite_info():
     env.reset(seed=0)
     env.unwrapped.sim.state[0, 10:13] = 1e200  # body rates that overflow within the step
     obs, reward, terminated, _, info = env.step(np.zeros(4, np.float32))
-    assert terminated and info["termination"] == "non_finite"
+    assert terminated and info["termination"] == code_of("non_finite")
     for key in ("position", "velocity", "attitude", "body_rates", "rotor_forces",
                 "disturbance"):
         assert np.isfinite(info[key]).all(), key

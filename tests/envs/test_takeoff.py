@@ -14,6 +14,7 @@ import hauq_env
 from hauq_env.params import RewardParams
 from hauq_env.scenarios import make_scenario, overrides_from_record
 from hauq_env.sim.paper import PARAM_SLICES
+from hauq_env.sim.termination import TERMINATION_REASONS, code_of
 from tests.conftest import SCENARIO_NAMES
 
 STATE_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "water_mass")
@@ -150,7 +151,7 @@ def test_info_carries_the_true_state_and_reward_terms():
         assert info["disturbance"].shape == (6,)
         assert r == pytest.approx(sum(info["reward_terms"].values()))
         assert low <= r <= high
-        assert info["termination"] is None
+        assert info["termination"] == 0  # "none"
         assert not term and not trunc
         rot = obs[6:15].reshape(3, 3)
         np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-5)
@@ -198,7 +199,7 @@ def test_crash_terminates_with_a_reason(action, overrides, reason):
         if term or trunc:
             break
     assert term and not trunc
-    assert info["termination"] == reason
+    assert TERMINATION_REASONS[info["termination"]] == reason
     assert info["reward_terms"]["crash"] == -RewardParams().crash
     assert np.all(np.isfinite(obs))
 
@@ -214,7 +215,7 @@ def test_non_finite_state_terminates_and_reports_the_last_finite_state():
     sim.theta[0, PARAM_SLICES["water_mass0"]] = 0.0
     before = sim.state.copy()
     obs, r, term, trunc, info = env.step(np.zeros(4, dtype=np.float32))
-    assert term and not trunc and info["termination"] == "non_finite"
+    assert term and not trunc and info["termination"] == code_of("non_finite")
     assert np.all(np.isfinite(obs)) and np.isfinite(r)
     np.testing.assert_array_equal(sim.state, before)
 

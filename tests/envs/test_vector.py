@@ -10,6 +10,7 @@ from gymnasium.vector import AutoresetMode
 from hauq_env.envs.simulation import PARALLEL_MIN_ENVS
 from hauq_env.envs.vector import HAUQTakeoffVectorEnv
 from hauq_env.scenarios import overrides_from_record
+from hauq_env.sim.termination import code_of
 
 QUIET = {"force_noise_std": 0.0, "rate_noise_std": 0.0}
 
@@ -133,7 +134,7 @@ def test_next_step_autoreset():
     action[1] = -1.0  # env 1 falls and crashes; the others hover-ish
     k, obs, rew, term, trunc, info = _until_done(envs, action)
     assert term.tolist() == [False, True, False]
-    assert info["termination"][1] == "too_deep"
+    assert info["termination"][1] == code_of("too_deep")
     # The next step resets env 1: its reward is 0, flags False, obs is a start obs.
     obs, rew, term, trunc, info = envs.step(action)
     assert rew[1] == 0.0 and not term[1] and not trunc[1]
@@ -155,7 +156,7 @@ def test_same_step_autoreset_reports_the_final_observation():
     final = info["final_obs"][2]
     assert final[2] < -1.0  # it had sunk below z_min (relative to the target)
     np.testing.assert_allclose(obs[2, :3], [0.0, 0.0, -1.0], atol=1e-6)  # already reset
-    assert info["final_info"]["termination"][2] == "too_deep"
+    assert info["final_info"]["termination"][2] == code_of("too_deep")
     assert rew[2] == pytest.approx(info["final_info"]["reward_terms"]["crash"][2]
                                    + sum(info["final_info"]["reward_terms"][t][2]
                                          for t in ("position", "precision", "alive", "tilt",

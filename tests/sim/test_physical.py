@@ -19,6 +19,7 @@ from hauq_env.sim.physical import hull, waves
 from hauq_env.sim.physical.gusts import W20, dryden_parameters
 from hauq_env.sim.physical.params import HullParams
 from hauq_env.sim.rotations import quat_from_euler
+from hauq_env.sim.termination import code_of
 
 SL = physical.PARAM_SLICES
 HULL = HullParams()
@@ -334,7 +335,7 @@ def test_rotor_under_water_loses_thrust_and_ends_the_episode():
         steps += 1
         if term or trunc:
             break
-    assert term and info["termination"] == "rotor_immersed"
+    assert term and info["termination"] == code_of("rotor_immersed")
     assert steps == 11  # immersed for more than 0.1 s
     assert info["position"][2] < -0.9  # with no thrust it did not climb
 
