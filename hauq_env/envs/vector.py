@@ -49,9 +49,12 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         scenario: As for :class:`HAUQTakeoffEnv`.
         max_episode_steps: Truncation length (steps).
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default: the
-            step after a done returns the reset observation) or
+            step after a done returns the reset observation),
             ``AutoresetMode.SAME_STEP`` (reset at once; the final observation
-            and info are in ``info["final_obs"]`` and ``info["final_info"]``).
+            and info are in ``info["final_obs"]`` and ``info["final_info"]``) or
+            ``AutoresetMode.DISABLED`` (the caller resets finished envs with
+            ``reset(options={"reset_mask": mask})``; stepping one before raises
+            ``ResetNeeded``; TorchRL's preferred mode).
         render_mode: ``"rgb_array"`` renders env 0.
         **kwargs: As for :class:`HAUQTakeoffEnv`.
     """
@@ -74,7 +77,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
     ) -> None:
         _check_count("num_envs", num_envs)
         _check_count("max_episode_steps", max_episode_steps)
-        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED)
         try:
             mode = AutoresetMode(autoreset_mode)
         except ValueError:
@@ -103,6 +106,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._steps = np.zeros(self.num_envs, dtype=np.int64)
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self._rngs: list[np.random.Generator] | None = None
+        self._obs: np.ndarray | None = None  # the last observation of every env
 
     def reset(
         self,
@@ -110,7 +114,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         seed: int | Sequence[int | None] | None = None,
         options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset every env.
+        """Reset every env, or those of ``options["reset_mask"]``.
 
         Args:
             seed: an int seeds env ``i`` with ``seed + i`` (as gymnasium's
@@ -118,8 +122,18 @@ class HAUQTakeoffVectorEnv(VectorEnv):
                 ``gym.make(...).reset(seed=seed + i)``); a list gives one seed (or
                 ``None``) per env; ``None`` keeps the envs' generators going (they are
                 created unseeded on the first reset).
-            options: unused.
+            options: ``{"reset_mask": mask}`` (bool array, shape ``(num_envs,)``, at
+                least one true) resets only those envs, as Gymnasium's vector envs do:
+                the other envs keep their episode, observation and generator, and the
+                info has rows for the reset envs only. Other options are ignored.
+
+        Raises:
+            TypeError, ValueError: a ``reset_mask`` of the wrong type, shape or dtype,
+                or with no true entry (Gymnasium's checks and messages).
         """
+        mask = self._reset_mask(options)
+        if mask is not None:
+            return self._reset_some(seed, mask)
         if seed is None or isinstance(seed, (int, np.integer)):
             super().reset(seed=None if seed is None else int(seed))
             seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
@@ -137,8 +151,47 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         obs = self.sim.reset(self._rngs)
         self._steps[:] = 0
         self._needs_reset[:] = False
+        self._obs = obs.copy()
         all_envs = np.ones(self.num_envs, dtype=bool)
         return obs, merge_rows([(self._reset_info(), all_envs)], self.num_envs)
+
+    def _reset_mask(self, options: dict[str, Any] | None) -> np.ndarray | None:
+        if not options or "reset_mask" not in options:
+            return None
+        mask = options["reset_mask"]
+        if not isinstance(mask, np.ndarray):
+            raise TypeError(f"`options['reset_mask']` must be a numpy array, got {type(mask)}")
+        if mask.shape != (self.num_envs,):
+            raise ValueError(f"`options['reset_mask']` must have shape `({self.num_envs},)`, "
+                             f"got {mask.shape}")
+        if mask.dtype != np.bool_:
+            raise TypeError(f"`options['reset_mask']` must have `dtype=np.bool_`, got "
+                            f"{mask.dtype}")
+        if not mask.any():
+            raise ValueError("`options['reset_mask']` must contain a boolean array with at "
+                             f"least one True value, got reset_mask={mask}")
+        return mask.copy()
+
+    def _reset_some(self, seed: int | Sequence[int | None] | None,
+                    mask: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the envs in ``mask`` (seeds as in :meth:`reset`, used for those only)."""
+        if self._rngs is None or self._obs is None:
+            raise gym.error.ResetNeeded("call reset() without a reset_mask first")
+        if seed is None or isinstance(seed, (int, np.integer)):
+            if seed is not None:
+                super().reset(seed=int(seed))
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed has {len(seeds)} entries; expected num_envs="
+                                 f"{self.num_envs}")
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None:
+                self._rngs[i] = np_random(seeds[i])[0]
+        obs = self._restart(mask, self._obs.copy())
+        self._obs = obs.copy()
+        return obs, merge_rows([(self._reset_info(), mask)], self.num_envs)
 
     def step(
         self, actions: np.ndarray
@@ -157,6 +210,10 @@ class HAUQTakeoffVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before step()")
         a = check_action(actions, self.num_envs)
         restart = self._needs_reset.copy()
+        if self.autoreset_mode == AutoresetMode.DISABLED and restart.any():
+            raise gym.error.ResetNeeded(
+                f"envs {np.flatnonzero(restart).tolist()} have ended; with autoreset_mode="
+                "DISABLED reset them first: reset(options={'reset_mask': mask})")
         res = self.sim.step(a, self._rngs, active=~restart, disturbance=with_info)
         self._steps += 1
         terminated = res.terminated
@@ -192,6 +249,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         else:
             self._needs_reset = done
             live = ~restart
+        self._obs = obs.copy()
         if not with_info:
             return obs, reward, terminated, truncated, final
         info = merge_rows([(stepped, live), *parts], self.num_envs)
