@@ -1,0 +1,130 @@
+"""Export a model folder in rl-baselines3-zoo's layout, so that the zoo's ``enjoy``,
+``record_video`` and ``--trained-agent`` load it with its normalisation.
+
+    python -m agents.zoo_export models/ppo --out zoo-models
+    python -m rl_zoo3.enjoy --algo ppo --env HAUQTakeoff-v0 --gym-packages hauq_env \\
+        -f zoo-models --exp-id 1 --load-best --no-render
+
+writes the folder the zoo's ``train`` would have written::
+
+    <out>/<algo>/HAUQTakeoff-v0_<id>/
+        HAUQTakeoff-v0.zip         the model (the zoo's "final" model)
+        best_model.zip             the same model (``--load-best``)
+        HAUQTakeoff-v0/
+            vecnormalize.pkl       the statistics as a pickled SB3 VecNormalize
+            config.yml             the hyperparameters (``normalize`` among them)
+            args.yml               env_kwargs: the scenario the model was trained on
+
+``<id>`` is the next free experiment id (``--exp-id`` picks one; an existing one is
+replaced only with ``--force``). The folder is built under a temporary name and renamed
+into place. ``vecnormalize.pkl`` is a pickle, the zoo's format: the project's own model
+folders keep the statistics as plain arrays and are the form to share.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from agents.bundle import Normalization
+from agents.policy import resolve_model
+from hauq_env import ENV_ID
+from hauq_env.fileio import staged_folder
+
+__all__ = ["export_zoo", "next_exp_id", "main"]
+
+
+def next_exp_id(algo_dir: Path, env_id: str = ENV_ID) -> int:
+    """One more than the largest ``<env_id>_<n>`` in ``algo_dir`` (as the zoo counts)."""
+    ids = [int(m.group(1)) for p in Path(algo_dir).glob(f"{env_id}_*")
+           if (m := re.fullmatch(re.escape(env_id) + r"_(\d+)", p.name)) and p.is_dir()]
+    return max(ids, default=0) + 1
+
+
+def _vecnormalize_pickle(stats: Normalization, scenario: str, path: Path) -> None:
+    from agents.vec_env import HAUQVecEnv
+
+    venv = HAUQVecEnv(1, scenario=scenario)
+    try:
+        stats.to_vecnormalize(venv).save(str(path))  # pickles without the venv
+    finally:
+        venv.close()
+
+
+def export_zoo(source: Path | str, out: Path | str, *, exp_id: int | None = None,
+               which: str = "best", force: bool = False) -> Path:
+    """Write ``source`` (a model folder or a ``train.py`` run folder) in the zoo's layout.
+
+    Returns:
+        The experiment folder, ``<out>/<algo>/HAUQTakeoff-v0_<id>``.
+
+    Raises:
+        ValueError: ``source`` holds no complete model folder, ``exp_id`` < 1, or the
+            experiment folder exists and ``force`` is false.
+    """
+    files = resolve_model(source, which)
+    if not files.manifest:
+        raise ValueError(f"{source} is a bare model: export its model folder, which holds "
+                         "the normalisation statistics")
+    algo, scenario = files.algo, files.scenario or "randomized"
+    algo_dir = Path(out) / algo
+    if exp_id is None:
+        exp_id = next_exp_id(algo_dir)
+    elif exp_id < 1:
+        raise ValueError(f"--exp-id {exp_id} must be >= 1 (the zoo numbers runs from 1)")
+    final = algo_dir / f"{ENV_ID}_{exp_id}"
+    if final.exists() and not force:
+        raise ValueError(f"{final} exists; pass --force to replace it (or another --exp-id)")
+    hyper: dict[str, Any] = dict(files.manifest.get("hyperparams") or {})
+    hyper["normalize"] = hyper.get("normalize", False) if files.stats else False
+    with staged_folder(final, replace=force) as stage:
+        shutil.copyfile(files.model, stage / f"{ENV_ID}.zip")
+        shutil.copyfile(files.model, stage / "best_model.zip")
+        params = stage / ENV_ID
+        params.mkdir()
+        if files.stats is not None:
+            _vecnormalize_pickle(Normalization.load(files.stats), scenario,
+                                 params / "vecnormalize.pkl")
+        (params / "config.yml").write_text(yaml.safe_dump(hyper, sort_keys=True))
+        (params / "args.yml").write_text(yaml.safe_dump(
+            {"algo": algo, "env": ENV_ID, "env_kwargs": {"scenario": scenario},
+             "exported_from": str(source), "timesteps": files.manifest.get("timesteps")},
+            sort_keys=True))
+    return final
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m agents.zoo_export",
+                                description=__doc__.splitlines()[0])
+    p.add_argument("model", help="a model folder (models/ppo) or a train.py run folder")
+    p.add_argument("--out", required=True, help="the zoo log folder (the zoo's -f)")
+    p.add_argument("--exp-id", type=int, default=None,
+                   help="experiment id (default: the next free one)")
+    p.add_argument("--which", choices=("best", "final"), default="best",
+                   help="for a run folder: its best (default) or final model")
+    p.add_argument("--force", action="store_true", help="replace an existing experiment")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        folder = export_zoo(args.model, args.out, exp_id=args.exp_id, which=args.which,
+                            force=args.force)
+    except ValueError as exc:
+        parser.error(str(exc))
+    algo, exp = folder.parent.name, folder.name.rsplit("_", 1)[1]
+    print(f"wrote {folder}/\nfly it: python -m rl_zoo3.enjoy --algo {algo} --env {ENV_ID} "
+          f"--gym-packages hauq_env -f {args.out} --exp-id {exp} --load-best")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
