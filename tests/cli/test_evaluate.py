@@ -55,7 +55,7 @@ def test_evaluate_defaults_to_the_paper_scenario_without_plots(tmp_path):
     assert not (tmp_path / "z" / "figures").exists()
 
 
-def test_evaluate_rejects_bad_arguments(tmp_path):
+def test_evaluate_rejects_bad_arguments(tmp_path, capsys):
     cases = [
         (["--policy", "dqn"], "--policy: unknown policy 'dqn'; registered: dob"),
         (["--policy", "dob", "--scenario", "ocean"], "invalid choice: 'ocean'"),
@@ -68,9 +68,18 @@ def test_evaluate_rejects_bad_arguments(tmp_path):
         (["--policy", "pid", "--gust", "wind-5ms"], "wind gusts are for the physical-*"),
         (["--policy", "pid", "--gust-grid"], "--gust-grid is for the physical-* scenarios"),
     ]
-    for args, msg in cases:
-        res = _run(*args, "--out", str(tmp_path / "x"))
-        assert res.returncode == 2 and msg in res.stderr, (args, res.stderr)
+    import evaluate
+
+    for args, msg in cases:  # in this process (fast); real processes below
+        with pytest.raises(SystemExit) as exit_:
+            evaluate.main([*args, "--out", str(tmp_path / "x")])
+        err = capsys.readouterr().err
+        assert exit_.value.code == 2 and msg in err, (args, err)
+        assert msg in err.strip().splitlines()[-1]  # usage, then one error line
+    assert not (tmp_path / "x").exists()
+    res = _run("--policy", "dqn", "--out", str(tmp_path / "x"))
+    assert res.returncode == 2 and "unknown policy 'dqn'" in res.stderr
+    assert "Traceback" not in res.stderr
     blocker = tmp_path / "file"
     blocker.write_text("")
     res = _run("--policy", "dob", "--out", str(blocker / "sub"))

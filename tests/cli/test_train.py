@@ -113,7 +113,7 @@ def test_resume_continues_the_timestep_count(ppo_run):
     assert resumed and min(resumed) >= before + 256
 
 
-def test_train_rejects_bad_arguments(ppo_run, tmp_path):
+def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
     cases = [
         (["--algo", "dqn"], "invalid choice: 'dqn'"),
         (["--algo", "ppo", "--total-timesteps", "0"], "--total-timesteps=0 is outside"),
@@ -137,12 +137,20 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path):
         (["--algo", "ppo", "--device", "nonsense"], "is not a torch device"),
         (["--algo", "ppo", "--resume", str(ppo_run), "--force"], "--force would delete it"),
     ]
-    for args, msg in cases:
-        res = _run("train.py", *args, "--no-progress")
-        assert res.returncode == 2 and msg in res.stderr, (args, res.stderr[-500:])
-        assert "Traceback" not in res.stderr
+    import train
+
+    for args, msg in cases:  # in this process (fast); one real process below
+        with pytest.raises(SystemExit) as exit_:
+            train.main([*args, "--no-progress"])
+        err = capsys.readouterr().err
+        assert exit_.value.code == 2 and msg in err, (args, err[-500:])
+        assert msg in err.strip().splitlines()[-1]  # usage, then one error line
     for name in ("g", "c", "n", "b"):
         assert not (tmp_path / name).exists()  # refused before any work
+    res = _run("train.py", "--algo", "ppo", "--set", "gamma=2", "--run-dir",
+               str(tmp_path / "g"), "--no-progress")
+    assert res.returncode == 2 and "gamma=2 must be a finite number" in res.stderr
+    assert "Traceback" not in res.stderr and not (tmp_path / "g").exists()
 
 
 def test_train_and_evaluate_on_the_physical_mode(tmp_path):
