@@ -14,6 +14,10 @@ row per policy and episode, with the episode's scenario parameters) and PNG figu
 ``--gust-grid`` (physical scenarios) also flies the wind-gust test grid (step-form
 1-cosine gusts, V_m x T_g x axis, on the same seeds): ``gust_grid.csv`` and
 ``figures/gust_grid.png``.
+
+``--video`` also writes ``videos/episode0.mp4`` (episode 0 of every policy, side by
+side, one frame per control step) and ``videos/episode0_gust.mp4`` (the same episode
+with the gust), drawn from the recorded trajectories that were scored.
 """
 
 from __future__ import annotations
@@ -89,6 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gust-grid", action="store_true",
                    help="also fly the wind-gust test grid (physical-* scenarios): "
                         f"{len(GUST_GRID.cells())} step-form 1-cosine gusts per episode")
+    p.add_argument("--video", action="store_true",
+                   help="also write videos/episode0.mp4 and videos/episode0_gust.mp4: "
+                        "episode 0 of every policy side by side (H.264, imageio-ffmpeg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -267,6 +274,32 @@ def _grid_table(grid: dict[str, list[dict]]) -> Table:
     return table
 
 
+def _keep_episode0(videos: dict[str, dict[str, Any]], name: str):
+    """An ``on_run`` callback keeping episode 0 of the base and gust runs of ``name``."""
+    def keep(run: str, trajectories: list) -> None:
+        if run in videos:
+            videos[run][name] = trajectories[0]
+    return keep
+
+
+def _write_videos(folder: Path, videos: dict[str, dict[str, Any]], scenario: str,
+                  console: Console) -> None:
+    """``episode0.mp4`` and ``episode0_gust.mp4``: every policy side by side."""
+    from hauq_env.evaluation.video import side_by_side, trajectory_frames, write_mp4
+
+    vehicle = make_scenario(scenario).default_vehicle()
+    for run, file in (("base", "episode0.mp4"), ("gust", "episode0_gust.mp4")):
+        episodes = videos[run]
+        if not episodes:
+            continue  # --gust none: no gust run
+        dt = next(iter(episodes.values())).dt
+        frames = {name: trajectory_frames(t, vehicle.arm_length, vehicle.max_water_mass)
+                  for name, t in episodes.items()}
+        n = write_mp4(folder / file, side_by_side(frames), fps=1.0 / dt)
+        console.print(f"video: videos/{file}, {len(frames)} policies, {n} frames at "
+                      f"{1.0 / dt:g} fps")
+
+
 def _write_grid_csv(path: Path, grid: dict[str, list[dict]]) -> None:
     cols = list(next(iter(grid.values()))[0])
     with path.open("w", newline="") as fh:
@@ -309,6 +342,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     grid: dict[str, list[dict]] = {}
     params: dict[str, list[dict]] = {}
     trajs = {}
+    videos: dict[str, dict[str, Any]] = {"base": {}, "gust": {}}  # run -> policy -> episode 0
     t0 = time.perf_counter()
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
@@ -318,8 +352,10 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
             rows[name], params[name] = [], []
             for start in range(0, args.episodes, args.batch_size):  # memory: one batch
                 n = min(args.batch_size, args.episodes - start)
+                keep = _keep_episode0(videos, name) if args.video and start == 0 else None
                 r, base = evaluate_policy(policy, args.scenario, n, args.seed + start, gust,
-                                          on_episode_end=lambda t=task: progress.advance(t))
+                                          on_episode_end=lambda t=task: progress.advance(t),
+                                          on_run=keep)
                 rows[name] += r
                 params[name] += [b.scenario_params for b in base]
                 trajs.setdefault(name, base[0])  # episode 0, for the figures
@@ -356,6 +392,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
             if grid:
                 from hauq_env.evaluation.plots import gust_grid_heatmaps
                 gust_grid_heatmaps(grid, stage / "figures" / "gust_grid.png")
+        if args.video:
+            _write_videos(stage / "videos", videos, args.scenario, console)
         files = sorted(str(p.relative_to(stage)) for p in stage.rglob("*") if p.is_file())
         seeds = list(range(args.seed, args.seed + args.episodes))
         atomic_write_json(stage / "manifest.json", manifest(

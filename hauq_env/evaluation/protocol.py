@@ -58,8 +58,13 @@ def evaluate_policy(
     gust: GustProtocol | WindGustProtocol | None = GUST_PROTOCOLS["standard"],
     env_kwargs: dict[str, Any] | None = None,
     on_episode_end: Callable[[], None] | None = None,
+    on_run: Callable[[str, list[Trajectory]], None] | None = None,
 ) -> tuple[list[dict[str, float]], list[Trajectory]]:
     """The full protocol (module docstring) for ``n_episodes`` seeded episodes.
+
+    Args:
+        on_run: called with each run's name (``"base"``, ``"gust"``, ``"quiet"``) and its
+            trajectories as soon as the run is flown (videos, custom figures).
 
     Returns:
         Per-episode metric dicts (with the episode's ``seed``) and the base
@@ -71,11 +76,14 @@ def evaluate_policy(
     def make(**extra: Any) -> Callable[[int], gym.Env]:
         return lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **extra})
 
+    report = on_run or (lambda name, trajectories: None)
     base = run_episodes(policy, make(), seeds, on_episode_end)
+    report("base", base)
     rows = [{"seed": float(s), **metrics.episode_metrics(t)} for s, t in zip(seeds, base,
                                                                           strict=True)]
     if gust is not None:
         gusty = run_episodes(policy, make(**gust.overrides()), seeds, on_episode_end)
+        report("gust", gusty)
         for row, g, b in zip(rows, gusty, base, strict=True):
             row.update(metrics.gust_metrics(g, b, gust.start))
     config_cls = type(make_scenario(scenario))
@@ -84,6 +92,7 @@ def evaluate_policy(
     quiet = run_episodes(
         policy, lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **quiet_kwargs[i]}),
         seeds, on_episode_end)
+    report("quiet", quiet)
     for row, b, q in zip(rows, base, quiet, strict=True):
         row["disturbance_rejection_ratio"] = metrics.rejection_ratio(b, q)
     return rows, base

@@ -126,3 +126,28 @@ def test_safe_load_flies_the_shipped_models(tmp_path):
     res = _run("--policy", "ppo", "sac", "--safe-load", "--episodes", "1", "--gust", "none",
                "--no-plots", "--no-progress", "--out", str(tmp_path / "s"))
     assert res.returncode == 0, res.stderr
+
+
+def test_video_shows_every_policy_side_by_side_for_the_base_and_gust_runs(tmp_path):
+    import imageio.v2 as imageio
+
+    from hauq_env.envs.rendering import FRAME_SIZE
+    from hauq_env.evaluation.video import LABEL_HEIGHT
+
+    out = tmp_path / "v"
+    res = _run("--policy", "dob", "zero", "--scenario", "randomized", "--episodes", "2",
+               "--seed", "4", "--video", "--no-plots", "--no-progress", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    manifest = json.loads((out / "manifest.json").read_text())
+    for name in ("episode0.mp4", "episode0_gust.mp4"):
+        assert f"videos/{name}" in manifest["files"]
+        with imageio.get_reader(str(out / "videos" / name)) as reader:
+            meta = reader.get_meta_data()
+            frames = reader.count_frames()
+            first = reader.get_data(0)
+        assert meta["fps"] == 100.0 and meta["codec"] == "h264"
+        assert first.shape == (LABEL_HEIGHT + FRAME_SIZE[1], 2 * FRAME_SIZE[0], 3)
+        assert frames == 500  # the longest episode 0 (dob flies the full 5 s)
+    zero = next(r for r in rows if r["policy"] == "zero" and r["episode"] == "0")
+    assert zero["crashed"] == "1.0"  # the zero policy sinks: its panel holds its last frame

@@ -245,7 +245,7 @@ def test_render_rgb_array():
     env = gym.make("HAUQTakeoff-v0", scenario="paper", render_mode="rgb_array")
     env.reset(seed=0)
     f0 = env.render()
-    assert f0.shape == (360, 480, 3) and f0.dtype == np.uint8
+    assert f0.shape == (480, 640, 3) and f0.dtype == np.uint8
     for _ in range(40):
         env.step(np.full(4, 0.6, dtype=np.float32))
     f1 = env.render()
@@ -265,7 +265,7 @@ def test_render_works_with_gymnasium_frame_wrappers():
     for _ in range(5):
         env.step(np.zeros(4, dtype=np.float32))
     frames = env.render()
-    assert len(frames) == 6 and all(f.shape == (360, 480, 3) for f in frames)
+    assert len(frames) == 6 and all(f.shape == (480, 640, 3) for f in frames)
 
 
 @pytest.mark.parametrize("scenario", SCENARIO_NAMES)
