@@ -1,6 +1,7 @@
-"""CleanRL's ppo_continuous_action.py env construction, with the module-qualified env id
-and the one change Gymnasium 1.x needs (docs/integrations.md). CleanRL is a set of
-scripts, not a package; its make_env is restated here with that change."""
+"""CleanRL's continuous-action PPO env set-up on the module-qualified env id, with the one
+change Gymnasium 1.x needs (docs/integrations.md). CleanRL is a set of single-file
+scripts, not a package: its wrapper chain is rebuilt here from the list of wrappers its
+``ppo_continuous_action.py`` applies, in that order."""
 
 from __future__ import annotations
 
@@ -9,34 +10,33 @@ import numpy as np
 
 from tests.clients.commands import PAGE
 
+W = gym.wrappers
+#: The wrapper chain of CleanRL's ppo_continuous_action.py, innermost first; the
+#: observation clip passes the observation space, as Gymnasium 1.x requires.
+CHAIN = (
+    W.FlattenObservation,
+    W.RecordEpisodeStatistics,
+    W.ClipAction,
+    W.NormalizeObservation,
+    lambda env: W.TransformObservation(env, lambda o: np.clip(o, -10, 10), env.observation_space),
+    lambda env: W.NormalizeReward(env, gamma=0.99),
+    lambda env: W.TransformReward(env, lambda r: np.clip(r, -10, 10)),
+)
 
-def make_env(env_id, idx, capture_video, run_name, gamma):
-    """CleanRL's make_env (ppo_continuous_action.py) with Gymnasium 1.x's
-    TransformObservation signature."""
 
-    def thunk():
-        if capture_video and idx == 0:
-            env = gym.make(env_id, render_mode="rgb_array")
-            env = gym.wrappers.RecordVideo(env, f"videos/{run_name}")
-        else:
-            env = gym.make(env_id)
-        env = gym.wrappers.FlattenObservation(env)
-        env = gym.wrappers.RecordEpisodeStatistics(env)
-        env = gym.wrappers.ClipAction(env)
-        env = gym.wrappers.NormalizeObservation(env)
-        env = gym.wrappers.TransformObservation(env, lambda obs: np.clip(obs, -10, 10),
-                                                env.observation_space)
-        env = gym.wrappers.NormalizeReward(env, gamma=gamma)
-        env = gym.wrappers.TransformReward(env, lambda reward: np.clip(reward, -10, 10))
+def make_env(env_id: str):
+    def build() -> gym.Env:
+        env = gym.make(env_id)
+        for wrap in CHAIN:
+            env = wrap(env)
         return env
 
-    return thunk
+    return build
 
 
 def test_cleanrl_env_construction_with_the_module_qualified_id():
     assert "--env-id hauq_env:HAUQTakeoff-v0" in PAGE.read_text()
-    envs = gym.vector.SyncVectorEnv([make_env("hauq_env:HAUQTakeoff-v0", i, False, "t", 0.99)
-                                     for i in range(2)])
+    envs = gym.vector.SyncVectorEnv([make_env("hauq_env:HAUQTakeoff-v0") for _ in range(2)])
     assert isinstance(envs.single_action_space, gym.spaces.Box)
     obs, _ = envs.reset(seed=1)
     episodes = 0
