@@ -40,6 +40,7 @@ from rich.table import Table
 import hauq_env
 from baselines import POLICIES, NominalModel, policy_spec
 from hauq_env.evaluation import (
+    ENGINES,
     GUST_GRID,
     GUST_PROTOCOLS,
     evaluate_gust_grid,
@@ -93,6 +94,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gust-grid", action="store_true",
                    help="also fly the wind-gust test grid (physical-* scenarios): "
                         f"{len(GUST_GRID.cells())} step-form 1-cosine gusts per episode")
+    p.add_argument("--engine", choices=ENGINES, default="vector",
+                   help="vector: a batch of episodes on one native vector env (default); "
+                        "single: one gym.make env per episode, the slower reference with "
+                        "the same results")
     p.add_argument("--video", action="store_true",
                    help="also write videos/episode0.mp4 and videos/episode0_gust.mp4: "
                         "episode 0 of every policy side by side (H.264, imageio-ffmpeg)")
@@ -355,14 +360,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
                 keep = _keep_episode0(videos, name) if args.video and start == 0 else None
                 r, base = evaluate_policy(policy, args.scenario, n, args.seed + start, gust,
                                           on_episode_end=lambda t=task: progress.advance(t),
-                                          on_run=keep)
+                                          on_run=keep, engine=args.engine)
                 rows[name] += r
                 params[name] += [b.scenario_params for b in base]
                 trajs.setdefault(name, base[0])  # episode 0, for the figures
             if args.gust_grid:
                 grid[name] = evaluate_gust_grid(
                     policy, args.scenario, args.episodes, args.seed,
-                    on_episode_end=lambda t=task: progress.advance(t))
+                    on_episode_end=lambda t=task: progress.advance(t), engine=args.engine)
     wall = time.perf_counter() - t0
     summary = {name: summarize(r) for name, r in rows.items()}
     console.print(_table(summary, args.scenario, args.episodes))
@@ -370,7 +375,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         console.print(_grid_table(grid))
     meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
             "gust": args.gust, "gust_grid": args.gust_grid, "policies": args.policy,
-            "models": _models(policies), "wall_time_s": wall,
+            "models": _models(policies), "engine": args.engine, "wall_time_s": wall,
             "command": " ".join(["python", "evaluate.py", *argv])}
     if not args.force and out.is_dir() and any(out.iterdir()):
         parser.error(f"--out {out} was filled by another program while this one ran; "

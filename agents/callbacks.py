@@ -11,15 +11,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.bundle import Normalization, bundle_name, prune_slot, save_bundle
 from agents.policy import LearnedPolicy
-from hauq_env import ENV_ID
-from hauq_env.evaluation import metrics, run_episodes
+from hauq_env.evaluation import metrics, run_episodes_vector
 from hauq_env.fileio import atomic_write_text
 
 __all__ = ["SuccessEvalCallback", "BundleCheckpointCallback", "StopFlagCallback",
@@ -31,9 +29,9 @@ EVAL_SEED_OFFSET = 1_000_000
 
 def evaluate_success(policy: LearnedPolicy, scenario: str, seeds: list[int],
                      env_kwargs: dict | None = None) -> dict[str, float]:
-    """Success rate and the main metrics of ``policy`` on seeded episodes (base runs)."""
-    kw = env_kwargs or {}
-    trajs = run_episodes(policy, lambda i: gym.make(ENV_ID, scenario=scenario, **kw), seeds)
+    """Success rate and the main metrics of ``policy`` on seeded episodes (base runs),
+    all flown at once on one native vector env."""
+    trajs = run_episodes_vector(policy, seeds, scenario, env_kwargs)
     ms = [metrics.episode_metrics(t) for t in trajs]
 
     def mean(key: str) -> float:

@@ -22,7 +22,13 @@ from hauq_env.params import (
     VehicleParams,
     params_from,
 )
-from hauq_env.scenarios import DistributionConfig, UniformVector, make_scenario, sample_episodes
+from hauq_env.scenarios import (
+    DistributionConfig,
+    PerEnv,
+    UniformVector,
+    make_scenario,
+    sample_episodes,
+)
 from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.state import QUAT0
 
@@ -70,7 +76,8 @@ def _check_inside(scenario: DistributionConfig, termination: TerminationParams) 
     """Raise ``ValueError`` if a start or target could lie outside the allowed box."""
     for name in ("start_position", "target"):
         value = getattr(scenario, name)
-        corners = (value.low, value.high) if isinstance(value, UniformVector) else (value,)
+        corners = ((value.low, value.high) if isinstance(value, UniformVector)
+                   else value.values if isinstance(value, PerEnv) else (value,))
         for c in corners:
             if not termination.contains(np.asarray(c)):
                 t = termination

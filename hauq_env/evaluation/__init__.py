@@ -18,8 +18,8 @@ from hauq_env.evaluation.disturbances import (
     GustProtocol,
     WindGustProtocol,
 )
-from hauq_env.evaluation.protocol import evaluate_gust_grid, evaluate_policy
-from hauq_env.evaluation.rollout import Policy, run_episodes
+from hauq_env.evaluation.protocol import ENGINES, evaluate_gust_grid, evaluate_policy
+from hauq_env.evaluation.rollout import Policy, run_episodes, run_episodes_vector
 from hauq_env.evaluation.summary import bootstrap_ci, summarize
 
 __all__ = [
@@ -31,7 +31,9 @@ __all__ = [
     "GustGrid",
     "DISTURBANCES_OFF",
     "run_episodes",
+    "run_episodes_vector",
     "evaluate_policy",
+    "ENGINES",
     "evaluate_gust_grid",
     "summarize",
     "bootstrap_ci",

@@ -1,11 +1,12 @@
 """The evaluation protocol: score a policy on seeded episodes with
 :mod:`hauq_env.evaluation.metrics`, including the disturbance-rejection runs.
 
-Episode ``i`` of an evaluation with seed ``s`` is ``env.reset(seed=s + i)`` of a
-fresh ``gym.make("HAUQTakeoff-v0", scenario=...)``: the same draws for every
-policy. The policy is called once per step on the batch of all episodes
-(``predict(obs (n, 22), episode_start=...)``); episodes that ended keep feeding
-their last observation so the batch keeps its size, and their outputs are dropped.
+Episode ``i`` of an evaluation with seed ``s`` is ``reset(seed=s + i)`` of its own
+``HAUQTakeoff-v0`` env: the same draws for every policy. All episodes fly at once, env
+``i`` of one native vector env each, the policy called once per step on the whole batch
+(``engine="vector"``, the default); ``engine="single"`` flies the same episodes on
+``gym.make`` envs, one per episode, with the same results bit for bit
+(:mod:`hauq_env.evaluation.rollout`).
 
 Protocol, per episode and policy (three runs of the same seed):
 
@@ -43,11 +44,42 @@ from hauq_env.evaluation.disturbances import (
     WindGustProtocol,
 )
 from hauq_env.evaluation.metrics import Trajectory
-from hauq_env.evaluation.rollout import Policy, run_episodes
+from hauq_env.evaluation.rollout import Policy, run_episodes, run_episodes_vector
 from hauq_env.evaluation.summary import bootstrap_ci
 from hauq_env.scenarios import make_scenario
 
-__all__ = ["evaluate_policy", "evaluate_gust_grid"]
+__all__ = ["evaluate_policy", "evaluate_gust_grid", "ENGINES"]
+
+#: The rollout engines (see the module docstring).
+ENGINES = ("vector", "single")
+
+
+def _runner(policy: Policy, scenario: str, seeds: list[int], kw: dict[str, Any],
+            engine: str, on_episode_end: Callable[[], None] | None
+            ) -> Callable[..., list[Trajectory]]:
+    """``fly(extra, replay)``: the seeded episodes with the env overrides ``extra`` added
+    to ``kw``, and with episode ``i`` given exactly the draw ``replay[i]`` (a record)."""
+    if engine not in ENGINES:
+        raise ValueError(f"engine={engine!r} is unknown; valid: {', '.join(ENGINES)}")
+    steps = kw.get("max_episode_steps", 500)
+    base = {k: v for k, v in kw.items() if k != "max_episode_steps"}
+    config_cls = type(make_scenario(scenario))
+
+    def fly(extra: dict[str, Any] | None = None,
+            replay: list[dict[str, float]] | None = None) -> list[Trajectory]:
+        env_kw = {**base, **(extra or {})}
+        if engine == "vector":
+            if replay is not None:
+                env_kw = {**config_cls.overrides_from_records(replay), **env_kw}
+            return run_episodes_vector(policy, seeds, scenario, env_kw, steps, on_episode_end)
+        per = ([config_cls.overrides_from_record(r) for r in replay] if replay is not None
+               else [{} for _ in seeds])
+        return run_episodes(policy, lambda i: gym.make(ENV_ID, scenario=scenario,
+                                                       max_episode_steps=steps,
+                                                       **{**per[i], **env_kw}),
+                            seeds, on_episode_end)
+
+    return fly
 
 
 def evaluate_policy(
@@ -59,39 +91,35 @@ def evaluate_policy(
     env_kwargs: dict[str, Any] | None = None,
     on_episode_end: Callable[[], None] | None = None,
     on_run: Callable[[str, list[Trajectory]], None] | None = None,
+    engine: str = "vector",
 ) -> tuple[list[dict[str, float]], list[Trajectory]]:
     """The full protocol (module docstring) for ``n_episodes`` seeded episodes.
 
     Args:
         on_run: called with each run's name (``"base"``, ``"gust"``, ``"quiet"``) and its
             trajectories as soon as the run is flown (videos, custom figures).
+        engine: ``"vector"`` (all episodes on one native vector env) or ``"single"``
+            (one ``gym.make`` env per episode); the same results.
 
     Returns:
         Per-episode metric dicts (with the episode's ``seed``) and the base
         trajectories.
     """
-    kw = dict(env_kwargs or {})
     seeds = [seed + i for i in range(n_episodes)]
-
-    def make(**extra: Any) -> Callable[[int], gym.Env]:
-        return lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **extra})
-
+    fly = _runner(policy, scenario, seeds, dict(env_kwargs or {}), engine, on_episode_end)
     report = on_run or (lambda name, trajectories: None)
-    base = run_episodes(policy, make(), seeds, on_episode_end)
+    base = fly()
     report("base", base)
     rows = [{"seed": float(s), **metrics.episode_metrics(t)} for s, t in zip(seeds, base,
                                                                           strict=True)]
     if gust is not None:
-        gusty = run_episodes(policy, make(**gust.overrides()), seeds, on_episode_end)
+        gusty = fly(gust.overrides())
         report("gust", gusty)
         for row, g, b in zip(rows, gusty, base, strict=True):
             row.update(metrics.gust_metrics(g, b, gust.start))
-    config_cls = type(make_scenario(scenario))
-    quiet_kwargs = [{**config_cls.overrides_from_record(t.scenario_params),
-                     **config_cls.DISTURBANCES_OFF} for t in base]
-    quiet = run_episodes(
-        policy, lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **quiet_kwargs[i]}),
-        seeds, on_episode_end)
+    # the quiet run: each episode's own draw, with the scenario's disturbances off
+    quiet = fly(type(make_scenario(scenario)).DISTURBANCES_OFF,
+                replay=[t.scenario_params for t in base])
     report("quiet", quiet)
     for row, b, q in zip(rows, base, quiet, strict=True):
         row["disturbance_rejection_ratio"] = metrics.rejection_ratio(b, q)
@@ -106,6 +134,7 @@ def evaluate_gust_grid(
     grid: GustGrid = GUST_GRID,
     env_kwargs: dict[str, Any] | None = None,
     on_episode_end: Callable[[], None] | None = None,
+    engine: str = "vector",
 ) -> list[dict[str, Any]]:
     """Every cell of ``grid`` on the same seeded episodes, each against the same
     episodes without the gust (:func:`hauq_env.evaluation.metrics.gust_metrics`).
@@ -119,15 +148,12 @@ def evaluate_gust_grid(
     """
     kw = {**(env_kwargs or {}), "max_episode_steps": grid.episode_steps}
     seeds = [seed + i for i in range(n_episodes)]
-
-    def make(**extra: Any) -> Callable[[int], gym.Env]:
-        return lambda i: gym.make(ENV_ID, scenario=scenario, **{**kw, **extra})
-
-    base = run_episodes(policy, make(), seeds, on_episode_end)
+    fly = _runner(policy, scenario, seeds, kw, engine, on_episode_end)
+    base = fly()
     base_crashed = float(np.mean([t.terminated for t in base]))
     rows = []
     for axis, protocol in grid.cells():
-        gusty = run_episodes(policy, make(**protocol.overrides()), seeds, on_episode_end)
+        gusty = fly(protocol.overrides())
         per = [metrics.gust_metrics(g, b, protocol.start)
                for g, b in zip(gusty, base, strict=True)]
         peak = np.array([m["gust_peak_deviation_m"] for m in per])

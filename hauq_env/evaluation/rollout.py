@@ -1,9 +1,20 @@
 """Seeded rollouts of a policy, batched over episodes, recorded as trajectories.
 
-Episode ``i`` of a rollout is ``make_env(i).reset(seed=seeds[i])``. The policy is called
-once per step on the batch of all episodes (``predict(obs (n, 22), episode_start=...)``);
-episodes that ended keep feeding their last observation so the batch keeps its size, and
-their outputs are dropped.
+Episode ``i`` of a rollout is ``reset(seed=seeds[i])`` of its own env. The policy is
+called once per step on the batch of all episodes (``predict(obs (n, 22),
+episode_start=...)``) and the outputs of episodes that have ended are dropped.
+
+Two engines fly the same episodes:
+
+- :func:`run_episodes_vector` (the fast one): one native vector env of ``n`` envs
+  (``HAUQTakeoffVectorEnv``), env ``i`` seeded ``seeds[i]``; an env whose episode ended
+  goes on with a new episode that is not recorded.
+- :func:`run_episodes`: ``n`` single envs from ``make_env(i)``; an ended episode keeps
+  feeding its last observation.
+
+Env ``i`` of the vector env is the single env with the same seed, bit for bit, and the
+policy's row ``i`` depends only on row ``i`` of its input, so both give the same
+trajectories (tested on dob, pid and ppo: equal ``episodes.csv`` bytes).
 """
 
 from __future__ import annotations
@@ -16,7 +27,7 @@ import numpy as np
 
 from hauq_env.evaluation.metrics import Trajectory
 
-__all__ = ["Policy", "run_episodes"]
+__all__ = ["Policy", "run_episodes", "run_episodes_vector"]
 
 
 class Policy(Protocol):
@@ -97,10 +108,91 @@ def _fly(policy: Policy, envs: list[gym.Env], obs: np.ndarray,
     return rec, flags
 
 
+def run_episodes_vector(
+    policy: Policy,
+    seeds: Sequence[int],
+    scenario: Any = "randomized",
+    env_kwargs: dict[str, Any] | None = None,
+    max_episode_steps: int = 500,
+    on_episode_end: Callable[[], None] | None = None,
+) -> list[Trajectory]:
+    """Run one episode per seed on one native vector env, the policy batched.
+
+    Args:
+        policy: anything with SB3's ``predict``; ``reset()`` and ``diagnostics()``
+            are used when present.
+        seeds: reset seed of each episode.
+        scenario: the env's scenario (a name or a config object).
+        env_kwargs: the env's other keyword arguments, the same for every episode; a
+            :class:`~hauq_env.scenarios.PerEnv` value gives each episode its own.
+        max_episode_steps: the time limit (the registered 500 by default).
+        on_episode_end: called once per finished episode (progress bars).
+
+    Returns:
+        One :class:`~hauq_env.evaluation.metrics.Trajectory` per seed, in order.
+    """
+    from hauq_env.envs.vector import HAUQTakeoffVectorEnv
+
+    n = len(seeds)
+    env = HAUQTakeoffVectorEnv(n, scenario, max_episode_steps=max_episode_steps,
+                               **(env_kwargs or {}))
+    try:
+        obs, info0 = env.reset(seed=[int(s) for s in seeds])
+        if hasattr(policy, "reset"):
+            policy.reset()
+        steps: list[dict[str, np.ndarray]] = []
+        length = np.zeros(n, dtype=np.int64)
+        flags: list[tuple[bool, bool]] = [(False, False)] * n
+        active = np.ones(n, dtype=bool)
+        start = np.ones(n, dtype=bool)
+        while active.any():
+            actions, _ = policy.predict(obs, episode_start=start, deterministic=True)
+            start = np.zeros(n, dtype=bool)
+            actions = np.asarray(actions).reshape(n, -1)
+            diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
+            obs, _, term, trunc, info = env.step(actions)
+            row = {k: np.array(info[k]) for k in _STEP_KEYS}
+            row["actions"] = actions.copy()
+            for key, name in (("disturbance_estimate", "estimate"),
+                              ("attitude_command", "command")):
+                if key in diag:
+                    row[name] = np.array(diag[key])
+            steps.append(row)
+            length[active] += 1
+            ended = active & (term | trunc)
+            for i in np.flatnonzero(ended):
+                # truncated as Gymnasium's TimeLimit sets it (also on a crash at the limit)
+                flags[i] = (bool(term[i]), bool(length[i] >= max_episode_steps))
+                if on_episode_end is not None:
+                    on_episode_end()
+            active &= ~ended
+    finally:
+        env.close()
+    stacked = {k: np.stack([s[k] for s in steps]) for k in steps[0]}
+    sim = env.sim
+    params = info0["scenario_params"]
+    out = []
+    for i in range(n):
+        r = {k: v[: length[i], i] for k, v in stacked.items()}
+        record = {k: float(v[i]) for k, v in params.items() if not k.startswith("_")}
+        out.append(_make_trajectory(r, np.asarray(info0["position"][i], dtype=float), record,
+                                    flags[i], sim.sim.control_dt, sim.vehicle.max_rotor_force))
+    return out
+
+
 def _trajectory(env: gym.Env, r: dict[str, list], info0: dict[str, Any],
                 flags: tuple[bool, bool]) -> Trajectory:
-    """The :class:`Trajectory` of one recorded episode."""
-    p = info0["scenario_params"]
+    """The :class:`Trajectory` of one recorded episode of a single env."""
+    rec = {k: np.asarray(v) for k, v in r.items() if v}
+    return _make_trajectory(rec, np.asarray(info0["position"], dtype=float),
+                            info0["scenario_params"], flags,
+                            env.unwrapped.sim.sim.control_dt,
+                            env.unwrapped.sim.vehicle.max_rotor_force)
+
+
+def _make_trajectory(r: dict[str, np.ndarray], start: np.ndarray, p: dict[str, float],
+                     flags: tuple[bool, bool], dt: float, max_force: float) -> Trajectory:
+    """A :class:`Trajectory` from per-step arrays (``estimate``/``command`` optional)."""
     return Trajectory(
         time=np.asarray(r["time"]),
         position=np.asarray(r["position"]),
@@ -110,14 +202,14 @@ def _trajectory(env: gym.Env, r: dict[str, list], info0: dict[str, Any],
         rotor_forces=np.asarray(r["rotor_forces"]),
         water_mass=np.asarray(r["water_mass"]),
         disturbance=np.asarray(r["disturbance"]),
-        start=np.asarray(info0["position"], dtype=float),
+        start=start,
         target=np.array([p["target_x"], p["target_y"], p["target_z"]]),
         terminated=flags[0],
         truncated=flags[1],
-        dt=env.unwrapped.sim.sim.control_dt,
-        max_rotor_force=env.unwrapped.sim.vehicle.max_rotor_force,
-        disturbance_estimate=np.asarray(r["estimate"]) if r["estimate"] else None,
-        attitude_command=np.asarray(r["command"]) if r["command"] else None,
+        dt=dt,
+        max_rotor_force=max_force,
+        disturbance_estimate=np.asarray(r["estimate"]) if "estimate" in r else None,
+        attitude_command=np.asarray(r["command"]) if "command" in r else None,
         actions=np.asarray(r["actions"]),
         scenario_params=dict(p),
     )

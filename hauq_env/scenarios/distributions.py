@@ -4,7 +4,9 @@ value or a distribution), validation, overrides, per-env draws and replay record
 A scenario config is a frozen dataclass deriving from :class:`DistributionConfig`;
 its fields are fixed values or distributions (:class:`Uniform`, :class:`LogUniform`,
 :class:`UniformVector`, :class:`UnitVector`). Drawing an episode draws the fields in
-declaration order from the env's own generator.
+declaration order from the env's own generator. A :class:`PerEnv` value gives each env of
+a batch its own fixed value (a replay of recorded draws, e.g. the evaluation's quiet run
+on the native vector env); like a fixed value it draws nothing.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ __all__ = [
     "LogUniform",
     "UniformVector",
     "UnitVector",
+    "PerEnv",
     "Scalar",
     "Vector",
     "DistributionConfig",
@@ -111,6 +114,25 @@ Scalar = Union[float, Uniform, LogUniform]
 Vector = Union[tuple[float, float, float], UniformVector, UnitVector]
 
 
+@dataclass(frozen=True)
+class PerEnv:
+    """One fixed value per env of a batch: env ``i`` takes ``values[i]`` (numbers for a
+    scalar field, 3-tuples for a vector field). Draws nothing from the generators."""
+
+    values: tuple
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.values, tuple) or not self.values:
+            raise ValueError(f"PerEnv values must be a non-empty tuple, got {self.values!r}")
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def support(self) -> tuple[float, float]:
+        flat = np.asarray(self.values, dtype=float).ravel()
+        return float(flat.min()), float(flat.max())
+
+
 class DistributionConfig:
     """Base of every scenario config: field validation, overrides, per-env drawing and
     replay records, and the interface the simulation reads (:attr:`model`,
@@ -156,7 +178,7 @@ class DistributionConfig:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a {cls.__name__}")
         for name, (lo, hi, li, hi_incl) in self.SCALAR_RANGES.items():
             value = getattr(self, name)
-            if isinstance(value, (Uniform, LogUniform)):
+            if isinstance(value, (Uniform, LogUniform, PerEnv)):
                 for bound in value.support():
                     check_range(name, bound, lo, hi, low_inclusive=li, high_inclusive=hi_incl)
             elif isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -173,7 +195,8 @@ class DistributionConfig:
                 if name not in self.DIRECTION_FIELDS:
                     raise ValueError(f"{name}={value!r}: a UnitVector is only for directions")
                 continue
-            check_finite(name, value, 3)
+            for row in (value.values if isinstance(value, PerEnv) else (value,)):
+                check_finite(name, row, 3)
 
     @classmethod
     def field_names(cls) -> list[str]:
@@ -229,6 +252,17 @@ class DistributionConfig:
         return values, rec
 
     @classmethod
+    def overrides_from_records(cls, records: Sequence[dict[str, float]]) -> dict[str, Any]:
+        """Overrides that give env ``i`` of a batch exactly the draw of ``records[i]``: a
+        field equal in every record as that value, else as a :class:`PerEnv`."""
+        per = [cls.overrides_from_record(r) for r in records]
+        out: dict[str, Any] = {}
+        for name in per[0]:
+            values = tuple(o[name] for o in per)
+            out[name] = values[0] if all(v == values[0] for v in values) else PerEnv(values)
+        return out
+
+    @classmethod
     def overrides_from_record(cls, record: dict[str, float]) -> dict[str, Any]:
         """Keyword overrides that fix every field to the values of one episode's record.
 
@@ -274,6 +308,8 @@ def _coerce(name: str, value: Any, current: Any, vector: bool) -> Any:
     """
     if isinstance(value, (Uniform, LogUniform, UniformVector, UnitVector)):
         return value
+    if isinstance(value, PerEnv):
+        return PerEnv(tuple(_coerce(name, v, current, vector) for v in value.values))
     if vector:
         if not isinstance(value, (tuple, list, np.ndarray)):
             raise TypeError(f"{name}={value!r} must be 3 numbers or a (low, high) pair of 3")
@@ -328,6 +364,10 @@ def _draw(value: Any, rngs: Sequence[np.random.Generator], vector: bool) -> np.n
     n = len(rngs)
     if isinstance(value, _DISTRIBUTIONS):
         return np.concatenate([value.sample(rng, 1) for rng in rngs])
+    if isinstance(value, PerEnv):
+        if len(value) != n:
+            raise ValueError(f"a PerEnv value has {len(value)} entries for {n} envs")
+        return np.asarray(value.values, dtype=float).reshape((n, 3) if vector else n)
     return np.tile(np.asarray(value, dtype=float), (n, 1) if vector else n)
 
 

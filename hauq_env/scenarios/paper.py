@@ -29,6 +29,7 @@ from hauq_env.scenarios.distributions import (
     DistributionConfig,
     EpisodeDraw,
     LogUniform,
+    PerEnv,
     Scalar,
     Uniform,
     UniformVector,
@@ -183,7 +184,7 @@ class ScenarioConfig(DistributionConfig):
     def check_vehicle(self, vehicle: VehicleParams) -> None:
         """Raise ``ValueError`` if the water could exceed the vehicle's maximum."""
         w = self.water_mass0
-        top = w.support()[1] if isinstance(w, (Uniform, LogUniform)) else float(w)
+        top = w.support()[1] if isinstance(w, (Uniform, LogUniform, PerEnv)) else float(w)
         check_range("water_mass0", top, 0.0, vehicle.max_water_mass)
 
     def sample(self, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]

@@ -40,6 +40,7 @@ from hauq_env.scenarios.distributions import (
     DistributionConfig,
     EpisodeDraw,
     LogUniform,
+    PerEnv,
     Scalar,
     Uniform,
     UniformVector,
@@ -212,7 +213,7 @@ class PhysicalScenarioConfig(DistributionConfig):
     def __post_init__(self) -> None:
         self._check_fields()
         hs = self.significant_wave_height
-        for bound in (hs.support() if isinstance(hs, (Uniform, LogUniform)) else (hs,)):
+        for bound in (hs.support() if isinstance(hs, (Uniform, LogUniform, PerEnv)) else (hs,)):
             if 0.0 < bound < MIN_WAVE_HEIGHT:
                 raise ValueError(f"significant_wave_height={hs!r}: {bound!r} m is below "
                                  f"{MIN_WAVE_HEIGHT} m; use 0 for calm water")
@@ -229,7 +230,7 @@ class PhysicalScenarioConfig(DistributionConfig):
         """:data:`PHYSICAL_VEHICLE`; for water denser than sea water, the same vehicle
         with the most water its bays hold in it."""
         rho = self.water_density
-        top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform)) else float(rho)
+        top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform, PerEnv)) else float(rho)
         held = math.ceil(2.0 * self.hull.bay_volume * top * 1000.0) / 1000.0
         if held <= PHYSICAL_VEHICLE.max_water_mass:
             return PHYSICAL_VEHICLE
@@ -239,7 +240,7 @@ class PhysicalScenarioConfig(DistributionConfig):
         """Raise ``ValueError`` if the bays could hold more water than the vehicle's
         ``max_water_mass`` (what controllers are told)."""
         rho = self.water_density
-        top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform)) else float(rho)
+        top = rho.support()[1] if isinstance(rho, (Uniform, LogUniform, PerEnv)) else float(rho)
         bays = 2.0 * self.hull.bay_volume * top
         if vehicle.max_water_mass < 0.999 * bays:
             raise ValueError(f"vehicle max_water_mass={vehicle.max_water_mass!r} kg is below the "

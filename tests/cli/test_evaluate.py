@@ -151,3 +151,28 @@ def test_video_shows_every_policy_side_by_side_for_the_base_and_gust_runs(tmp_pa
         assert frames == 500  # the longest episode 0 (dob flies the full 5 s)
     zero = next(r for r in rows if r["policy"] == "zero" and r["episode"] == "0")
     assert zero["crashed"] == "1.0"  # the zero policy sinks: its panel holds its last frame
+
+
+@pytest.mark.parametrize("args", [
+    ("--policy", "dob", "pid", "ppo", "--scenario", "randomized", "--episodes", "5",
+     "--seed", "31", "--batch-size", "3"),  # batches of 3 and 2: ppo's rows do not mix
+    ("--policy", "pid", "--scenario", "physical-calm", "--episodes", "1", "--seed", "5",
+     "--gust", "wind-5ms", "--gust-grid"),
+], ids=["randomized", "physical-gust-grid"])
+def test_the_vector_engine_writes_the_same_results_as_single_envs(args, tmp_path):
+    """The batched evaluator (one native vector env per batch) and the reference (one
+    gym.make env per episode): the same episodes.csv and gust_grid.csv, byte for byte."""
+    out = {}
+    for engine in ("single", "vector"):
+        out[engine] = tmp_path / engine
+        res = _run(*args, "--engine", engine, "--no-plots", "--no-progress",
+                   "--out", str(out[engine]))
+        assert res.returncode == 0, res.stderr
+    for name in ("episodes.csv", "gust_grid.csv"):
+        a, b = out["single"] / name, out["vector"] / name
+        assert a.exists() == b.exists()
+        if a.exists():
+            assert a.read_bytes() == b.read_bytes(), name
+    summaries = [json.loads((out[e] / "summary.json").read_text()) for e in out]
+    assert summaries[0]["policies"] == summaries[1]["policies"]
+    assert [s["meta"]["engine"] for s in summaries] == ["single", "vector"]

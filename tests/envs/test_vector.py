@@ -198,7 +198,10 @@ def test_vector_render():
     envs = make_vec(2, render_mode="rgb_array")
     envs.reset(seed=0)
     frame = envs.render()
-    assert frame.shape == (360, 480, 3)
+    assert frame.shape == (480, 640, 3)
+    single = gym.make("HAUQTakeoff-v0", render_mode="rgb_array")
+    single.reset(seed=0)  # env 0 of the vector env is the single env with the same seed
+    np.testing.assert_array_equal(frame, single.render())
 
 
 def test_physical_autoreset_of_one_env_while_the_others_fly_on():
