@@ -59,6 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="held-out episodes per evaluation (default 20)")
     p.add_argument("--checkpoint-freq", type=int, default=None,
                    help="timesteps between checkpoints (default 200000)")
+    p.add_argument("--stop-at-success", type=float, default=None, metavar="RATE",
+                   help="end training at the first held-out evaluation with at least this "
+                        "success rate, in (0, 1] (e.g. 0.9; default: train the full budget)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--force", action="store_true",
                    help="start an existing run folder anew (its contents are deleted)")
@@ -92,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--threads={a.threads} is outside the allowed range [1, inf)")
     if a.seed is not None and a.seed < 0:
         parser.error(f"--seed={a.seed} is outside the allowed range [0, inf)")
+    if a.stop_at_success is not None and not 0.0 < a.stop_at_success <= 1.0:
+        parser.error(f"--stop-at-success={a.stop_at_success} is outside the allowed range "
+                     "(0, 1]")
     if a.resume and a.run_dir:
         parser.error("--resume continues the run in its own folder; do not give --run-dir")
     if a.resume and a.force:
@@ -102,6 +108,7 @@ def main(argv: list[str] | None = None) -> int:
                      device=a.device, hyperparams=a.hyperparams, set=list(a.set),
                      progress=not a.no_progress, force=a.force, threads=a.threads,
                      eval_freq=a.eval_freq, eval_episodes=a.eval_episodes,
+                     stop_at_success=a.stop_at_success,
                      checkpoint_freq=a.checkpoint_freq)
     console = Console()
     try:

@@ -61,11 +61,14 @@ class SuccessEvalCallback(BaseCallback):
         eval_freq: timesteps between evaluations.
         n_episodes: episodes per evaluation (seeds ``EVAL_SEED_OFFSET + i``).
         start_time: wall-clock start of the run (``time.time()``), for the curve.
+        stop_at_success: end training (``_on_step`` returns False) at the first
+            evaluation whose success rate is at least this (None: never).
     """
 
     def __init__(self, run_dir: Path, scenario: str, algo: str, eval_freq: int,
                  n_episodes: int, start_time: float | None = None,
-                 bundle_info: dict[str, Any] | None = None, verbose: int = 0) -> None:
+                 bundle_info: dict[str, Any] | None = None, verbose: int = 0,
+                 stop_at_success: float | None = None) -> None:
         super().__init__(verbose)
         self.run_dir = Path(run_dir)
         self.scenario = scenario
@@ -77,6 +80,8 @@ class SuccessEvalCallback(BaseCallback):
         self.best = (-1.0, math.inf)
         self._last = 0
         self.history: list[dict[str, float]] = []
+        self.stop_at_success = stop_at_success
+        self.reached = False  # stop_at_success was reached
 
     def _init_callback(self) -> None:
         path = self.run_dir / "evaluations.csv"
@@ -92,7 +97,10 @@ class SuccessEvalCallback(BaseCallback):
     def _on_step(self) -> bool:
         if self.num_timesteps - self._last >= self.eval_freq:
             self._last = self.num_timesteps
-            self.evaluate()
+            row = self.evaluate()
+            if self.stop_at_success is not None and row["success_rate"] >= self.stop_at_success:
+                self.reached = True
+                return False
         return True
 
     def evaluate(self) -> dict[str, float]:

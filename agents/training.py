@@ -92,6 +92,7 @@ class TrainArgs:
     eval_freq: int | None = None
     eval_episodes: int | None = None
     checkpoint_freq: int | None = None
+    stop_at_success: float | None = None  # end at the first evaluation at or above it
 
 
 #: Defaults of the settings a new run may leave unset.
@@ -215,7 +216,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         run_dir / "checkpoints", max(1, args.checkpoint_freq // n_envs), args.algo,
         args.scenario, replay_buffer=hasattr(model, "replay_buffer"), bundle_info=info)
     evaluation = SuccessEvalCallback(run_dir, args.scenario, args.algo, args.eval_freq,
-                                     args.eval_episodes, start, bundle_info=info)
+                                     args.eval_episodes, start, bundle_info=info,
+                                     stop_at_success=args.stop_at_success)
     flag: dict[str, Any] = {}
     with _stop_on_signals(flag):
         model.learn(remaining, callback=CallbackList([checkpoints, evaluation,
@@ -229,7 +231,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         save_bundle(final, model, normalization_of(model), algo=args.algo,
                     scenario=args.scenario, extra=info)
     prune_slot(run_dir / "final", keep=final)
-    evaluation.evaluate()  # the final model's figures, and the best model if it is the best
+    if not evaluation.history or evaluation.history[-1]["timesteps"] != model.num_timesteps:
+        evaluation.evaluate()  # the final model's figures; the best model if it is the best
     atomic_write_text(run_dir / "wall_time_s.txt", f"{time.time() - start:.1f}\n")
     return run_dir
 

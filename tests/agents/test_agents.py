@@ -112,3 +112,22 @@ def test_learned_policy_rejects_incompatible_models(tmp_path):
         LearnedPolicy.load(tmp_path / "junk.zip", algo="ppo")
     with pytest.raises(ValueError, match="does not exist"):
         LearnedPolicy.load(tmp_path / "nothing", algo="ppo")
+
+
+def test_stop_at_success_ends_training_at_the_first_good_evaluation(tmp_path, monkeypatch):
+    from agents.callbacks import SuccessEvalCallback
+
+    rates = iter([0.5, 0.85, 0.9, 1.0])
+    cb = SuccessEvalCallback(tmp_path, "randomized", "ppo", eval_freq=10, n_episodes=2,
+                             stop_at_success=0.9)
+    monkeypatch.setattr(cb, "evaluate", lambda: {"success_rate": next(rates)})
+    cb.num_timesteps, cb._last = 0, 0
+    results = []
+    for t in range(10, 50, 10):
+        cb.num_timesteps = t
+        results.append(cb._on_step())
+    assert results == [True, True, False, False] and cb.reached
+    never = SuccessEvalCallback(tmp_path, "randomized", "ppo", eval_freq=10, n_episodes=2)
+    monkeypatch.setattr(never, "evaluate", lambda: {"success_rate": 1.0})
+    never.num_timesteps, never._last = 10, 0
+    assert never._on_step() and not never.reached

@@ -133,6 +133,7 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
          "hyperparameter n_steps=12.5 must be a whole number"),
         (["--algo", "ppo", "--set", "bogus=1", "--run-dir", str(tmp_path / "b")],
          "hyperparameter 'bogus' is not a ppo argument"),
+        (["--algo", "ppo", "--stop-at-success", "1.5"], "--stop-at-success=1.5 is outside"),
         (["--algo", "ppo", "--device", "cuda:0"], "CUDA is not available"),
         (["--algo", "ppo", "--device", "nonsense"], "is not a torch device"),
         (["--algo", "ppo", "--resume", str(ppo_run), "--force"], "--force would delete it"),
