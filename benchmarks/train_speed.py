@@ -5,6 +5,14 @@ learning curve (success rate against wall time and timesteps) of a training run.
     python benchmarks/train_speed.py                        # speed table (a few minutes)
     python benchmarks/train_speed.py --curve runs/ppo/<run> --out curve.png
     python benchmarks/train_speed.py --curve A --curve B --out curves.png
+    python benchmarks/train_speed.py --time-to-success --algo ppo --seeds 0 1 2 3 4 \
+        --json ppo_tts.json                                 # minutes per seed
+
+``--time-to-success`` trains each seed alone, one after another, with ``train.py
+--stop-at-success 0.9`` (any ``--set`` overrides passed on), and prints per seed the
+timesteps and wall seconds to the first evaluation at >= 90 % held-out success (the
+wall time of ``evaluations.csv``: training plus the evaluations before it), then the
+median and the worst seed.
 
 Both env set-ups are measured in the same run, with the shipped hyperparameters
 and one torch thread. ``--curve`` reads a run folder's ``evaluations.csv`` (written by
@@ -107,6 +115,60 @@ def curve(runs: list[Path], out: Path) -> None:
     print(f"wrote {out}")
 
 
+def first_success(run: Path, threshold: float = 0.9) -> tuple[float, float] | None:
+    """(timesteps, wall seconds) of a run's first evaluation at or above ``threshold``."""
+    with (run / "evaluations.csv").open() as fh:
+        for r in csv.DictReader(fh):
+            if float(r["success_rate"]) >= threshold:
+                return float(r["timesteps"]), float(r["wall_time_s"])
+    return None
+
+
+def time_to_success(args: argparse.Namespace) -> int:
+    """Train every seed alone to 90 % held-out success; print the table and the median."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+
+    from hauq_env.fileio import atomic_write_json
+    from hauq_env.provenance import manifest
+
+    root = Path(__file__).resolve().parents[1]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in args.seeds:
+            run = (args.keep_runs or Path(tmp)) / f"{args.algo}-{seed}"
+            cmd = [sys.executable, str(root / "train.py"), "--algo", args.algo, "--seed",
+                   str(seed), "--run-dir", str(run), "--no-progress", "--stop-at-success",
+                   "0.9", "--eval-freq", str(args.eval_freq), "--total-timesteps",
+                   str(args.max_timesteps), "--checkpoint-freq", str(10 * args.max_timesteps)]
+            if args.hyperparams:
+                cmd += ["--hyperparams", str(args.hyperparams)]
+            if args.set:
+                cmd += ["--set", *args.set]
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, cwd=root)
+            process = time.perf_counter() - t0
+            hit = first_success(run)
+            rows.append({"seed": seed, "timesteps": hit[0] if hit else None,
+                         "wall_s": hit[1] if hit else None, "process_s": process})
+            print(f"seed {seed}: " + (f"90 % at {hit[0]:,.0f} timesteps, {hit[1]:.0f} s"
+                                      if hit else f"not reached in {args.max_timesteps:,}")
+                  + f" (process {process:.0f} s)", flush=True)
+    walls = [r["wall_s"] if r["wall_s"] is not None else float("inf") for r in rows]
+    median = float(np.median(walls))
+    print(f"{args.algo}: median {median:.0f} s, worst {max(walls):.0f} s to 90 % held-out "
+          f"success over seeds {', '.join(map(str, args.seeds))}")
+    if args.json:
+        atomic_write_json(args.json, manifest(
+            ["benchmarks/train_speed.py", *sys.argv[1:]], algo=args.algo, set=args.set,
+            eval_freq=args.eval_freq, seeds=rows, median_s=median,
+            worst_s=max(walls)))
+        print(json.dumps({"median_s": median}))
+    return 0
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--ppo-timesteps", type=int, default=65_536)
@@ -114,7 +176,20 @@ def main() -> None:
     p.add_argument("--curve", type=Path, action="append", default=[],
                    help="run folder(s) to plot instead of measuring speed")
     p.add_argument("--out", type=Path, default=Path("learning_curve.png"))
+    p.add_argument("--time-to-success", action="store_true",
+                   help="train --seeds one after another to 90 %% held-out success")
+    p.add_argument("--algo", default="ppo")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    p.add_argument("--eval-freq", type=int, default=100_000)
+    p.add_argument("--max-timesteps", type=int, default=4_000_000)
+    p.add_argument("--hyperparams", type=Path, default=None)
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--json", type=Path, default=None)
+    p.add_argument("--keep-runs", type=Path, default=None,
+                   help="keep the run folders here (default: a temporary folder)")
     args = p.parse_args()
+    if args.time_to_success:
+        raise SystemExit(time_to_success(args))
     if args.curve:
         for run in args.curve:
             if not (run / "evaluations.csv").is_file():
