@@ -167,7 +167,8 @@ class TakeoffSimulation:
         idx = np.arange(self.n_envs) if mask is None else np.flatnonzero(mask)
         if idx.size == 0:
             return task.observe(self.state, self.target, self.prev_action)
-        draw = sample_episodes(self.scenario, self.vehicle, [rngs[i] for i in idx])
+        config = self.scenario if mask is None else self.scenario.for_envs(idx)
+        draw = sample_episodes(config, self.vehicle, [rngs[i] for i in idx])
         if self.theta.shape[1] != draw.theta.shape[1]:
             self.theta = np.zeros((self.n_envs, draw.theta.shape[1]))
         self.state[idx] = draw.state

@@ -251,6 +251,15 @@ class DistributionConfig:
                 rec[name] = v
         return values, rec
 
+    def for_envs(self, idx: Sequence[int] | np.ndarray) -> DistributionConfig:
+        """The config for the envs ``idx`` of the batch alone: every :class:`PerEnv` value
+        keeps those envs' entries (itself when it has none)."""
+        rows = [int(i) for i in idx]
+        changes = {name: PerEnv(tuple(value.values[i] for i in rows))
+                   for name in self.field_names()
+                   if isinstance(value := getattr(self, name), PerEnv)}
+        return dataclasses.replace(self, **changes) if changes else self
+
     @classmethod
     def overrides_from_records(cls, records: Sequence[dict[str, float]]) -> dict[str, Any]:
         """Overrides that give env ``i`` of a batch exactly the draw of ``records[i]``: a

@@ -154,8 +154,9 @@ def test_video_shows_every_policy_side_by_side_for_the_base_and_gust_runs(tmp_pa
 
 
 @pytest.mark.parametrize("args", [
-    ("--policy", "dob", "pid", "ppo", "--scenario", "randomized", "--episodes", "5",
-     "--seed", "31", "--batch-size", "3"),  # batches of 3 and 2: ppo's rows do not mix
+    # batches of 3 and 2: ppo's rows do not mix; zero crashes: ended envs restart unrecorded
+    ("--policy", "dob", "pid", "ppo", "zero", "--scenario", "randomized", "--episodes", "5",
+     "--seed", "31", "--batch-size", "3"),
     ("--policy", "pid", "--scenario", "physical-calm", "--episodes", "1", "--seed", "5",
      "--gust", "wind-5ms", "--gust-grid"),
 ], ids=["randomized", "physical-gust-grid"])

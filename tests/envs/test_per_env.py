@@ -61,3 +61,21 @@ def test_bad_per_env_values_are_refused():
         make_scenario("randomized", water_mass0=PerEnv((1.0, "2")))
     with pytest.raises(ValueError, match="target"):
         HAUQTakeoffVectorEnv(2, "randomized", target=PerEnv(((0, 0, 0.5), (0, 0, 9.0))))
+
+
+def test_an_autoreset_of_some_envs_takes_their_own_entries():
+    """NEXT_STEP autoreset of the envs that ended: each restarts from its own PerEnv entry
+    (a crash in env 0 only; the replayed water mass of env 1 must not leak into env 0)."""
+    venv = HAUQTakeoffVectorEnv(2, "randomized", water_mass0=PerEnv((1.5, 0.5)),
+                                max_episode_steps=500)
+    _, info = venv.reset(seed=[0, 1])
+    assert info["scenario_params"]["water_mass0"].tolist() == [1.5, 0.5]
+    actions = np.array([[-1.0] * 4, [0.0] * 4], dtype=np.float32)  # env 0: rotors off
+    for _ in range(400):
+        _, _, term, _, info = venv.step(actions)
+        if info.get("_scenario_params", np.zeros(2, bool))[0]:
+            break  # env 0 was reset (the step after its crash)
+    else:
+        raise AssertionError("env 0 never crashed")
+    assert info["_scenario_params"].tolist() == [True, False]
+    assert info["scenario_params"]["water_mass0"][0] == 1.5
