@@ -154,21 +154,21 @@ def test_video_shows_every_policy_side_by_side_for_the_base_and_gust_runs(tmp_pa
 
 
 @pytest.mark.parametrize("args", [
-    # batches of 3 and 2: ppo's rows do not mix; zero crashes: ended envs restart unrecorded
-    ("--policy", "dob", "pid", "ppo", "zero", "--scenario", "randomized", "--episodes", "5",
+    # batches of 3 and 1: ppo's rows do not mix; zero crashes: ended envs restart unrecorded
+    # (pid flies the gust runs below)
+    ("--policy", "dob", "ppo", "zero", "--scenario", "randomized", "--episodes", "4",
      "--seed", "31", "--batch-size", "3"),
-    ("--policy", "pid", "--scenario", "physical-calm", "--episodes", "1", "--seed", "5",
-     "--gust", "wind-5ms", "--gust-grid"),
-], ids=["randomized", "physical-gust-grid"])
+], ids=["randomized"])
 def test_the_vector_engine_writes_the_same_results_as_single_envs(args, tmp_path):
     """The batched evaluator (one native vector env per batch) and the reference (one
     gym.make env per episode): the same episodes.csv and gust_grid.csv, byte for byte."""
+    import evaluate
+
     out = {}
-    for engine in ("single", "vector"):
+    for engine in ("single", "vector"):  # in this process: the CLI's own main()
         out[engine] = tmp_path / engine
-        res = _run(*args, "--engine", engine, "--no-plots", "--no-progress",
-                   "--out", str(out[engine]))
-        assert res.returncode == 0, res.stderr
+        assert evaluate.main([*args, "--engine", engine, "--no-plots", "--no-progress",
+                              "--out", str(out[engine])]) == 0
     for name in ("episodes.csv", "gust_grid.csv"):
         a, b = out["single"] / name, out["vector"] / name
         assert a.exists() == b.exists()
@@ -177,3 +177,26 @@ def test_the_vector_engine_writes_the_same_results_as_single_envs(args, tmp_path
     summaries = [json.loads((out[e] / "summary.json").read_text()) for e in out]
     assert summaries[0]["policies"] == summaries[1]["policies"]
     assert [s["meta"]["engine"] for s in summaries] == ["single", "vector"]
+
+
+def test_the_vector_engine_flies_the_same_gust_grid_and_wind_gust_runs():
+    """The physical mode's wind gusts (drag) and a small gust grid, in this process."""
+    import gymnasium as gym
+
+    from baselines import NominalModel, make_policy
+    from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_gust_grid, evaluate_policy
+    from hauq_env.evaluation.disturbances import GustGrid
+
+    scenario = "physical-calm"
+    pid = make_policy("pid", NominalModel.from_env(gym.make("HAUQTakeoff-v0",
+                                                            scenario=scenario)))
+    grid = GustGrid(speeds=(3.0,), durations=(0.5,), axes=(("x", (1.0, 0.0, 0.0)),
+                                                          ("z", (0.0, 0.0, -1.0))),
+                    episode_steps=450)
+    out = {}
+    for engine in ("single", "vector"):
+        rows, _ = evaluate_policy(pid, scenario, 2, 5, GUST_PROTOCOLS["wind-5ms"],
+                                  engine=engine)
+        cells = evaluate_gust_grid(pid, scenario, 2, 5, grid=grid, engine=engine)
+        out[engine] = json.dumps([rows, cells], sort_keys=True)
+    assert out["single"] == out["vector"]
