@@ -134,14 +134,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         mask = self._reset_mask(options)
         if mask is not None:
             return self._reset_some(seed, mask)
-        if seed is None or isinstance(seed, (int, np.integer)):
-            super().reset(seed=None if seed is None else int(seed))
-            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed has {len(seeds)} entries; expected num_envs="
-                                 f"{self.num_envs}")
+        seeds = self._seed_list(seed)
         if self._rngs is None or any(s_ is not None for s_ in seeds):
             old = self._rngs
             self._rngs = [
@@ -154,6 +147,18 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._obs = obs.copy()
         all_envs = np.ones(self.num_envs, dtype=bool)
         return obs, merge_rows([(self._reset_info(), all_envs)], self.num_envs)
+
+    def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        """One seed (or ``None``) per env, as :meth:`reset` documents; an int also seeds
+        the vector env's own generator, as Gymnasium's vector envs do."""
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+            return [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed has {len(seeds)} entries; expected num_envs="
+                             f"{self.num_envs}")
+        return seeds
 
     def _reset_mask(self, options: dict[str, Any] | None) -> np.ndarray | None:
         if not options or "reset_mask" not in options:
@@ -177,15 +182,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         """Reset the envs in ``mask`` (seeds as in :meth:`reset`, used for those only)."""
         if self._rngs is None or self._obs is None:
             raise gym.error.ResetNeeded("call reset() without a reset_mask first")
-        if seed is None or isinstance(seed, (int, np.integer)):
-            if seed is not None:
-                super().reset(seed=int(seed))
-            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed has {len(seeds)} entries; expected num_envs="
-                                 f"{self.num_envs}")
+        seeds = self._seed_list(seed)
         for i in np.flatnonzero(mask):
             if seeds[i] is not None:
                 self._rngs[i] = np_random(seeds[i])[0]

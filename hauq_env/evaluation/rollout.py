@@ -73,6 +73,14 @@ _STEP_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "rotor_f
               "water_mass", "disturbance")
 
 
+def _act(policy: Policy, obs: np.ndarray, start: np.ndarray
+         ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The policy's ``(n, 4)`` actions for a batch and its diagnostics (if it has any)."""
+    actions, _ = policy.predict(obs, episode_start=start, deterministic=True)
+    diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
+    return np.asarray(actions).reshape(len(obs), -1), diag
+
+
 def _fly(policy: Policy, envs: list[gym.Env], obs: np.ndarray,
          on_episode_end: Callable[[], None] | None
          ) -> tuple[list[dict[str, list]], list[tuple[bool, bool]]]:
@@ -85,10 +93,8 @@ def _fly(policy: Policy, envs: list[gym.Env], obs: np.ndarray,
     flags = [(False, False)] * n
     start = np.ones(n, dtype=bool)
     while active.any():
-        actions, _ = policy.predict(obs, episode_start=start, deterministic=True)
+        actions, diag = _act(policy, obs, start)
         start = np.zeros(n, dtype=bool)
-        actions = np.asarray(actions).reshape(n, -1)
-        diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
         for i in np.flatnonzero(active):
             o, _, term, trunc, info = envs[i].step(actions[i])
             obs[i] = o
@@ -146,10 +152,8 @@ def run_episodes_vector(
         active = np.ones(n, dtype=bool)
         start = np.ones(n, dtype=bool)
         while active.any():
-            actions, _ = policy.predict(obs, episode_start=start, deterministic=True)
+            actions, diag = _act(policy, obs, start)
             start = np.zeros(n, dtype=bool)
-            actions = np.asarray(actions).reshape(n, -1)
-            diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
             obs, _, term, trunc, info = env.step(actions)
             row = {k: np.array(info[k]) for k in _STEP_KEYS}
             row["actions"] = actions.copy()
