@@ -1,5 +1,5 @@
-"""Export a model folder in rl-baselines3-zoo's layout, so that the zoo's ``enjoy``,
-``record_video`` and ``--trained-agent`` load it with its normalisation.
+"""Export a model folder in rl-baselines3-zoo's layout, so that the zoo's ``enjoy`` and
+``record_video`` load it with its normalisation.
 
     python -m agents.zoo_export models/ppo --out zoo-models
     python -m rl_zoo3.enjoy --algo ppo --env HAUQTakeoff-v0 --gym-packages hauq_env \\

@@ -14,7 +14,8 @@ Two engines fly the same episodes:
 
 Env ``i`` of the vector env is the single env with the same seed, bit for bit, and the
 policy's row ``i`` depends only on row ``i`` of its input, so both give the same
-trajectories (tested on dob, pid and ppo: equal ``episodes.csv`` bytes).
+trajectories (tested through ``evaluate.py``: equal ``episodes.csv`` bytes for
+controllers, a learned policy and a policy that crashes).
 """
 
 from __future__ import annotations
