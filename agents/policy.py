@@ -156,6 +156,8 @@ def _safe_custom_objects(files: ModelFiles, algo: str) -> dict[str, Any]:
         "rollout_buffer_class": None, "replay_buffer_class": None,
         "_last_obs": None, "_last_episode_starts": None, "_last_original_obs": None,
         "ep_info_buffer": None, "ep_success_buffer": None,
+        # TQC keeps its automatic entropy target as a numpy scalar: -dim(action)
+        "target_entropy": _target_entropy(kwargs.get("target_entropy", "auto"), act),
     }
     pickled = [k for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v]
     unknown = [k for k in pickled if k not in known]
@@ -163,6 +165,13 @@ def _safe_custom_objects(files: ModelFiles, algo: str) -> dict[str, Any]:
         raise ValueError(f"{files.model}: safe loading does not know the pickled entries "
                          f"{', '.join(unknown)}; load it without safe=True if you trust it")
     return {k: known[k] for k in pickled}
+
+
+def _target_entropy(value: Any, action_space: Any) -> Any:
+    """The entropy target SB3 and sb3-contrib compute from ``target_entropy``."""
+    if value == "auto":
+        return np.float32(-np.prod(action_space.shape))
+    return float(value)
 
 
 def _constant(value: float) -> Any:

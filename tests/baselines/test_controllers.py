@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_continuous_lyapunov
 
-from baselines import POLICIES, DOBController, DOBGains, NominalModel, make_policy
+from baselines import POLICIES, DOBController, DOBGains, NominalModel, make_policy, policy_spec
 from baselines.common import MinimumJerkReference, attitude_command, euler_from_rotmat
 from baselines.dob import (
     PRINTED_OBSERVER_GAINS,
@@ -57,7 +57,13 @@ def test_sanity_floors_fail():
 def test_policies_follow_the_sb3_protocol_single_and_batched():
     env = gym.make("HAUQTakeoff-v0", scenario="paper")
     obs, _ = env.reset(seed=0)
-    for name in POLICIES:
+    from agents.policy import SHIPPED_MODELS
+
+    # every policy that builds without arguments: learned ones need a shipped model (TQC
+    # and CrossQ ship none; tests/cli/test_train.py checks theirs on trained runs)
+    names = [n for n in POLICIES if not policy_spec(n).learned or (SHIPPED_MODELS / n).is_dir()]
+    assert {"dob", "pid", "ppo", "sac"} <= set(names)
+    for name in names:
         policy = make_policy(name, MODEL)
         a, state = policy.predict(obs, state=None, episode_start=np.array([True]),
                                   deterministic=True)

@@ -165,3 +165,24 @@ def test_train_and_evaluate_on_the_physical_mode(tmp_path):
                "--scenario", "physical-sea-state-2", "--no-plots", "--out", str(tmp_path / "ev"))
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "ev" / "summary.json").is_file()
+
+
+@pytest.mark.parametrize("algo", ["tqc", "crossq"])
+def test_sb3_contrib_algorithms_train_evaluate_and_load_safely(algo, tmp_path):
+    """TQC and CrossQ from sb3-contrib go through the same run folders, evaluation and
+    safe loading as PPO and SAC (train.py's own main(), in this process)."""
+    import evaluate
+    import train
+
+    run = tmp_path / algo
+    assert train.main(["--algo", algo, "--total-timesteps", "300", "--n-envs", "2", "--set",
+                       "learning_starts=100", "buffer_size=1000", "batch_size=32",
+                       "--run-dir", str(run), *TINY]) == 0
+    assert "replay_buffer.pkl" in verify_bundle(_bundle(run / "checkpoints"))["files"]
+    assert evaluate.main(["--policy", algo, "--model", str(run), "--episodes", "2",
+                          "--gust", "none", "--no-plots", "--no-progress",
+                          "--out", str(tmp_path / "ev")]) == 0
+    plain = LearnedPolicy.load(run, algo)
+    safe = LearnedPolicy.load(run, algo, safe=True)
+    obs = np.random.default_rng(0).normal(size=(5, 22)).astype(np.float32)
+    np.testing.assert_array_equal(plain.predict(obs)[0], safe.predict(obs)[0])
