@@ -240,9 +240,11 @@ class DistributionConfig:
         """
         rec: dict[str, np.ndarray] = {}
         values: dict[str, np.ndarray] = {}
-        for name in self.field_names():
+        names = self.field_names()
+        drawn = _draw_distributions({k: getattr(self, k) for k in names}, rngs)
+        for name in names:
             vec = name in self.VECTOR_FIELDS
-            v = _draw(getattr(self, name), rngs, vec)
+            v = drawn[name] if name in drawn else _draw(getattr(self, name), rngs, vec)
             values[name] = v
             if vec:
                 for k, s in enumerate(vector_suffixes(name)):
@@ -366,6 +368,58 @@ class EpisodeDraw:
 
 
 _DISTRIBUTIONS = (Uniform, LogUniform, UniformVector, UnitVector)
+
+
+def _uniform_bounds(value: Any) -> list[tuple[float, float]]:
+    """The ``(low, high)`` of each uniform double a distribution's ``sample(rng, 1)``
+    draws, in its order (none for a fixed value)."""
+    if isinstance(value, Uniform):
+        return [(value.low, value.high)]
+    if isinstance(value, LogUniform):
+        return [(math.log(value.low), math.log(value.high))]
+    if isinstance(value, UniformVector):
+        return list(zip(value.low, value.high, strict=True))
+    if isinstance(value, UnitVector):
+        return [(0.0, 2.0 * math.pi), (-value.max_elevation, value.max_elevation)]
+    return []
+
+
+def _from_uniform(value: Any, u: np.ndarray) -> np.ndarray:
+    """``sample``'s values of every env from its uniform doubles ``u`` ``(n, k)``."""
+    if isinstance(value, Uniform):
+        return u[:, 0].copy()
+    if isinstance(value, LogUniform):
+        return np.exp(u[:, 0])
+    if isinstance(value, UniformVector):
+        return u.copy()
+    az, el = u[:, 0], u[:, 1]
+    return np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], axis=-1)
+
+
+def _draw_distributions(fields: dict[str, Any], rngs: Sequence[np.random.Generator]
+                        ) -> dict[str, np.ndarray]:
+    """Every distribution-valued field for every env, with one generator call per env.
+
+    Env ``i`` draws the uniform doubles of all its fields at once, in declaration order,
+    from ``rngs[i]``: the same doubles, in the same order, as one ``sample(rng, 1)`` per
+    field, so the values are those of :func:`_draw` to the bit (tested) at a fraction of
+    the Python calls.
+    """
+    spans: dict[str, tuple[int, int]] = {}
+    bounds: list[tuple[float, float]] = []
+    for name, value in fields.items():
+        b = _uniform_bounds(value)
+        if b:
+            spans[name] = (len(bounds), len(b))
+            bounds += b
+    if not bounds:
+        return {}
+    low = np.array([b[0] for b in bounds])
+    high = np.array([b[1] for b in bounds])
+    u = np.empty((len(rngs), len(bounds)))
+    for i, rng in enumerate(rngs):
+        u[i] = rng.uniform(low, high)
+    return {name: _from_uniform(fields[name], u[:, a:a + k]) for name, (a, k) in spans.items()}
 
 
 def _draw(value: Any, rngs: Sequence[np.random.Generator], vector: bool) -> np.ndarray:
