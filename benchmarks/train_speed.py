@@ -126,7 +126,6 @@ def first_success(run: Path, threshold: float = 0.9) -> tuple[float, float] | No
 
 def time_to_success(args: argparse.Namespace) -> int:
     """Train every seed alone to 90 % held-out success; print the table and the median."""
-    import json
     import subprocess
     import sys
     import tempfile
@@ -165,7 +164,6 @@ def time_to_success(args: argparse.Namespace) -> int:
             ["benchmarks/train_speed.py", *sys.argv[1:]], algo=args.algo, set=args.set,
             eval_freq=args.eval_freq, seeds=rows, median_s=median,
             worst_s=max(walls)))
-        print(json.dumps({"median_s": median}))
     return 0
 
 

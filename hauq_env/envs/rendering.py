@@ -238,20 +238,12 @@ def _readout(draw: ImageDraw.ImageDraw, font, view: SideView, forces: np.ndarray
 def render_env(sim: TakeoffSimulation, i: int) -> np.ndarray:
     """Side view of env ``i`` of a simulation, ``(H, W, 3)`` uint8."""
     x = sim.state[i : i + 1]
-    commanded = sim.forces_from_action(np.clip(sim.prev_action[i : i + 1], -1.0, 1.0))
+    commanded = sim.forces_from_action(np.clip(sim.prev_action, -1.0, 1.0))
     lim = sim.termination
     view = SideView(
         position=x[0, POS], rotmat=quat_to_rotmat(x[:, QUAT])[0], target=sim.target[i],
-        arm_length=sim.vehicle.arm_length, rotor_forces=sim.rotor_forces(commanded)[0]
-        if sim.n_envs == 1 else _forces_of(sim, commanded, i),
+        arm_length=sim.vehicle.arm_length, rotor_forces=sim.rotor_forces(commanded)[i],
         max_rotor_force=sim.vehicle.max_rotor_force, water_mass=float(sim.water_mass()[i]),
         max_water_mass=sim.vehicle.max_water_mass, time=float(sim.time[i]),
         xy_bound=lim.xy_bound, z_min=lim.z_min, z_max=lim.z_max)
     return render_side_view(view)
-
-
-def _forces_of(sim: TakeoffSimulation, commanded_i: np.ndarray, i: int) -> np.ndarray:
-    """Env ``i``'s rotor forces (the model maps every env's state at once)."""
-    commanded = np.zeros((sim.n_envs, 4))
-    commanded[i] = commanded_i[0]
-    return sim.rotor_forces(commanded)[i]

@@ -367,9 +367,6 @@ class EpisodeDraw:
     record: dict[str, np.ndarray]
 
 
-_DISTRIBUTIONS = (Uniform, LogUniform, UniformVector, UnitVector)
-
-
 def _uniform_bounds(value: Any) -> list[tuple[float, float]]:
     """The ``(low, high)`` of each uniform double a distribution's ``sample(rng, 1)``
     draws, in its order (none for a fixed value)."""
@@ -423,10 +420,9 @@ def _draw_distributions(fields: dict[str, Any], rngs: Sequence[np.random.Generat
 
 
 def _draw(value: Any, rngs: Sequence[np.random.Generator], vector: bool) -> np.ndarray:
-    """One field for every env: env ``i`` draws from ``rngs[i]`` only."""
+    """A field that draws nothing (a fixed value or a :class:`PerEnv`) for every env;
+    distributions are drawn by :func:`_draw_distributions`."""
     n = len(rngs)
-    if isinstance(value, _DISTRIBUTIONS):
-        return np.concatenate([value.sample(rng, 1) for rng in rngs])
     if isinstance(value, PerEnv):
         if len(value) != n:
             raise ValueError(f"a PerEnv value has {len(value)} entries for {n} envs")

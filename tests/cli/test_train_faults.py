@@ -32,6 +32,16 @@ def _start(*args: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def _start_long_run(run: Path) -> subprocess.Popen:
+    """A PPO run far longer than any test, two seconds into training (no checkpoint or
+    evaluation due), for a signal to interrupt."""
+    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "100000000",
+                  "--eval-freq", "1000000", "--run-dir", str(run))
+    _wait_for(lambda: (run / "manifest.json").exists())
+    time.sleep(2.0)
+    return proc
+
+
 def _wait_for(path_glob, timeout: float = 120.0) -> None:
     end = time.time() + timeout
     while time.time() < end:
@@ -71,10 +81,7 @@ def test_sigint_saves_a_checkpoint_and_exits_with_one_line(tmp_path):
 
 def test_sigterm_saves_a_checkpoint_too(tmp_path):
     run = tmp_path / "t"
-    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "100000000",
-                  "--eval-freq", "1000000", "--run-dir", str(run))
-    _wait_for(lambda: (run / "manifest.json").exists())
-    time.sleep(2.0)
+    proc = _start_long_run(run)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 128 + signal.SIGTERM, err
@@ -153,10 +160,7 @@ def test_force_starts_an_old_run_folder_from_empty(tmp_path):
 
 def test_a_second_sigint_stops_at_once(tmp_path):
     run = tmp_path / "twice"
-    proc = _start(*PPO, "--total-timesteps", "10000000", "--checkpoint-freq", "100000000",
-                  "--eval-freq", "1000000", "--run-dir", str(run))
-    _wait_for(lambda: (run / "manifest.json").exists())
-    time.sleep(2.0)
+    proc = _start_long_run(run)
     proc.send_signal(signal.SIGINT)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

@@ -88,19 +88,18 @@ def test_one_generator_call_per_env_draws_what_a_call_per_field_draws():
     import math
 
     from hauq_env.scenarios import LogUniform, Uniform, UniformVector, UnitVector
-    from hauq_env.scenarios.distributions import _draw, _draw_distributions
+    from hauq_env.scenarios.distributions import _draw_distributions
 
     fields = {"a": Uniform(0.1, 0.9), "b": 2.0, "c": LogUniform(0.01, 3.0),
               "d": UniformVector((0, -1, 2), (1, 1, 2)), "e": UnitVector(math.pi / 3),
               "f": (1.0, 2.0, 3.0), "g": Uniform(5.0, 5.0)}
-    vec = {"d", "e", "f"}
     batched_rngs = [np.random.default_rng(s) for s in range(4)]
     single_rngs = [np.random.default_rng(s) for s in range(4)]
     batched = _draw_distributions(fields, batched_rngs)
     assert set(batched) == {"a", "c", "d", "e", "g"}
-    for name, value in fields.items():
-        one = _draw(value, single_rngs, name in vec)
+    for name, value in fields.items():  # field after field, one sample per env
         if name in batched:
+            one = np.concatenate([value.sample(rng, 1) for rng in single_rngs])
             np.testing.assert_array_equal(batched[name], one, err_msg=name)
     for a, b in zip(batched_rngs, single_rngs, strict=True):
         assert a.random() == b.random()  # the same number of doubles consumed
