@@ -27,9 +27,10 @@ import numpy as np
 import hauq_env  # noqa: F401
 from hauq_env.fileio import atomic_write_json
 
-TARGETS = {"single": 0.3, "vector-1024": 3.0}
-#: Physical-mode vector env at N = 256 against the paper mode's at N = 256.
-PHYSICAL_TARGET = 0.2
+#: Targets as ratios of Pendulum-v1's rate.
+TARGETS = {"single": 0.5, "vector-1024": 8.0}
+#: Physical-mode vector envs at N = 256 against the paper mode's at N = 256.
+PHYSICAL_TARGETS = {"physical-256": 0.4, "sea-state-2-256": 0.2}
 
 
 def single_rate(env_id: str, seconds: float, **kwargs) -> float:
@@ -116,15 +117,18 @@ def main() -> None:
         target = TARGETS.get(name)
         mark = "" if target is None else f">= {target:g}"
         print(f"{name:<16} {rate:>12,.0f} {rate / ref:>11.2f} {mark:>8}")
-    for name in ("physical-256", "sea-state-2-256"):
+    for name, target in PHYSICAL_TARGETS.items():
         print(f"{name} / paper-256: {rates[name] / rates['paper-256']:.2f} "
-              f"(target >= {PHYSICAL_TARGET:g} for the physical mode)")
+              f"(target >= {target:g})")
     if "single-no-jit" in rates:
         print(f"numba speed-up of the single env: {rates['single'] / rates['single-no-jit']:.0f}x")
     if args.json:
+        physical = {k: rates[k] / rates["paper-256"] for k in PHYSICAL_TARGETS}
         atomic_write_json(args.json, {"rates": rates,
-                                      "ratios": {k: v / ref for k, v in rates.items()}},
-                      indent=2)
+                                      "ratios": {k: v / ref for k, v in rates.items()},
+                                      "physical_over_paper": physical,
+                                      "targets": {**TARGETS, **PHYSICAL_TARGETS}},
+                          indent=2)
 
 
 if __name__ == "__main__":

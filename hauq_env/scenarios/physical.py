@@ -269,7 +269,7 @@ def _sample_physical(config: PhysicalScenarioConfig, vehicle: VehicleParams, hul
                 "bay_length", "bay_center", "cross_added_mass", "axial_added_mass",
                 "linear_damping", "angular_damping", "air_drag_area", "air_density",
                 "drain_smoothing", "max_immersion_time", "min_section_cos", "immersion_band",
-                "rotor_radius", "added_mass_rate"):
+                "rotor_radius", "added_mass_rate", "linearized_waves"):
         put(key, float(getattr(hull, key)))
     put("cross_drag", values["cross_drag_coefficient"])
     put("axial_drag", values["axial_drag_coefficient"])

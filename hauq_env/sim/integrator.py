@@ -1,10 +1,13 @@
 """The one integrator: fixed-step classical RK4 over batched envs, compiled per model.
 
 A physics model supplies a per-env derivative kernel
-``derivative_into(t, x, forces, th, nz, r, wr, scratch, dx)`` (numba-compiled) and the
-length of its scratch row; :func:`compile_integrators` compiles this module's RK4 code
-against it (serial and threaded) plus the batched derivative. Forces and noise are held
-over each call (zero-order hold); the quaternion is renormalised after every sub-step.
+``derivative_into(t, x, forces, th, nz, r, wr, scratch, dx)`` (numba-compiled), the
+length of its scratch row and optionally a kernel ``begin_step_into(t, x, th, scratch)``
+run once per env before each call's sub-steps (the physical mode prepares its
+linearised waves there); :func:`compile_integrators` compiles this module's RK4 code
+against them (serial and threaded) plus the batched derivative, whose scratch row is
+zeroed. Forces and noise are held over each call (zero-order hold); the quaternion is
+renormalised after every sub-step.
 """
 
 from __future__ import annotations
@@ -24,7 +27,12 @@ __all__ = ["Integrators", "compile_integrators"]
 # Replaced per model by ``rebind`` (see compile_integrators).
 _derivative_into: Callable = None  # type: ignore[assignment]
 _rk4_into: Callable = None  # type: ignore[assignment]
+_begin_step_into: Callable = None  # type: ignore[assignment]
 SCRATCH_DIM = 0
+
+@njit(**INLINE_OPTIONS)
+def _no_begin_step(t: float, x: np.ndarray, th: np.ndarray, scratch: np.ndarray) -> None:
+    """The default per-call preparation: none."""
 
 
 def _rk4_step(
@@ -91,12 +99,15 @@ def _integrate(
     """
     n, d = x.shape
     out = x.copy()
+    # Work arrays allocated once for the batch (allocating per env inside the parallel
+    # loop measured slower).
     stages = np.empty((n, 5, d))
     r = np.empty((n, 3, 3))
     wr = np.empty((n, 4))
     dist = np.empty((n, SCRATCH_DIM))
     for i in prange(n):
         st = stages[i]
+        _begin_step_into(t[i], out[i], theta[i], dist[i])
         for s in range(n_steps):
             _rk4_into(
                 t[i] + s * h, out[i], forces[i], theta[i], noise[i], h,
@@ -124,7 +135,7 @@ def _state_derivative(
     dx = np.empty_like(x)
     r = np.empty((3, 3))
     wr = np.empty(4)
-    dist = np.empty(SCRATCH_DIM)
+    dist = np.zeros(SCRATCH_DIM)  # zero: a model's plain evaluation (no per-step state)
     for i in range(n):
         _derivative_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, dist, dx[i])
     return dx
@@ -148,7 +159,8 @@ class Integrators:
 
 
 def compile_integrators(derivative_into: Callable, scratch_dim: int, filename: str,
-                        prefix: str = "") -> Integrators:
+                        prefix: str = "", begin_step_into: Callable = _no_begin_step
+                        ) -> Integrators:
     """This module's RK4 code compiled against one model's derivative.
 
     Args:
@@ -156,10 +168,12 @@ def compile_integrators(derivative_into: Callable, scratch_dim: int, filename: s
         scratch_dim: length of the scratch row the derivative needs.
         filename: the model module's ``__file__`` (names the cache entries).
         prefix: prefix of the compiled functions' names (unique per model).
+        begin_step_into: ``(t, x, th, scratch)``, run once per env at the start of each
+            ``integrate`` call, before its sub-steps (numba-compiled).
     """
     rk4 = njit(**INLINE_OPTIONS)(rebind(_rk4_step, f"{prefix}rk4_into", filename,
                                         _derivative_into=derivative_into))
-    loop = {"_rk4_into": rk4, "SCRATCH_DIM": scratch_dim}
+    loop = {"_rk4_into": rk4, "_begin_step_into": begin_step_into, "SCRATCH_DIM": scratch_dim}
     return Integrators(
         rk4_into=rk4,
         integrate=njit(**JIT_OPTIONS)(rebind(_integrate, f"{prefix}integrate", filename,

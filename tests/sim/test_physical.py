@@ -654,3 +654,80 @@ def test_exit_term_of_the_changing_added_mass():
     push = generalised_force(True) - generalised_force(False)
     expected = RHO * 2 * HULL.radius * HULL.length * 0.5 * 0.5
     np.testing.assert_allclose(push, [0, 0, expected, 0, 0, 0], atol=1e-9)
+
+
+def _sea(seed: int = 2) -> np.ndarray:
+    comps = waves.sample_components(np.random.default_rng(seed), 0.5, 3.0, 40, 0.4, math.pi / 6)
+    th = np.zeros(physical.PARAM_DIM)
+    th[SL["waves"].start:SL["waves"].start + comps.size] = comps.ravel()
+    return th
+
+
+def test_linearized_waves_are_exact_at_their_point_and_second_order_away():
+    """The per-step record gives the full evaluation's numbers at its own point and time
+    (the step's first stage), and an error that falls as the square of the offset."""
+    th, off = _sea(), SL["waves"].start
+    t, px, py, pz = 1.3, 0.2, -0.1, -0.15
+    cs = np.empty(4 * 40)
+    waves.wave_line_start(th, off, 40, t, px, py, 1.0, 0.0, 0.05, cs)
+    rec, lin, full = np.empty(waves.EXPANSION_COLUMNS), np.empty(7), np.empty(7)
+    waves.wave_line_expansion_into(th, off, 40, t, px, py, pz, cs, rec, 0)
+    waves.wave_expanded_into(rec, 0, t, px, py, pz, lin, 0)
+    waves.wave_line_point_into(th, off, 40, pz, cs, full)
+    assert np.array_equal(lin, full)
+    elev = np.empty(waves.ELEVATION_COLUMNS)
+    waves.elevation_expansion_into(th, off, 40, t, px, py, elev, 0)
+    assert waves.expanded_elevation(elev, 0, t, px, py) == waves.wave_elevation_at(
+        th, off, 40, t, px, py)
+
+    def errors(scale):
+        # a control step's motion at 2 m/s, scaled: 10 ms, 2 cm across, 1 cm down
+        dt, dx, dy, dz = 0.01 * scale, 0.015 * scale, 0.013 * scale, -0.01 * scale
+        waves.wave_expanded_into(rec, 0, t + dt, px + dx, py + dy, pz + dz, lin, 0)
+        waves.wave_point_into(th, off, 40, t + dt, px + dx, py + dy, pz + dz, full)
+        eta = waves.expanded_elevation(elev, 0, t + dt, px + dx, py + dy)
+        return np.abs(lin - full), abs(eta - full[0])
+
+    big, big_eta = errors(1.0)
+    small, small_eta = errors(0.5)
+    assert np.all(big < 5e-3 * np.abs(full).max()) and big_eta < 1e-4
+    ratio = big / small
+    assert np.all((ratio > 3.0) & (ratio < 5.0)), ratio  # second order: 4
+    assert 3.0 < big_eta / small_eta < 5.0
+
+
+def test_linearized_waves_follow_the_full_evaluation_in_closed_loop():
+    """Over sea-state-2 take-offs flown by PID, the default linearised waves stay within
+    0.1 mm of the full evaluation at every RK4 stage (measured 3e-5 m over 10 episodes,
+    the 2 ms RK4 sub-step's own error against 1 ms being 4.5e-5 m), end the same
+    episodes at the same steps, and calm water is untouched (no waves to linearise)."""
+    from baselines import NominalModel
+    from baselines.pid import PIDController
+    from hauq_env.evaluation import run_episodes
+
+    runs = {}
+    for scenario in ("physical-sea-state-2", "physical-calm"):
+        for lin in (False, True):
+            def make(i, s=scenario, on=lin):
+                return gym.make("HAUQTakeoff-v0", scenario=s, hull=HullParams(linearized_waves=on))
+            policy = PIDController(NominalModel.from_env(make(0)))
+            runs[scenario, lin] = run_episodes(policy, make, list(range(4)))
+    for full, lin in zip(runs["physical-sea-state-2", False], runs["physical-sea-state-2", True],
+                         strict=True):
+        assert len(full.position) == len(lin.position)
+        worst = np.abs(full.position - lin.position).max()
+        assert 0.0 < worst < 1e-4
+    for full, lin in zip(runs["physical-calm", False], runs["physical-calm", True], strict=True):
+        assert np.array_equal(full.position, lin.position)
+
+
+def test_hulls_of_many_strips_evaluate_the_waves_in_full():
+    from hauq_env.sim.physical.layout import MAX_LINEARIZED_STRIPS
+
+    def positions(lin):
+        env = gym.make("HAUQTakeoff-v0", scenario="physical-sea-state-2",
+                       hull=HullParams(n_strips=MAX_LINEARIZED_STRIPS + 2, linearized_waves=lin))
+        env.reset(seed=1)
+        return np.array([env.step(np.full(4, 0.2, np.float32))[0] for _ in range(40)])
+
+    assert np.array_equal(positions(True), positions(False))

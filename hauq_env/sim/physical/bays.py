@@ -15,7 +15,7 @@ from numba import njit
 from hauq_env.sim.jit import INLINE_OPTIONS
 from hauq_env.sim.physical.hull import add_buoyancy, level_from_area, segment_area_into
 from hauq_env.sim.physical.layout import BAYS, PARAMS
-from hauq_env.sim.physical.waves import wave_elevation_at
+from hauq_env.sim.physical.wave_cache import BAY_POINT, point_elevation
 from hauq_env.sim.state import POS0 as _POS
 
 __all__ = ["FULL_TAPER", "bay_state", "mass_into", "bays_into"]
@@ -25,7 +25,6 @@ _M, _J, _RHO, _DH = (PARAMS.offset(k) for k in ("dry_mass", "inertia", "water_de
 _RI, _LB, _XB = (PARAMS.offset(k) for k in ("bay_radius", "bay_length", "bay_center"))
 _CD, _AH, _EPS = (PARAMS.offset(k) for k in ("discharge_coefficient", "hole_area",
                                              "drain_smoothing"))
-_NW, _WAVES = PARAMS.offset("n_waves"), PARAMS.offset("waves")
 _BAY = BAYS.start
 
 #: Fraction of a bay's volume over which inflow tapers to zero as it fills.
@@ -74,17 +73,17 @@ def mass_into(th: np.ndarray, x: np.ndarray, r: np.ndarray, out: np.ndarray) -> 
 @njit(**INLINE_OPTIONS)
 def bays_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: float, g: float,
               ny: float, nz: float, cth: float, y_in0: float, y_in1: float, wet: bool,
-              acc: np.ndarray, dx: np.ndarray) -> None:
+              lw: np.ndarray, acc: np.ndarray, dx: np.ndarray) -> None:
     """Add the bays' buoyancy to ``acc`` (body wrench about O) and write their volume
     rates into ``dx`` (outflow negative) [m^3/s].
 
     Args:
         y_in0, y_in1: inner water levels of the bays (from :func:`mass_into`).
         wet: whether the hull can touch the water (else the outside water is far below).
+        lw: the linearised waves (:func:`~hauq_env.sim.physical.wave_cache.point_elevation`).
     """
     e3x, e3y, e3z = r[2, 0], r[2, 1], r[2, 2]
     ri, dh = th[_RI], th[_DH]
-    n_waves = int(th[_NW])
     for k in range(2):
         xk = th[_XB] if k == 0 else -th[_XB]
         y_in = y_in0 if k == 0 else y_in1
@@ -93,7 +92,7 @@ def bays_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: float
             bwx = x[_POS] + r[0, 0] * xk - r[0, 2] * dh
             bwy = x[_POS + 1] + r[1, 0] * xk - r[1, 2] * dh
             bwz = x[_POS + 2] + r[2, 0] * xk - r[2, 2] * dh
-            eta = wave_elevation_at(th, _WAVES, n_waves, t, bwx, bwy)
+            eta = point_elevation(th, lw, BAY_POINT + k, t, bwx, bwy)
             y_ext = (eta - bwz) / cth
         ab, m1b, _ = segment_area_into(min(y_in, y_ext), ri)
         add_buoyancy(acc, rho * g * th[_LB], ab, m1b, xk, -dh, ny, nz, e3x, e3y, e3z)

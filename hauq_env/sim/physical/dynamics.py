@@ -67,6 +67,7 @@ from hauq_env.sim.physical.hull import section_normal
 from hauq_env.sim.physical.layout import (
     BAYS,
     IMMERSION_TIMER,
+    MAX_STRIPS,
     NOISE_DIM,
     PARAM_DIM,
     PARAM_SLICES,
@@ -82,6 +83,7 @@ from hauq_env.sim.physical.layout import (
 from hauq_env.sim.physical.rotors import rotor_under_water, rotors_into
 from hauq_env.sim.physical.sensors import sense
 from hauq_env.sim.physical.strips import hull_clear, strips_into
+from hauq_env.sim.physical.wave_cache import begin_step_into
 from hauq_env.sim.physical.waves import MAX_COMPONENTS
 from hauq_env.sim.rotations import cross, quat_derivative_into, rotmat_into
 from hauq_env.sim.state import POS, POS0, QUAT, QUAT0, RATE, RATE0, VEL, VEL0
@@ -135,6 +137,8 @@ _TIMM = PARAMS.offset("max_immersion_time")
 _S_MA, _S_AUG, _S_WAVE, _S_MP, _S_NU, _S_AV, _S_CS, _S_W = (SCRATCH.offset(k) for k in (
     "added_mass", "augmented", "wave", "mass_properties", "nu_dot", "added_momentum",
     "phases", "wrench"))
+_S_SW = SCRATCH.offset("strip_waves")
+_S_LW, _S_LW_END = SCRATCH["linearized_waves"].start, SCRATCH["linearized_waves"].stop
 
 #: Termination code of a rotor that stayed under the surface too long.
 ROTOR_IMMERSED_CODE = ROTOR_IMMERSED
@@ -272,13 +276,14 @@ def _derivative_into(
         acc[a] = 0.0
 
     # Hull strips in the water, then the bays' buoyancy and drainage.
+    lw = sc[_S_LW:_S_LW_END]
     wet = not hull_clear(th, x, r)
     uwbx = uwby = uwbz = 0.0  # submersion-weighted water velocity (body)
     if wet:
         uwbx, uwby, uwbz = strips_into(t, x, th, r, rho, g, vbx, vby, vbz, wx, wy, wz, ny,
-                                       nz, cth, ma, sc[_S_WAVE:_S_WAVE + 7],
-                                       sc[_S_CS:_S_CS + 4 * MAX_COMPONENTS], acc)
-    bays_into(t, x, th, r, rho, g, ny, nz, cth, mp[13], mp[14], wet, acc, dx)
+                                       nz, cth, ma, sc[_S_SW:_S_SW + 7 * MAX_STRIPS],
+                                       sc[_S_CS:_S_CS + 4 * MAX_COMPONENTS], lw, acc)
+    bays_into(t, x, th, r, rho, g, ny, nz, cth, mp[13], mp[14], wet, lw, acc, dx)
 
     # Gravity at the centre of mass.
     gx, gy, gz = -m * g * e3x, -m * g * e3y, -m * g * e3z
@@ -311,7 +316,7 @@ def _derivative_into(
     acc[2] += r[0, 2] * ewx + r[1, 2] * ewy + r[2, 2] * ewz
 
     # Rotors: lagged forces, immersion loss, X mixer (thrust along b3).
-    rotors_into(t, x, th, r, forces, wr, dx)
+    rotors_into(t, x, th, r, forces, wr, lw, dx)
     acc[2] += wr[0]
     acc[3] += wr[1]
     acc[4] += wr[2]
@@ -340,8 +345,15 @@ def _derivative_into(
     dx[_IMM] = 0.0
 
 
+@njit(**INLINE_OPTIONS)
+def _begin_step_into(t: float, x: np.ndarray, th: np.ndarray, sc: np.ndarray) -> None:
+    """Once per env and control step, before its RK4 stages: the linearised waves."""
+    begin_step_into(t, x, th, sc[_S_LW:_S_LW_END])
+
+
 # The one RK4 code (hauq_env.sim.integrator) compiled against this derivative.
-_KERNELS = compile_integrators(_derivative_into, SCRATCH_DIM, __file__, prefix="physical_")
+_KERNELS = compile_integrators(_derivative_into, SCRATCH_DIM, __file__, prefix="physical_",
+                               begin_step_into=_begin_step_into)
 integrate = _KERNELS.integrate
 integrate_parallel = _KERNELS.integrate_parallel
 #: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
@@ -364,7 +376,7 @@ def lumped_disturbance(t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: 
     dx = np.empty(x.shape[1])
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.empty(SCRATCH_DIM)
+    sc = np.zeros(SCRATCH_DIM)  # zero: full wave evaluation
     for i in range(n):
         th = theta[i]
         _derivative_into(t[i], x[i], forces[i], th, noise[i], r, wr, sc, dx)
@@ -406,7 +418,7 @@ def mass_matrix(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
     dx = np.empty(x.shape[1])
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.empty(SCRATCH_DIM)
+    sc = np.zeros(SCRATCH_DIM)  # zero: full wave evaluation
     f = np.zeros(4)
     nz = np.zeros(NOISE_DIM)
     for i in range(n):
@@ -440,7 +452,7 @@ def hydrostatics(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
     out = np.empty((n, 6))
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.empty(SCRATCH_DIM)
+    sc = np.zeros(SCRATCH_DIM)  # zero: full wave evaluation
     dx = np.empty(x.shape[1])
     for i in range(n):
         xs = x[i].copy()

@@ -7,12 +7,17 @@ constants from here, and the scenario sampler writes the parameter vector by nam
 from __future__ import annotations
 
 from hauq_env.sim.layout import Layout
-from hauq_env.sim.physical.waves import MAX_COMPONENTS, WAVE_COLUMNS
+from hauq_env.sim.physical.waves import (
+    ELEVATION_COLUMNS,
+    EXPANSION_COLUMNS,
+    MAX_COMPONENTS,
+    WAVE_COLUMNS,
+)
 from hauq_env.sim.state import RIGID_BODY
 
 __all__ = ["STATE", "STATE_DIM", "BAYS", "ROTORS", "TURBULENCE", "IMMERSION_TIMER", "PARAMS",
            "PARAM_SLICES", "PARAM_DIM", "NOISE", "NOISE_DIM", "SENSOR_NOISE", "SCRATCH",
-           "SCRATCH_DIM"]
+           "SCRATCH_DIM", "MAX_STRIPS", "MAX_LINEARIZED_STRIPS", "WAVE_POINTS", "LINEARIZED_WAVES"]
 
 #: State: the rigid body's 13 columns first (as in the paper model), then the bays' water
 #: volumes (front +x, rear) [m^3], the actual rotor forces after the motor lag [N], the
@@ -44,6 +49,7 @@ PARAMS = Layout(
     ("gust_pulse_duration", 1),
     ("sensor_std", 4),
     ("crest_bound", 1), ("n_waves", 1), ("waves", MAX_COMPONENTS * WAVE_COLUMNS),
+    ("linearized_waves", 1),
 )
 PARAM_SLICES: dict[str, slice] = PARAMS.slices
 PARAM_DIM = PARAMS.size
@@ -55,11 +61,27 @@ NOISE = Layout(("dryden", 3), ("position", 3), ("velocity", 3), ("attitude", 3),
 NOISE_DIM = NOISE.size
 SENSOR_NOISE = slice(NOISE.offset("position"), NOISE_DIM)
 
+#: Hulls with more strips evaluate the waves in full at every RK4 stage.
+MAX_LINEARIZED_STRIPS = 64
+#: Single points whose wave elevation the derivative needs: the two bays, the four rotors.
+WAVE_POINTS = 6
+
+#: The waves linearised over one control step (:mod:`~hauq_env.sim.physical.wave_cache`):
+#: the mode (0: full evaluation at every stage, 1: linearised), whether the strips' and
+#: each point's record is taken in this step (0/1), and the records.
+LINEARIZED_WAVES = Layout(("mode", 1), ("strips_recorded", 1), ("points_recorded", WAVE_POINTS),
+                          ("strips", EXPANSION_COLUMNS * MAX_LINEARIZED_STRIPS),
+                          ("points", ELEVATION_COLUMNS * WAVE_POINTS))
+
+#: Most strips of a hull (``HullParams.n_strips``).
+MAX_STRIPS = 256
+
 #: Scratch row of the derivative (one row of the RK4 kernel's scratch): the added-mass
-#: matrix (6 x 6), the augmented system (6 x 7), the wave kinematics at a point (7), the
-#: mass properties (15), nu' (6), M_A nu_r (6), the body wrench accumulator (6) and the
-#: wave phase recurrence (4 per component).
+#: matrix (6 x 6), the augmented system (6 x 7), the wave kinematics at each strip
+#: (7 each), the mass properties (15), nu' (6), M_A nu_r (6), the body wrench
+#: accumulator (6), the wave phase recurrence (4 per component) and the linearised waves.
 SCRATCH = Layout(("added_mass", 36), ("augmented", 42), ("wave", 7), ("mass_properties", 15),
                  ("nu_dot", 6), ("added_momentum", 6), ("phases", 4 * MAX_COMPONENTS),
-                 ("wrench", 6))
+                 ("wrench", 6), ("strip_waves", 7 * MAX_STRIPS),
+                 ("linearized_waves", LINEARIZED_WAVES.size))
 SCRATCH_DIM = SCRATCH.size

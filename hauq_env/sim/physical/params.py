@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hauq_env.params import check_range
+from hauq_env.sim.physical.layout import MAX_STRIPS
 
 __all__ = ["HullParams", "GEOMETRIC_INERTIA"]
 
@@ -57,6 +58,11 @@ class HullParams:
             distances into section-plane ones [-].
         added_mass_rate: include the exit term ``-m_A' nu_r`` of the changing added
             mass (the spec leaves it off by default).
+        linearized_waves: in a sea with waves, sum the wave components once per control
+            step at each strip, bay and rotor point and use their first-order
+            expansion (in position, depth and time) for the step's RK4 stages; False
+            sums them at every stage (4 x the sub-steps). Hulls of more than
+            ``MAX_LINEARIZED_STRIPS`` (64) strips always sum them in full.
     """
 
     radius: float = 0.06
@@ -79,14 +85,15 @@ class HullParams:
     max_immersion_time: float = 0.1
     min_section_cos: float = 0.2
     added_mass_rate: bool = False
+    linearized_waves: bool = True
 
     def __post_init__(self) -> None:
         pos = {"low_inclusive": False}
         check_range("radius", self.radius, 0.0, **pos)
         check_range("length", self.length, 2.0 * self.radius, **pos)
-        check_range("n_strips", self.n_strips, 2, 256)
+        check_range("n_strips", self.n_strips, 2, MAX_STRIPS)
         if int(self.n_strips) != self.n_strips:
-            raise ValueError(f"n_strips={self.n_strips!r} must be an integer in [2, 256]")
+            raise ValueError(f"n_strips={self.n_strips!r} must be an integer in [2, {MAX_STRIPS}]")
         check_range("bay_radius", self.bay_radius, 0.0, self.radius, low_inclusive=False)
         check_range("bay_length", self.bay_length, 0.0, 0.5 * self.length, **pos)
         check_range("bay_center", self.bay_center, 0.5 * self.bay_length,
@@ -101,8 +108,9 @@ class HullParams:
         check_range("rotor_radius", self.rotor_radius, 0.0, 1.0, **pos)
         check_range("max_immersion_time", self.max_immersion_time, 0.0, **pos)
         check_range("min_section_cos", self.min_section_cos, 0.0, 1.0, **pos)
-        if not isinstance(self.added_mass_rate, bool):
-            raise ValueError(f"added_mass_rate={self.added_mass_rate!r} must be True or False")
+        for name in ("added_mass_rate", "linearized_waves"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be True or False")
 
     @property
     def envelope_volume(self) -> float:

@@ -10,6 +10,7 @@ from numba import njit
 from hauq_env.sim.jit import INLINE_OPTIONS
 from hauq_env.sim.mixer import ROTOR_POSITIONS, wrench_into
 from hauq_env.sim.physical.layout import PARAMS, ROTORS
+from hauq_env.sim.physical.wave_cache import ROTOR_POINT, point_elevation
 from hauq_env.sim.physical.waves import wave_elevation_at
 from hauq_env.sim.state import POS0 as _POS
 
@@ -25,9 +26,9 @@ _ROT = ROTORS.start
 
 @njit(**INLINE_OPTIONS)
 def rotor_thrust_factor(th: np.ndarray, t: float, x: np.ndarray, r: np.ndarray, i: int,
-                         ) -> float:
+                        lw: np.ndarray) -> float:
     """Thrust factor of rotor ``i``: immersion loss (smoothstep over 2 delta) times the
-    optional water (ground) effect."""
+    optional water (ground) effect (``lw``: the linearised waves)."""
     lx, ly = ROTOR_POSITIONS[i, 0] * th[_ARM], ROTOR_POSITIONS[i, 1] * th[_ARM]
     hr = th[_HR]
     wx = x[_POS] + r[0, 0] * lx + r[0, 1] * ly + r[0, 2] * hr
@@ -36,7 +37,7 @@ def rotor_thrust_factor(th: np.ndarray, t: float, x: np.ndarray, r: np.ndarray, 
     delta = th[_DELTA]
     eta = 0.0
     if wz < th[_CREST] + delta:
-        eta = wave_elevation_at(th, _WAVES, int(th[_NW]), t, wx, wy)
+        eta = point_elevation(th, lw, ROTOR_POINT + i, t, wx, wy)
     u = min(max((eta - wz + delta) / (2.0 * delta), 0.0), 1.0)
     factor = 1.0 - u * u * (3.0 - 2.0 * u)
     if th[_KW] > 0.0:
@@ -48,19 +49,20 @@ def rotor_thrust_factor(th: np.ndarray, t: float, x: np.ndarray, r: np.ndarray, 
 
 @njit(**INLINE_OPTIONS)
 def rotors_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, forces: np.ndarray,
-                wr: np.ndarray, dx: np.ndarray) -> None:
+                wr: np.ndarray, lw: np.ndarray, dx: np.ndarray) -> None:
     """The rotors' lag derivative into ``dx`` and their wrench into ``wr``: collective
     thrust along b3 [N] and body torques [N m] of the lagged forces after immersion loss.
 
     Args:
         forces: ``(4,)`` commanded rotor forces [N] (the lag acts on them).
         wr: ``(4,)`` output (scratch as well).
+        lw: the linearised waves (:mod:`~hauq_env.sim.physical.wave_cache`).
     """
     for i in range(4):
         fi = x[_ROT + i]
         tau = th[_TAU_UP] if forces[i] > fi else th[_TAU_DN]
         dx[_ROT + i] = (forces[i] - fi) / tau
-        wr[i] = fi * rotor_thrust_factor(th, t, x, r, i)
+        wr[i] = fi * rotor_thrust_factor(th, t, x, r, i, lw)
     wrench_into(wr, th[_ARM], th[_KAPPA], wr)
 
 

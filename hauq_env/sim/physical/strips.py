@@ -13,18 +13,27 @@ import math
 import numpy as np
 from numba import njit
 
-from hauq_env.sim.jit import INLINE_OPTIONS
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
 from hauq_env.sim.physical.hull import add_buoyancy, segment_area_into
 from hauq_env.sim.physical.layout import PARAMS
+from hauq_env.sim.physical.wave_cache import (
+    linearized,
+    mark_strips_recorded,
+    strip_record,
+    strips_recorded,
+)
 from hauq_env.sim.physical.waves import (
+    wave_expanded_into,
     wave_line_advance,
+    wave_line_expansion_into,
     wave_line_point_into,
     wave_line_start,
 )
 from hauq_env.sim.rotations import cross
 from hauq_env.sim.state import POS0 as _POS
 
-__all__ = ["hull_clear", "strips_into", "add_point_mass", "add_cross_flow_mass"]
+__all__ = ["hull_clear", "strip_waves_into", "strips_into", "add_point_mass",
+           "add_cross_flow_mass"]
 
 _R, _L, _NS, _DH, _RI, _LB, _XB, _SOLID = (PARAMS.offset(k) for k in (
     "radius", "length", "n_strips", "axis_depth", "bay_radius", "bay_length", "bay_center",
@@ -72,11 +81,61 @@ def hull_clear(th: np.ndarray, x: np.ndarray, r: np.ndarray) -> bool:
     return lowest > th[_CREST] + 1e-9
 
 
+# Not inlined: one call per derivative evaluation; kept apart from the strip loop below
+# so that the loop compiles the same whatever the wave evaluation (inlining both
+# evaluation paths into it made calm water 40 % slower).
+@njit(**JIT_OPTIONS)
+def strip_waves_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray,
+                     phases_all: np.ndarray, lw: np.ndarray, out: np.ndarray) -> None:
+    """The water at each strip's axis point: ``out[7 j:7 j + 7]`` = eta [m], velocity
+    (world) [m/s], acceleration (world) [m/s^2] of strip ``j``.
+
+    Calm water gives zeros. In a linearised step
+    (:mod:`~hauq_env.sim.physical.wave_cache`) the first call records each strip's
+    expansion and later calls evaluate it; otherwise the components are summed along
+    the hull (phases advanced by a rotation from strip to strip).
+    """
+    n_strips = int(th[_NS])
+    n_waves = int(th[_NW])
+    if n_waves == 0:
+        for k in range(7 * n_strips):
+            out[k] = 0.0
+        return
+    dh = th[_DH]
+    dxs = th[_L] / n_strips
+    x0 = -0.5 * th[_L] + 0.5 * dxs
+    phases = phases_all[:4 * n_waves]
+    lin = linearized(lw)
+    reuse = lin and strips_recorded(lw)
+    if not reuse:
+        wave_line_start(th, _WAVES, n_waves, t, x[_POS] + r[0, 0] * x0 - r[0, 2] * dh,
+                        x[_POS + 1] + r[1, 0] * x0 - r[1, 2] * dh, r[0, 0], r[1, 0], dxs,
+                        phases)
+    for j in range(n_strips):
+        xj = x0 + dxs * j
+        if j > 0 and not reuse:
+            wave_line_advance(n_waves, phases)
+        pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
+        if lin:
+            pwx = x[_POS] + r[0, 0] * xj - r[0, 2] * dh
+            pwy = x[_POS + 1] + r[1, 0] * xj - r[1, 2] * dh
+            rec = strip_record(j)
+            if not reuse:
+                wave_line_expansion_into(th, _WAVES, n_waves, t, pwx, pwy, pwz, phases, lw,
+                                         rec)
+            wave_expanded_into(lw, rec, t, pwx, pwy, pwz, out, 7 * j)
+        else:
+            wave_line_point_into(th, _WAVES, n_waves, pwz, phases, out, 7 * j)
+    if lin and not reuse:
+        mark_strips_recorded(lw)
+
+
 @njit(**INLINE_OPTIONS)
 def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: float,
                 g: float, vbx: float, vby: float, vbz: float, wx: float, wy: float,
                 wz: float, ny: float, nz: float, cth: float, ma: np.ndarray,
-                wave: np.ndarray, phases_all: np.ndarray, acc: np.ndarray):
+                waves_all: np.ndarray, phases_all: np.ndarray, lw: np.ndarray,
+                acc: np.ndarray):
     """Add the strips' wrench to ``acc`` (body force [N], moment about O [N m]) and their
     added mass to ``ma`` (6 x 6, row-major).
 
@@ -85,7 +144,8 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
         rho, g: water density [kg/m^3], gravity [m/s^2].
         vbx, vby, vbz: body velocity of O [m/s]. wx, wy, wz: body rates [rad/s].
         ny, nz, cth: upward normal of the section plane (body y, z) and c_theta.
-        ma: ``(36,)`` added-mass accumulator. wave, phases_all: scratch.
+        ma: ``(36,)`` added-mass accumulator.
+        waves_all, phases_all, lw: scratch of :func:`strip_waves_into`.
         acc: ``(6,)`` wrench accumulator.
 
     Returns:
@@ -101,22 +161,18 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
     radius, ri, dh = th[_R], th[_RI], th[_DH]
     n_strips = int(th[_NS])
     dxs = th[_L] / n_strips
-    n_waves = int(th[_NW])
     area_full = math.pi * radius * radius
     bay_lo0, bay_hi0 = th[_XB] - 0.5 * th[_LB], th[_XB] + 0.5 * th[_LB]
-    # The strips lie on a line along b1: their wave phases advance by a rotation.
     x0 = -0.5 * th[_L] + 0.5 * dxs
-    phases = phases_all[:4 * n_waves]
-    wave_line_start(th, _WAVES, n_waves, t, x[_POS] + r[0, 0] * x0 - r[0, 2] * dh,
-                    x[_POS + 1] + r[1, 0] * x0 - r[1, 2] * dh, r[0, 0], r[1, 0], dxs, phases)
+    strip_waves_into(t, x, th, r, phases_all, lw, waves_all)
     for j in range(n_strips):
         xj = x0 + dxs * j
-        if j > 0:
-            wave_line_advance(n_waves, phases)
-        # strip axis point, world
+        # strip axis point, world, and the water there (eta, velocity, acceleration)
         pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
-        wave_line_point_into(th, _WAVES, n_waves, pwz, phases, wave)
-        yj = (wave[0] - pwz) / cth
+        w0 = 7 * j  # eta, velocity, acceleration (world) of the water at the strip
+        eta, qx, qy, qz = waves_all[w0], waves_all[w0 + 1], waves_all[w0 + 2], waves_all[w0 + 3]
+        gx, gy, gz = waves_all[w0 + 4], waves_all[w0 + 5], waves_all[w0 + 6]
+        yj = (eta - pwz) / cth
         ae, m1e, dae = segment_area_into(yj, radius)
         if ae == 0.0:
             continue
@@ -135,12 +191,12 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
         # buoyancy rho g (A dx) e3 at the strip's centre of buoyancy p + ybar n
         add_buoyancy(acc, rho * g * dxs, ad, m1d, xj, -dh, ny, nz, e3x, e3y, e3z)
         # relative flow at the strip (body)
-        uwx = r[0, 0] * wave[1] + r[1, 0] * wave[2] + r[2, 0] * wave[3]
-        uwy = r[0, 1] * wave[1] + r[1, 1] * wave[2] + r[2, 1] * wave[3]
-        uwz = r[0, 2] * wave[1] + r[1, 2] * wave[2] + r[2, 2] * wave[3]
-        awbx = r[0, 0] * wave[4] + r[1, 0] * wave[5] + r[2, 0] * wave[6]
-        awby = r[0, 1] * wave[4] + r[1, 1] * wave[5] + r[2, 1] * wave[6]
-        awbz = r[0, 2] * wave[4] + r[1, 2] * wave[5] + r[2, 2] * wave[6]
+        uwx = r[0, 0] * qx + r[1, 0] * qy + r[2, 0] * qz
+        uwy = r[0, 1] * qx + r[1, 1] * qy + r[2, 1] * qz
+        uwz = r[0, 2] * qx + r[1, 2] * qy + r[2, 2] * qz
+        awbx = r[0, 0] * gx + r[1, 0] * gy + r[2, 0] * gz
+        awby = r[0, 1] * gx + r[1, 1] * gy + r[2, 1] * gz
+        awbz = r[0, 2] * gx + r[1, 2] * gy + r[2, 2] * gz
         cwx, cwy, cwz = cross(wx, wy, wz, xj, 0.0, -dh)
         ux, uy, uz = vbx + cwx - uwx, vby + cwy - uwy, vbz + cwz - uwz
         urx += s * ux
@@ -164,7 +220,7 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
             # with w the water's and z' the strip's vertical speed (world).
             zdot = (r[2, 0] * (vbx + cwx) + r[2, 1] * (vby + cwy)
                     + r[2, 2] * (vbz + cwz))
-            sdot = dae * (wave[3] - zdot) / cth / area_full
+            sdot = dae * (qz - zdot) / cth / area_full
             mdot = th[_KC] * rho * area_full * dxs * sdot
             sfy -= mdot * uy
             sfz -= mdot * uz
