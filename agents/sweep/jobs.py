@@ -1,0 +1,203 @@
+"""The two kinds of work of a sweep, as plain functions of a resolved spec and the output
+folder: train one trial, evaluate one policy on one test scenario. The Ray runner
+(:mod:`agents.sweep.runner`) calls them inside its workers; they are as happy to run
+in-process (the tests do both).
+
+Layout under the output folder::
+
+    trials/<trial id>/            a train.py run folder, plus
+        trial.json                written last: id, hash, timesteps, wall time, attempts
+    trials/.<trial id>.attempts   how many times the trial was started
+    evaluations/<evaluation id>/  written as a whole (staged, then renamed)
+        episodes.csv              one row per test episode: policy, trial, algo, scenario,
+                                  episode, seed, then every metric of evaluate.py
+        result.json               id, hash, policy, episodes, wall time, the model flown
+
+Each function returns at once if its result exists with the same hash, resumes a trial
+from its newest complete checkpoint, and raises :class:`StaleResultError` for a result
+whose hash differs (the suite changed what it means).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
+
+__all__ = ["StaleResultError", "trial_dir", "evaluation_dir", "read_done", "run_trial",
+           "run_evaluation", "set_threads", "EPISODE_KEYS"]
+
+#: Columns of episodes.csv before the metrics.
+EPISODE_KEYS = ("policy", "trial", "algo", "scenario", "episode", "seed")
+#: Test episodes flown per batch (memory: one batch of trajectories at a time).
+EVAL_BATCH = 100
+
+
+class StaleResultError(RuntimeError):
+    """A finished result whose configuration hash is not the suite's."""
+
+
+def set_threads(n: int = 1) -> None:
+    """One training run = one CPU: torch and numba threads (set in the worker itself,
+    which Ray may reuse for several tasks)."""
+    import numba
+    import torch
+
+    torch.set_num_threads(n)
+    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+
+
+def trial_dir(out: Path, trial_id: str) -> Path:
+    return Path(out) / "trials" / trial_id
+
+
+def evaluation_dir(out: Path, evaluation_id: str) -> Path:
+    return Path(out) / "evaluations" / evaluation_id
+
+
+def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
+    """The record ``path`` (trial.json / result.json) if it exists with this hash.
+
+    Raises:
+        StaleResultError: it exists with another hash.
+    """
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if record.get("hash") != expected_hash:
+        raise StaleResultError(
+            f"{path.parent} was made by a different configuration (hash "
+            f"{str(record.get('hash'))[:12]}, the suite's is {expected_hash[:12]}); "
+            "use another --out, or --force to discard it")
+    return record
+
+
+def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
+    """Train one trial (or resume it), write ``trial.json``; return that record."""
+    from agents.bundle import newest_bundle
+    from agents.training import TrainArgs, is_run_folder, train
+
+    set_threads(1)
+    folder = trial_dir(Path(out), trial["id"])
+    record_path = folder / "trial.json"
+    done = read_done(record_path, trial["hash"])
+    if done is not None:
+        return done
+    attempts = _bump(folder.with_name(f".{folder.name}.attempts"))
+    t0 = time.time()
+    if folder.exists() and not is_run_folder(folder):
+        shutil.rmtree(folder)  # an attempt killed before train.py wrote its run files
+    if is_run_folder(folder) and _has_checkpoint(folder):
+        finished = _final_timesteps(folder)
+        if finished is None or finished < trial["timesteps"]:
+            train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"],
+                            resume=str(folder), progress=False, threads=1),
+                  argv=["sweep.py", "trial", trial["id"], "--resume"])
+    else:
+        train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
+                        scenario=trial["scenario"], run_dir=str(folder),
+                        set=list(trial["overrides"]), eval_freq=trial["eval_freq"],
+                        eval_episodes=trial["eval_episodes"],
+                        checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True,
+                        threads=1),
+              argv=["sweep.py", "trial", trial["id"]])
+    final, _ = newest_bundle(folder / "final")
+    record = {"id": trial["id"], "hash": trial["hash"], "status": "done",
+              "timesteps": int(final.name.split("-")[-1]), "final_model": str(
+                  final.relative_to(folder)), "attempts": attempts,
+              "wall_time_s": round(time.time() - t0, 1), "host": os.uname().nodename}
+    atomic_write_json(record_path, record)
+    return record
+
+
+def _bump(path: Path) -> int:
+    """Count one more attempt in ``path`` (a small text file) and return the count."""
+    try:
+        n = int(path.read_text().strip())
+    except (OSError, ValueError):
+        n = 0
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, f"{n + 1}\n")
+    return n + 1
+
+
+def _has_checkpoint(folder: Path) -> bool:
+    from agents.bundle import newest_bundle
+
+    try:
+        newest_bundle(folder / "checkpoints")
+    except ValueError:
+        return False
+    return True
+
+
+def _final_timesteps(folder: Path) -> int | None:
+    from agents.bundle import newest_bundle
+
+    try:
+        final, _ = newest_bundle(folder / "final")
+    except ValueError:
+        return None
+    return int(final.name.split("-")[-1])
+
+
+def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
+    """Fly one policy on one test scenario (the evaluate.py protocol), write its folder;
+    return ``result.json``'s record."""
+    import gymnasium as gym
+
+    import hauq_env
+    from agents.bundle import newest_bundle
+    from baselines import NominalModel
+    from baselines.registry import policy_spec
+    from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
+    from hauq_env.evaluation.protocol import evaluate_policy
+    from hauq_env.fileio import remove_partials
+
+    set_threads(1)
+    out = Path(out)
+    folder = evaluation_dir(out, ev["id"])
+    done = read_done(folder / "result.json", ev["hash"])
+    if done is not None:
+        return done
+    remove_partials(folder)
+    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=ev["scenario"]))
+    spec = policy_spec(ev["algo"])
+    flown = None
+    if ev["trial"] is not None:
+        final, _ = newest_bundle(trial_dir(out, ev["trial"]) / "final")
+        flown = str(final.relative_to(out))
+        policy = spec(model, seed=ev["seed"], path=final)
+    else:
+        policy = spec(model, seed=ev["seed"])
+    t0 = time.time()
+    rows: list[dict[str, float]] = []
+    for start in range(0, ev["episodes"], EVAL_BATCH):
+        n = min(EVAL_BATCH, ev["episodes"] - start)
+        r, _ = evaluate_policy(policy, ev["scenario"], n, ev["seed"] + start,
+                               GUST_PROTOCOLS[ev["gust"]])
+        rows += r
+    wall = time.time() - t0
+    metrics = sorted({k for r in rows for k in r} - {"seed"})
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([*EPISODE_KEYS, *metrics])
+    for i, r in enumerate(rows):
+        w.writerow([ev["policy"], ev["trial"] or "", ev["algo"], ev["scenario"], i,
+                    int(r["seed"]), *(repr(float(r.get(m, float("nan")))) for m in metrics)])
+    record = {"id": ev["id"], "hash": ev["hash"], "status": "done", "policy": ev["policy"],
+              "trial": ev["trial"], "algo": ev["algo"], "scenario": ev["scenario"],
+              "episodes": ev["episodes"], "seed": ev["seed"], "gust": ev["gust"],
+              "model": flown, "wall_time_s": round(wall, 2)}
+    with staged_folder(folder, replace=True) as stage:
+        (stage / "episodes.csv").write_text(buf.getvalue())
+        atomic_write_json(stage / "result.json", record)
+    return record

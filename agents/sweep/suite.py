@@ -1,0 +1,308 @@
+"""Suite files: the training grid, the test suite and the reference controllers of a
+benchmark sweep (``sweep.py``), read and checked before any work starts.
+
+A suite (YAML) looks like ``suites/smoke.yml``::
+
+    name: smoke
+    training:
+      algorithms: [ppo]             # agents.algorithms.ALGORITHMS
+      seeds: [0, 1]                 # training seeds
+      scenarios: [randomized]       # registered scenarios
+      timesteps: 4096               # budget per trial
+      eval_freq: 2048               # held-out evaluations while training [timesteps]
+      eval_episodes: 4
+      checkpoint_freq: 2048
+      set: {ppo: [n_envs=4, n_steps=256]}   # train.py --set, per algorithm
+      variants:                     # named hyperparameter variants (default: one, "default")
+        default: {}
+        wide: {algorithms: [ppo], set: ["policy_kwargs.net_arch=[128, 128]"]}
+    test:
+      scenarios: [randomized]
+      episodes: 4
+      seed: 2000000                 # test episode i of a scenario uses seed + i
+      gust: standard                # evaluate.py --gust
+    controllers: [pid]              # any registered non-learned policy (plug-ins too)
+    retries: 2                      # attempts after a worker dies, per task
+
+:func:`load_suite` checks every field (one-line ``SuiteError`` naming the field, its value
+and what is allowed) and :func:`resolve` expands it into :class:`Trial` and
+:class:`Evaluation` specs, each with a stable id and a hash of everything that gives its
+result a meaning (for trials: the resolved hyperparameters too).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from agents.algorithms import ALGORITHMS
+from agents.callbacks import EVAL_SEED_OFFSET
+from agents.config import apply_overrides, check_hyperparams, load_hyperparams
+from hauq_env import ENV_ID
+
+__all__ = ["SuiteError", "Suite", "Trial", "Evaluation", "load_suite", "parse_suite",
+           "resolve", "config_hash", "TEST_SEED_MIN"]
+
+#: Test seeds start at or above this: clear of every training seed (run seed + env index)
+#: and below the held-out seeds of the training-time evaluation (EVAL_SEED_OFFSET + i).
+TEST_SEED_MIN = 100_000
+
+
+class SuiteError(ValueError):
+    """A suite file that cannot be run (the message is one line)."""
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One training run of the grid.
+
+    Attributes:
+        id: ``<algo>-<variant>-<scenario>-s<seed>`` (a folder name).
+        algo, variant, scenario, seed: the grid cell.
+        timesteps: training budget.
+        eval_freq, eval_episodes, checkpoint_freq: train.py's settings.
+        overrides: ``--set`` overrides (suite-wide for the algorithm, then the variant's).
+        hyperparams: the resolved hyperparameters (file + overrides), for the hash.
+    """
+
+    id: str
+    algo: str
+    variant: str
+    scenario: str
+    seed: int
+    timesteps: int
+    eval_freq: int
+    eval_episodes: int
+    checkpoint_freq: int
+    overrides: tuple[str, ...]
+    hyperparams: dict[str, Any] = field(compare=False)
+
+    @property
+    def hash(self) -> str:
+        return config_hash(asdict(self))
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One policy flown on one test scenario.
+
+    Attributes:
+        id: ``<policy>--<scenario>`` (``policy`` a trial id or a controller name).
+        policy: the trial id or controller name. trial: the trial (learned) or ``None``.
+        algo: the policy registry name (the algorithm, or the controller).
+        scenario, episodes, seed, gust: the test protocol.
+        trial_hash: the trained trial's hash ("" for controllers).
+    """
+
+    id: str
+    policy: str
+    trial: str | None
+    algo: str
+    scenario: str
+    episodes: int
+    seed: int
+    gust: str
+    trial_hash: str = ""
+
+    @property
+    def hash(self) -> str:
+        return config_hash(asdict(self))
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A checked suite file (see the module docstring)."""
+
+    name: str
+    trials: tuple[Trial, ...]
+    evaluations: tuple[Evaluation, ...]
+    controllers: tuple[str, ...]
+    test_scenarios: tuple[str, ...]
+    retries: int
+    source: dict[str, Any]
+
+
+def config_hash(obj: Any) -> str:
+    """SHA-256 of ``obj`` as canonical JSON (sorted keys)."""
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=list)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _fail(where: str, value: Any, allowed: str) -> SuiteError:
+    return SuiteError(f"{where}={value!r}: {allowed}")
+
+
+def _mapping(raw: Any, where: str, keys: set[str], required: set[str] = frozenset()
+             ) -> dict[str, Any]:
+    if not isinstance(raw, dict):
+        raise _fail(where, raw, "expected a mapping")
+    unknown = sorted(set(raw) - keys)
+    if unknown:
+        raise SuiteError(f"{where}: unknown key {unknown[0]!r}; allowed: "
+                         f"{', '.join(sorted(keys))}")
+    missing = sorted(required - set(raw))
+    if missing:
+        raise SuiteError(f"{where}: missing key {missing[0]!r}")
+    return raw
+
+
+def _names(raw: Any, where: str, allowed: list[str] | None) -> tuple[str, ...]:
+    if not isinstance(raw, list) or not raw or not all(isinstance(v, str) for v in raw):
+        raise _fail(where, raw, "expected a non-empty list of names")
+    if len(set(raw)) != len(raw):
+        raise _fail(where, raw, "names must not repeat")
+    for v in raw:
+        if allowed is not None and v not in allowed:
+            raise _fail(where, v, f"allowed: {', '.join(allowed)}")
+    return tuple(raw)
+
+
+def _int(raw: Any, where: str, low: int, high: int | None = None) -> int:
+    if isinstance(raw, bool) or not isinstance(raw, int) or raw < low or (
+            high is not None and raw > high):
+        bound = f"[{low}, {high}]" if high is not None else f"[{low}, inf)"
+        raise _fail(where, raw, f"expected an integer in {bound}")
+    return raw
+
+
+def _overrides(raw: Any, where: str) -> tuple[str, ...]:
+    if raw is None:
+        return ()
+    if not isinstance(raw, list) or not all(isinstance(v, str) and "=" in v for v in raw):
+        raise _fail(where, raw, "expected a list of key=value strings (train.py --set)")
+    return tuple(raw)
+
+
+def load_suite(path: Path | str) -> Suite:
+    """Read and check a suite file.
+
+    Raises:
+        SuiteError: the file is missing, not YAML, or a field is not allowed.
+    """
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise SuiteError(f"suite file {str(path)!r}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        line = getattr(getattr(exc, "problem_mark", None), "line", None)
+        at = f" (line {line + 1})" if line is not None else ""
+        raise SuiteError(f"suite file {str(path)!r}: not valid YAML{at}") from None
+    return parse_suite(raw)
+
+
+def parse_suite(raw: Any) -> Suite:
+    """Check a suite's parsed YAML and resolve it (:func:`load_suite` without the file)."""
+    from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
+    from hauq_env.scenarios import SCENARIOS
+
+    top = _mapping(raw, "suite", {"name", "training", "test", "controllers", "retries"},
+                   {"name", "test"})
+    name = top["name"]
+    if not isinstance(name, str) or not name or "/" in name:
+        raise _fail("name", name, "expected a non-empty name without '/'")
+    scenarios = sorted(SCENARIOS)
+    test = _mapping(top["test"], "test", {"scenarios", "episodes", "seed", "gust"},
+                    {"scenarios", "episodes", "seed"})
+    test_scenarios = _names(test["scenarios"], "test.scenarios", scenarios)
+    episodes = _int(test["episodes"], "test.episodes", 1, 100_000)
+    seed = _int(test["seed"], "test.seed", TEST_SEED_MIN)
+    gust = test.get("gust", "standard")
+    gusts = sorted(k for k in GUST_PROTOCOLS)
+    if gust not in GUST_PROTOCOLS:
+        raise _fail("test.gust", gust, f"allowed: {', '.join(gusts)}")
+    if seed < EVAL_SEED_OFFSET < seed + episodes or EVAL_SEED_OFFSET <= seed < (
+            EVAL_SEED_OFFSET + 100_000):
+        raise _fail("test.seed", seed, f"test seeds [{seed}, {seed + episodes}) overlap the "
+                    f"training-time held-out seeds from {EVAL_SEED_OFFSET}; choose a seed "
+                    f"in [{TEST_SEED_MIN}, {EVAL_SEED_OFFSET - episodes}] or >= "
+                    f"{EVAL_SEED_OFFSET + 100_000}")
+    controllers = (_controllers(top["controllers"]) if top.get("controllers") is not None
+                   else ())
+    retries = _int(top.get("retries", 2), "retries", 0, 10)
+    trials = _trials(top.get("training"), scenarios) if top.get("training") else ()
+    if not trials and not controllers:
+        raise SuiteError("suite: nothing to run (no training grid and no controllers)")
+    evaluations = [Evaluation(f"{t.id}--{s}", t.id, t.id, t.algo, s, episodes, seed, gust,
+                              t.hash) for t in trials for s in test_scenarios]
+    evaluations += [Evaluation(f"{c}--{s}", c, None, c, s, episodes, seed, gust)
+                    for c in controllers for s in test_scenarios]
+    return Suite(name, tuple(trials), tuple(evaluations), controllers, test_scenarios,
+                 retries, raw)
+
+
+def _controllers(raw: Any) -> tuple[str, ...]:
+    """Registered non-learned policies or plug-ins ``package.module:factory``."""
+    from baselines.registry import POLICIES, policy_spec
+
+    names = _names(raw, "controllers", None)
+    allowed = ", ".join(k for k, s in POLICIES.items() if not s.learned)
+    for name in names:
+        try:
+            spec = policy_spec(name)
+        except ValueError:
+            raise _fail("controllers", name, f"allowed: {allowed}, or a plug-in "
+                        "'package.module:factory'") from None
+        if spec.learned:
+            raise _fail("controllers", name, "a learned policy is trained by the grid "
+                        f"(training.algorithms); controllers: {allowed}")
+    return names
+
+
+def _trials(raw: Any, scenarios: list[str]) -> tuple[Trial, ...]:
+    keys = {"algorithms", "seeds", "scenarios", "timesteps", "eval_freq", "eval_episodes",
+            "checkpoint_freq", "set", "variants"}
+    tr = _mapping(raw, "training", keys, {"algorithms", "seeds", "scenarios", "timesteps"})
+    algos = _names(tr["algorithms"], "training.algorithms", sorted(ALGORITHMS))
+    seeds = tr["seeds"]
+    if not isinstance(seeds, list) or not seeds or len(set(map(str, seeds))) != len(seeds):
+        raise _fail("training.seeds", seeds, "expected a non-empty list of distinct integers")
+    seeds = [_int(s, "training.seeds", 0, TEST_SEED_MIN // 2) for s in seeds]
+    train_scenarios = _names(tr["scenarios"], "training.scenarios", scenarios)
+    timesteps = _int(tr["timesteps"], "training.timesteps", 1)
+    eval_freq = _int(tr.get("eval_freq", max(1, timesteps // 10)), "training.eval_freq", 1)
+    eval_episodes = _int(tr.get("eval_episodes", 20), "training.eval_episodes", 1, 100_000)
+    checkpoint_freq = _int(tr.get("checkpoint_freq", eval_freq), "training.checkpoint_freq",
+                           1)
+    per_algo = tr.get("set") or {}
+    _mapping(per_algo, "training.set", set(algos))
+    variants = tr.get("variants") or {"default": {}}
+    if not isinstance(variants, dict) or not variants:
+        raise _fail("training.variants", variants, "expected a mapping of variant names")
+    out = []
+    for vname, vraw in variants.items():
+        where = f"training.variants.{vname}"
+        if not isinstance(vname, str) or not vname.replace("_", "").isalnum():
+            raise _fail("training.variants", vname, "variant names are letters, digits, _")
+        v = _mapping(vraw or {}, where, {"algorithms", "set"})
+        v_algos = _names(v["algorithms"], f"{where}.algorithms", list(algos)) \
+            if "algorithms" in v else algos
+        v_set = _overrides(v.get("set"), f"{where}.set")
+        for algo in v_algos:
+            overrides = _overrides(per_algo.get(algo), f"training.set.{algo}") + v_set
+            try:
+                params = apply_overrides(load_hyperparams(algo, ENV_ID), list(overrides))
+                check_hyperparams(algo, params)
+            except ValueError as exc:
+                raise SuiteError(f"{where} ({algo}): {exc}") from None
+            for scenario in train_scenarios:
+                for seed in seeds:
+                    out.append(Trial(f"{algo}-{vname}-{scenario}-s{seed}", algo, vname,
+                                     scenario, seed, timesteps, eval_freq, eval_episodes,
+                                     checkpoint_freq, overrides, params))
+    return tuple(out)
+
+
+def resolve(suite: Suite) -> dict[str, Any]:
+    """The suite as written to ``suite.resolved.json``: every trial and evaluation with
+    its hash."""
+    return {
+        "name": suite.name,
+        "trials": {t.id: {**asdict(t), "hash": t.hash} for t in suite.trials},
+        "evaluations": {e.id: {**asdict(e), "hash": e.hash} for e in suite.evaluations},
+    }

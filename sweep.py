@@ -1,0 +1,173 @@
+"""Run a benchmark suite (training seeds x algorithms x scenarios, then every model and
+controller on the same held-out test episodes) on Ray, and show where it stands.
+
+    python sweep.py run suites/smoke.yml --out results/smoke
+    python sweep.py run suites/standard.yml --out results/standard --address auto
+    python sweep.py status results/standard
+
+``run`` starts a local Ray instance bound to 127.0.0.1 (or joins ``--address``), skips
+every trial and evaluation already done, resumes interrupted trials from their newest
+checkpoint, retries tasks whose worker died, and records failures without stopping the
+others. A suite that changed what a finished result means is refused (``--force``
+discards such results). Suite files: ``agents/sweep/suite.py``; output layout:
+``agents/sweep/jobs.py`` and ``docs/scaling.md``. Bad input exits with status 2 and one
+line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from agents.sweep.jobs import StaleResultError, evaluation_dir, trial_dir
+from agents.sweep.status import RESOLVED, STATES, sweep_status
+from agents.sweep.suite import SuiteError, load_suite, resolve
+from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="sweep.py", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run (or resume) a suite")
+    run.add_argument("suite", type=Path, help="suite file (YAML), e.g. suites/smoke.yml")
+    run.add_argument("--out", type=Path, required=True, help="output folder")
+    run.add_argument("--address", default=None,
+                     help="Ray cluster to join ('auto' or host:port); default: a local "
+                          "instance on 127.0.0.1, shut down at the end")
+    run.add_argument("--num-cpus", type=int, default=None,
+                     help="CPUs of the local instance (default: all)")
+    run.add_argument("--force", action="store_true",
+                     help="discard finished results the suite now means otherwise")
+    st = sub.add_parser("status", help="trials and evaluations done / running / failed")
+    st.add_argument("out", type=Path, help="output folder of a run")
+    st.add_argument("--json", action="store_true", help="print the states as JSON")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command == "status":
+        return _status(parser, args)
+    return _run(parser, args, sys.argv[1:] if argv is None else argv)
+
+
+def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    try:
+        states = sweep_status(args.out)
+    except ValueError as exc:
+        parser.error(str(exc))
+    if args.json:
+        print(json.dumps(states, indent=2))
+        return 0
+    for kind in ("trials", "evaluations"):
+        counts = {s: sum(1 for v in states[kind].values() if v == s) for s in STATES}
+        line = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+        print(f"{kind}: {len(states[kind])} ({line or 'none'})")
+        for task_id, state in states[kind].items():
+            if state != "done":
+                reason = states["reasons"].get(task_id)
+                print(f"  {state:<11} {task_id}" + (f"  ({reason})" if reason else ""))
+    return 0
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str]) -> int:
+    if args.num_cpus is not None and args.num_cpus < 1:
+        parser.error(f"--num-cpus={args.num_cpus} must be >= 1")
+    if args.address is not None and args.num_cpus is not None:
+        parser.error("--num-cpus applies to the local instance; a cluster has its own CPUs")
+    try:
+        suite = load_suite(args.suite)
+    except SuiteError as exc:
+        parser.error(str(exc))
+    resolved = resolve(suite)
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        parser.error(f"--out {out} is a file")
+    try:
+        lock = FolderLock(out).acquire()
+    except LockedError as exc:
+        parser.error(f"--out {out}: {exc}")
+    try:
+        return _run_locked(parser, args, argv, suite, resolved, out)
+    finally:
+        lock.release()
+
+
+def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
+    from rich.console import Console
+
+    from agents.sweep.runner import check_fresh, run_suite, start_ray, stop_ray, warm_kernels
+    from hauq_env.provenance import manifest
+
+    console = Console()
+    previous = out / RESOLVED
+    if previous.is_file():
+        old = json.loads(previous.read_text())
+        if old.get("name") != resolved["name"] and not args.force:
+            parser.error(f"--out {out} holds the sweep {old.get('name')!r}, not "
+                         f"{resolved['name']!r}; use another --out or --force")
+    try:
+        check_fresh(resolved, out)
+    except StaleResultError as exc:
+        if not args.force:
+            parser.error(str(exc))
+        _discard_stale(resolved, out)
+    atomic_write_text(out / "suite.yml", args.suite.read_text())
+    atomic_write_json(out / RESOLVED, resolved)
+    total = len(resolved["trials"]) + len(resolved["evaluations"])
+    console.print(f"sweep {suite.name!r}: {len(resolved['trials'])} trials, "
+                  f"{len(resolved['evaluations'])} evaluations -> {out}/")
+    warm_kernels({t["scenario"] for t in resolved["trials"].values()}
+                 | set(suite.test_scenarios))
+    t0 = time.time()
+    counts = {"done": 0, "skip": 0, "failed": 0}
+
+    def on_event(kind: str, task_id: str, record) -> None:
+        if kind == "start":
+            return
+        counts["done" if kind == "done" else kind] += 1
+        n = sum(counts.values())
+        console.print(f"[{n}/{total}] {kind:<6} {task_id}"
+                      + (f" ({record['wall_time_s']:.1f} s)" if kind == "done" else ""))
+
+    start_ray(args.address, args.num_cpus)
+    try:
+        import ray
+
+        cpus = int(ray.cluster_resources().get("CPU", 0))
+        status = run_suite(resolved, out, suite.retries, on_event)
+    finally:
+        stop_ray()
+    wall = time.time() - t0
+    failed = sorted(k for k, v in status.items() if v == "failed")
+    atomic_write_json(out / "manifest.json", manifest(
+        ["sweep.py", *argv], suite=suite.name, cpus=cpus, wall_time_s=round(wall, 1),
+        done=sum(v == "done" for v in status.values()), failed=failed))
+    console.print(f"{counts['done']} run, {counts['skip']} already done, {len(failed)} failed "
+                  f"in {wall:.1f} s on {cpus} CPUs")
+    for task_id in failed:
+        console.print(f"  failed: {task_id} (python sweep.py status {out})")
+    return 1 if failed else 0
+
+
+def _discard_stale(resolved, out: Path) -> None:
+    """--force: remove the results whose hash is not the suite's."""
+    from agents.sweep.jobs import read_done
+
+    for kind, folder_of, record in (("trials", trial_dir, "trial.json"),
+                                    ("evaluations", evaluation_dir, "result.json")):
+        for task_id, spec in resolved[kind].items():
+            folder = folder_of(out, task_id)
+            try:
+                read_done(folder / record, spec["hash"])
+            except StaleResultError:
+                shutil.rmtree(folder)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

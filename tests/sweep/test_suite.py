@@ -1,0 +1,101 @@
+"""Suite files: every shipped suite parses; every bad field is refused with one line
+naming the field, its value and what is allowed."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+
+from agents.sweep.suite import SuiteError, load_suite, parse_suite, resolve
+
+SUITES = Path(__file__).resolve().parents[2] / "suites"
+BASE = {
+    "name": "t",
+    "training": {"algorithms": ["ppo"], "seeds": [0, 1], "scenarios": ["randomized"],
+                 "timesteps": 4096, "set": {"ppo": ["n_envs=4"]}},
+    "test": {"scenarios": ["randomized"], "episodes": 4, "seed": 2_000_000},
+    "controllers": ["pid"],
+}
+
+
+def _with(path: str, value):
+    raw = copy.deepcopy(BASE)
+    *parents, last = path.split(".")
+    node = raw
+    for key in parents:
+        node = node[key]
+    if value is KeyError:
+        del node[last]
+    else:
+        node[last] = value
+    return raw
+
+
+@pytest.mark.parametrize("suite", sorted(SUITES.glob("*.yml")), ids=lambda p: p.stem)
+def test_shipped_suites_parse(suite):
+    resolved = resolve(load_suite(suite))
+    assert resolved["evaluations"]
+
+
+def test_grid_expands_with_stable_ids_and_hashes():
+    a, b = resolve(parse_suite(BASE)), resolve(parse_suite(copy.deepcopy(BASE)))
+    assert list(a["trials"]) == ["ppo-default-randomized-s0", "ppo-default-randomized-s1"]
+    assert list(a["evaluations"]) == ["ppo-default-randomized-s0--randomized",
+                                      "ppo-default-randomized-s1--randomized",
+                                      "pid--randomized"]
+    assert a == b
+    longer = resolve(parse_suite(_with("training.timesteps", 8192)))
+    t = "ppo-default-randomized-s0"
+    assert longer["trials"][t]["hash"] != a["trials"][t]["hash"]
+    # the evaluation of a retrained model means something else too; the controller's not
+    assert longer["evaluations"][f"{t}--randomized"]["hash"] != a["evaluations"][
+        f"{t}--randomized"]["hash"]
+    assert longer["evaluations"]["pid--randomized"] == a["evaluations"]["pid--randomized"]
+    # the resolved hyperparameters are part of a trial's meaning
+    assert a["trials"][t]["hyperparams"]["n_envs"] == 4
+
+
+def test_variants_apply_to_their_algorithms():
+    raw = _with("training.variants", {"default": {}, "wide": {
+        "algorithms": ["ppo"], "set": ["policy_kwargs.net_arch=[128, 128]"]}})
+    raw["training"]["algorithms"] = ["ppo", "sac"]
+    trials = resolve(parse_suite(raw))["trials"]
+    assert sorted({(t["algo"], t["variant"]) for t in trials.values()}) == [
+        ("ppo", "default"), ("ppo", "wide"), ("sac", "default")]
+
+
+@pytest.mark.parametrize("path, value, words", [
+    ("name", "", "name=''"),
+    ("test.scenarios", ["nope"], "test.scenarios='nope': allowed:"),
+    ("test.episodes", 0, "test.episodes=0: expected an integer in [1, 100000]"),
+    ("test.seed", 5, "test.seed=5: expected an integer in [100000, inf)"),
+    ("test.seed", 999_998, "overlap the training-time held-out seeds"),
+    ("test.gust", "hurricane", "test.gust='hurricane': allowed:"),
+    ("test.seed", KeyError, "test: missing key 'seed'"),
+    ("controllers", ["ppo"], "controllers='ppo': a learned policy is trained by the grid"),
+    ("controllers", ["nope"], "controllers='nope': allowed:"),
+    ("retries", -1, "retries=-1"),
+    ("bogus", 1, "suite: unknown key 'bogus'"),
+    ("training.algorithms", ["a2c"], "training.algorithms='a2c': allowed:"),
+    ("training.seeds", [0, 0], "training.seeds=[0, 0]: expected a non-empty list of distinct"),
+    ("training.timesteps", 0, "training.timesteps=0"),
+    ("training.set", {"ppo": ["bogus_key=1"]}, "hyperparameter 'bogus_key' is not a ppo"),
+    ("training.set", {"sac": ["n_envs=2"]}, "training.set: unknown key 'sac'"),
+    ("training.variants", {"a b": {}}, "training.variants='a b'"),
+])
+def test_bad_fields_are_refused_with_one_line(path, value, words):
+    with pytest.raises(SuiteError) as info:
+        parse_suite(_with(path, value))
+    assert words in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(SuiteError, match="No such file"):
+        load_suite(tmp_path / "missing.yml")
+    bad = tmp_path / "bad.yml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(SuiteError, match=r"not valid YAML \(line"):
+        load_suite(bad)
