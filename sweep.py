@@ -4,6 +4,7 @@ controller on the same held-out test episodes) on Ray, and show where it stands.
     python sweep.py run suites/smoke.yml --out results/smoke
     python sweep.py run suites/standard.yml --out results/standard --address auto
     python sweep.py status results/standard
+    python sweep.py report results/standard   # recompute report.md / report.html / results.json
 
 ``run`` starts a local Ray instance bound to 127.0.0.1 (or joins ``--address``), skips
 every trial and evaluation already done, resumes interrupted trials from their newest
@@ -45,6 +46,9 @@ def _parser() -> argparse.ArgumentParser:
     st = sub.add_parser("status", help="trials and evaluations done / running / failed")
     st.add_argument("out", type=Path, help="output folder of a run")
     st.add_argument("--json", action="store_true", help="print the states as JSON")
+    rp = sub.add_parser("report", help="recompute the report from the folder's files")
+    rp.add_argument("out", type=Path, help="output folder of a run")
+    rp.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
     return p
 
 
@@ -53,6 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "status":
         return _status(parser, args)
+    if args.command == "report":
+        return _report(parser, args)
     return _run(parser, args, sys.argv[1:] if argv is None else argv)
 
 
@@ -72,6 +78,27 @@ def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             if state != "done":
                 reason = states["reasons"].get(task_id)
                 print(f"  {state:<11} {task_id}" + (f"  ({reason})" if reason else ""))
+    return 0
+
+
+def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from agents.sweep.report import build_report
+
+    if args.reps < 100:
+        parser.error(f"--reps={args.reps} must be >= 100")
+    if not (args.out / RESOLVED).is_file():
+        parser.error(f"{args.out} holds no sweep ({RESOLVED} missing)")
+    try:
+        lock = FolderLock(args.out).acquire()
+    except LockedError as exc:
+        parser.error(f"{args.out}: {exc}")
+    try:
+        build_report(args.out, reps=args.reps)
+    except ValueError as exc:
+        parser.error(str(exc))
+    finally:
+        lock.release()
+    print(f"report: {args.out / 'report.html'} ({args.out / 'results.json'})")
     return 0
 
 
@@ -150,6 +177,11 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
         done=sum(v == "done" for v in status.values()), failed=failed))
     console.print(f"{counts['done']} run, {counts['skip']} already done, {len(failed)} failed "
                   f"in {wall:.1f} s on {cpus} CPUs")
+    if any(v == "done" for k, v in status.items() if k in resolved["evaluations"]):
+        from agents.sweep.report import build_report
+
+        build_report(out)
+        console.print(f"report: {out / 'report.html'}")
     for task_id in failed:
         console.print(f"  failed: {task_id} (python sweep.py status {out})")
     return 1 if failed else 0

@@ -62,27 +62,31 @@ _PAPER_RATE_COUPLING = (0.35, 0.10, 0.50)
 _PAPER_FORCE_NOISE_STD = math.sqrt(2.0)
 _PAPER_RATE_NOISE_STD = math.sqrt(1e-7)
 
+#: Upper bound of the gains, scales, amplitudes, frequencies and noise levels: far beyond
+#: any physical meaning, and far below what overflows when the draw is scaled.
+MAX_MAGNITUDE = 1e6
+
 # Field -> (low, high, low_inclusive, high_inclusive) for scalar fields.
 _PAPER_SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "water_mass0": (0.0, math.inf, True, True),  # checked against the vehicle too
     "drain_base": (0.0, 1.0, False, False),
-    "inertia_delta_per_kg": (0.0, math.inf, True, True),
-    "arm_delta_per_kg": (0.0, math.inf, True, True),
-    "velocity_coupling_scale": (0.0, math.inf, True, True),
-    "velocity_coupling_offdiag_scale": (0.0, math.inf, True, True),
-    "rate_coupling_scale": (0.0, math.inf, True, True),
-    "wave_amplitude": (0.0, math.inf, True, True),
-    "wave_frequency": (0.0, math.inf, True, True),
+    "inertia_delta_per_kg": (0.0, MAX_MAGNITUDE, True, True),
+    "arm_delta_per_kg": (0.0, MAX_MAGNITUDE, True, True),
+    "velocity_coupling_scale": (0.0, MAX_MAGNITUDE, True, True),
+    "velocity_coupling_offdiag_scale": (0.0, MAX_MAGNITUDE, True, True),
+    "rate_coupling_scale": (0.0, MAX_MAGNITUDE, True, True),
+    "wave_amplitude": (0.0, MAX_MAGNITUDE, True, True),
+    "wave_frequency": (0.0, MAX_MAGNITUDE, True, True),
     "wave_phase": (-math.inf, math.inf, True, True),
-    "gust_force_amplitude": (0.0, math.inf, True, True),
-    "gust_torque_amplitude": (0.0, math.inf, True, True),
-    "gust_frequency": (0.0, math.inf, True, True),
+    "gust_force_amplitude": (0.0, MAX_MAGNITUDE, True, True),
+    "gust_torque_amplitude": (0.0, MAX_MAGNITUDE, True, True),
+    "gust_frequency": (0.0, MAX_MAGNITUDE, True, True),
     "gust_phase": (-math.inf, math.inf, True, True),
-    "force_noise_std": (0.0, math.inf, True, True),
-    "rate_noise_std": (0.0, math.inf, True, True),
-    "gust_pulse_amplitude": (0.0, math.inf, True, True),
+    "force_noise_std": (0.0, MAX_MAGNITUDE, True, True),
+    "rate_noise_std": (0.0, MAX_MAGNITUDE, True, True),
+    "gust_pulse_amplitude": (0.0, MAX_MAGNITUDE, True, True),
     "gust_pulse_start": (0.0, math.inf, True, True),
-    "gust_pulse_duration": (0.0, math.inf, False, True),
+    "gust_pulse_duration": (0.0, MAX_MAGNITUDE, False, True),
 }
 _PAPER_VECTOR_FIELDS = (
     "gust_force_direction",

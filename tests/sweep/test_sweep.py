@@ -101,3 +101,77 @@ def test_bad_input_exits_2_with_one_line(args, words):
     assert result.returncode == 2
     assert words in result.stderr.strip().splitlines()[-1]
     assert "Traceback" not in result.stderr
+
+
+def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
+    import csv
+
+    import numpy as np
+
+    out, first = smoke
+    assert first.returncode == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["schema"] == "hauq-sweep-results/1"
+    pid = results["groups"]["pid"]
+    ppo = results["groups"]["ppo-default-randomized"]
+    assert (pid["kind"], ppo["kind"], ppo["runs"]) == ("controller", "learned", 2)
+
+    def column(ev_id, metric):
+        with (out / "evaluations" / ev_id / "episodes.csv").open() as fh:
+            return np.array([float(r[metric]) for r in csv.DictReader(fh)])
+
+    s = pid["scenarios"]["randomized"]["rms_position_error_m"]
+    assert s["interval"] == "episodes" and s["n"] == 4
+    assert s["mean"] == pytest.approx(column("pid--randomized", "rms_position_error_m").mean())
+    s = ppo["scenarios"]["randomized"]["rms_position_error_m"]
+    run_means = [column(f"ppo-default-randomized-s{i}--randomized",
+                        "rms_position_error_m").mean() for i in (0, 1)]
+    assert s["interval"] == "runs" and s["n"] == 2
+    assert s["mean"] == pytest.approx(np.mean(run_means))
+    assert s["median"] == pytest.approx(np.median(run_means))
+    lo, hi = s["mean_ci"]
+    tol = 1e-9 * max(run_means)  # results.json keeps 10 significant digits
+    assert min(run_means) - tol <= lo <= s["mean"] <= hi <= max(run_means) + tol
+    pi = results["probability_of_improvement"]["success"]["randomized"]
+    for x, y in (("pid", "ppo-default-randomized"), ("ppo-default-randomized", "pid")):
+        assert pi[x][y]["p"] + pi[y][x]["p"] == pytest.approx(1.0)
+    assert "ppo-default-randomized" in results["sample_efficiency"]
+    before = (out / "results.json").read_bytes()
+    again = _sweep("report", str(out))
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert (out / "results.json").read_bytes() == before
+
+
+def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
+    """Headless Chromium (Debian's chromium + chromium-driver): no console errors, every
+    figure loads, every link to a run folder points at one."""
+    from selenium import webdriver
+    from selenium.webdriver.chrome.options import Options
+    from selenium.webdriver.chrome.service import Service
+
+    out, first = smoke
+    assert first.returncode == 0
+    options = Options()
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync",
+                 f"--user-data-dir={tmp_path / 'profile'}"):
+        options.add_argument(flag)
+    options.binary_location = "/usr/bin/chromium"
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
+    try:
+        driver.get((out / "report.html").resolve().as_uri())
+        images = driver.execute_script(
+            "return Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth])")
+        links = driver.execute_script(
+            "return Array.from(document.links).map(a => a.getAttribute('href'))")
+        errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
+        title = driver.title
+    finally:
+        driver.quit()
+    assert title == "Sweep smoke"
+    assert sorted(alt for alt, _, _ in images) == ["sample_efficiency", "success_profile"]
+    assert all(done and width > 0 for _, done, width in images), images
+    assert errors == []
+    assert links and all((out / href).exists() for href in links), links

@@ -1,0 +1,337 @@
+"""The report of a sweep folder, recomputed from its files alone (``sweep.py report``).
+
+Writes, beside the trials and evaluations (each file atomically)::
+
+    episodes.csv    every test episode of every evaluation (the evaluations' tables joined,
+                    with a ``group`` column)
+    runs.csv        group, policy, kind (learned | controller), scenario, metric, score:
+                    one row per run (trained model or controller), test scenario and metric;
+                    the score is the mean over the run's test episodes (NaN episodes out)
+    results.json    the aggregates below, schema "hauq-sweep-results/1" (docs/scaling.md)
+    figures/        sample_efficiency.png, success_profile.png
+    report.md       headline table, probability-of-improvement matrices, figures
+    report.html     the same, self-contained (figures embedded), links to the run folders
+
+Statistics: :mod:`agents.sweep.statistics` (rliable).
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.sweep.statistics import (
+    HIGHER_IS_BETTER,
+    aggregate,
+    group_of,
+    improvement,
+    sample_efficiency,
+    success_profiles,
+)
+from hauq_env.fileio import atomic_save, atomic_write_json, atomic_write_text
+
+__all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report"]
+
+SCHEMA = "hauq-sweep-results/1"
+#: Metrics aggregated in results.json (those an episode table has).
+REPORT_METRICS = ("success", "crashed", "settle_time_s", "overshoot_pct",
+                  "rms_position_error_m", "max_lateral_drift_m", "control_effort",
+                  "gust_peak_deviation_m", "gust_recovery_time_s",
+                  "disturbance_rejection_ratio")
+#: Metrics of the probability-of-improvement matrices.
+IMPROVEMENT_METRICS = ("success", "gust_peak_deviation_m")
+_TAUS = np.linspace(0.0, 1.0, 21)
+
+
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, list[dict]]]:
+    resolved = json.loads((out / "suite.resolved.json").read_text())
+    episodes: list[dict[str, Any]] = []
+    for ev_id, ev in resolved["evaluations"].items():
+        path = out / "evaluations" / ev_id / "episodes.csv"
+        if not path.is_file():
+            continue
+        group = group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
+        for row in _read_csv(path):
+            episodes.append({"group": group, **row})
+    curves: dict[str, list[dict]] = {}
+    for trial_id, trial in resolved["trials"].items():
+        path = out / "trials" / trial_id / "evaluations.csv"
+        if not (out / "trials" / trial_id / "trial.json").is_file() or not path.is_file():
+            continue
+        rows = _read_csv(path)
+        curves.setdefault(group_of(trial), []).append({
+            k: np.array([float(r[k]) for r in rows])
+            for k in ("timesteps", "wall_time_s", "success_rate")})
+    return resolved, episodes, curves
+
+
+def build_report(out: Path | str, reps: int = 2000, seed: int = 0) -> dict[str, Any]:
+    """Compute the statistics of a sweep folder and write every report file.
+
+    Raises:
+        ValueError: the folder holds no finished evaluation.
+    """
+    out = Path(out)
+    resolved, episodes, curves = _load(out)
+    if not episodes:
+        raise ValueError(f"{out} holds no finished evaluation to report on")
+    metrics = [m for m in REPORT_METRICS if m in episodes[0]]
+    groups = sorted({r["group"] for r in episodes}, key=lambda g: (g in _controllers(
+        resolved), g))
+    scenarios = sorted({r["scenario"] for r in episodes})
+    controllers = _controllers(resolved)
+
+    runs: list[dict[str, Any]] = []
+    per_run: dict[tuple[str, str, str], dict[str, float]] = {}  # (group, scen, metric)
+    per_episode: dict[tuple[str, str, str], np.ndarray] = {}
+    for g in groups:
+        for s in scenarios:
+            rows = [r for r in episodes if r["group"] == g and r["scenario"] == s]
+            for m in metrics:
+                by_policy: dict[str, list[float]] = {}
+                for r in rows:
+                    by_policy.setdefault(r["policy"], []).append(float(r[m]))
+                scores = {p: _nanmean(v) for p, v in by_policy.items()}
+                per_run[g, s, m] = scores
+                per_episode[g, s, m] = np.array([float(r[m]) for r in rows])
+                for p, v in scores.items():
+                    runs.append({"group": g, "policy": p, "kind": "controller" if g in
+                                 controllers else "learned", "scenario": s, "metric": m,
+                                 "score": v})
+
+    aggregates: dict[str, Any] = {}
+    for g in groups:
+        kind = "episodes" if g in controllers else "runs"
+        aggregates[g] = {"kind": "controller" if g in controllers else "learned",
+                         "runs": len(per_run[g, scenarios[0], metrics[0]]), "scenarios": {}}
+        for s in scenarios:
+            aggregates[g]["scenarios"][s] = {
+                m: aggregate(per_episode[g, s, m] if kind == "episodes"
+                             else np.array(list(per_run[g, s, m].values())), kind, reps, seed)
+                for m in metrics}
+
+    pi: dict[str, Any] = {}
+    for m in IMPROVEMENT_METRICS:
+        if m not in metrics:
+            continue
+        pi[m] = {}
+        for s in scenarios:
+            pi[m][s] = {x: {y: improvement(
+                np.array(list(per_run[x, s, m].values()))[:, None],
+                np.array(list(per_run[y, s, m].values()))[:, None], m, reps, seed)
+                for y in groups if y != x} for x in groups}
+
+    learned = [g for g in groups if g not in controllers]
+    profiles = success_profiles(
+        {g: np.array([[per_run[g, s, "success"][p] for s in scenarios]
+                      for p in per_run[g, scenarios[0], "success"]]) for g in groups},
+        _TAUS, reps, seed) if "success" in metrics else {}
+    efficiency = {g: sample_efficiency(curves[g], reps, seed) for g in learned if g in curves}
+    efficiency = {g: v for g, v in efficiency.items() if v is not None}
+
+    results = {
+        "schema": SCHEMA,
+        "suite": resolved["name"],
+        "scenarios": scenarios,
+        "metrics": {m: {"higher_is_better": m in HIGHER_IS_BETTER} for m in metrics},
+        "groups": aggregates,
+        "probability_of_improvement": pi,
+        "success_profiles": {g: {"tau": _TAUS.tolist(), **{k: v.tolist() for k, v in p.items()}}
+                             for g, p in profiles.items()},
+        "sample_efficiency": {g: {k: np.asarray(v).tolist() for k, v in c.items()}
+                              for g, c in efficiency.items()},
+        "bootstrap": {"reps": reps, "seed": seed, "confidence": 0.95},
+    }
+    figures = _figures(out / "figures", profiles, efficiency)
+    _write_tables(out, episodes, runs)
+    atomic_write_json(out / "results.json", _rounded(results), allow_nan=True)
+    md = _markdown(results, groups, controllers, resolved)
+    atomic_write_text(out / "report.md", md + "".join(
+        f"\n![{p.stem}](figures/{p.name})\n" for p in figures))
+    atomic_write_text(out / "report.html", _html(results, groups, controllers, resolved,
+                                                 figures))
+    return results
+
+
+#: Significant digits of the numbers in results.json: numpy's sums may differ in the last
+#: bits from one process to the next (SIMD paths depend on memory alignment), and a
+#: report recomputed from the same files must give the same file.
+DIGITS = 10
+
+
+def _rounded(obj: Any) -> Any:
+    if isinstance(obj, float):
+        return float(f"{obj:.{DIGITS}g}") if math.isfinite(obj) else obj
+    if isinstance(obj, dict):
+        return {k: _rounded(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_rounded(v) for v in obj]
+    return obj
+
+
+def _controllers(resolved: dict[str, Any]) -> set[str]:
+    return {e["policy"] for e in resolved["evaluations"].values() if e["trial"] is None}
+
+
+def _nanmean(values: list[float]) -> float:
+    a = np.asarray(values, dtype=float)
+    a = a[~np.isnan(a)]
+    return float(a.mean()) if a.size else math.nan
+
+
+def _write_tables(out: Path, episodes: list[dict[str, Any]], runs: list[dict[str, Any]]
+                  ) -> None:
+    for name, rows in (("episodes.csv", episodes), ("runs.csv", runs)):
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+        atomic_write_text(out / name, buf.getvalue())
+
+
+def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    if efficiency:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+        for g, c in efficiency.items():
+            for ax, x in zip(axes, (c["timesteps"], c["wall_time_s"]), strict=True):
+                line, = ax.plot(x, c["iqm"], label=g)
+                ax.fill_between(x, c["lo"], c["hi"], alpha=0.2, color=line.get_color())
+        axes[0].set_xlabel("timesteps")
+        axes[1].set_xlabel("wall-clock time of training [s]")
+        axes[0].set_ylabel("held-out success (IQM over seeds)")
+        axes[0].legend(fontsize=8)
+        paths.append(_save(fig, folder / "sample_efficiency.png"))
+    if profiles:
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        for g, p in profiles.items():
+            line, = ax.plot(_TAUS, p["profile"], label=g)
+            ax.fill_between(_TAUS, p["lo"], p["hi"], alpha=0.2, color=line.get_color())
+        ax.set_xlabel("success rate tau")
+        ax.set_ylabel("fraction of runs x scenarios > tau")
+        ax.legend(fontsize=8)
+        paths.append(_save(fig, folder / "success_profile.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
+    plt.close(fig)
+    return path
+
+
+def _cell(stats: dict[str, Any]) -> str:
+    if stats["n"] == 0:
+        return "n/a"
+    lo, hi = stats["iqm_ci"]
+    return f"{stats['iqm']:.3g} [{lo:.3g}, {hi:.3g}]"
+
+
+def _headline(results: dict, groups: list[str], controllers: set[str]) -> list[list[str]]:
+    rows = [["policy", "kind", "runs", *[f"success on {s}" for s in results["scenarios"]]]]
+    for g in groups:
+        agg = results["groups"][g]
+        rows.append([g, agg["kind"], str(agg["runs"]), *[
+            _cell(agg["scenarios"][s]["success"]) for s in results["scenarios"]]])
+    return rows
+
+
+def _pi_rows(results: dict, metric: str, scenario: str, groups: list[str]) -> list[list[str]]:
+    table = results["probability_of_improvement"][metric][scenario]
+    rows = [[f"P(row > column), {metric}", *groups]]
+    for x in groups:
+        cells = []
+        for y in groups:
+            if x == y:
+                cells.append("—")
+                continue
+            r = table[x][y]
+            ci = "" if r["interval"] == "none" else f" [{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]"
+            cells.append(f"{r['p']:.2f}{ci}")
+        rows.append([x, *cells])
+    return rows
+
+
+_NOTE = ("IQM over training seeds with 95 % stratified bootstrap intervals (rliable) for "
+         "learned policies; controllers have no training seeds: their figures are over test "
+         "episodes with an episode bootstrap (kind 'controller'). The two kinds of interval "
+         "are not comparable one to one.")
+
+
+def _markdown(results: dict, groups: list[str], controllers: set[str], resolved: dict) -> str:
+    def table(rows: list[list[str]]) -> str:
+        head, *body = rows
+        return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+                          *("| " + " | ".join(r) + " |" for r in body)]) + "\n"
+
+    parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n", "## Take-off success\n",
+             table(_headline(results, groups, controllers))]
+    for m in results["probability_of_improvement"]:
+        for s in results["scenarios"]:
+            parts += [f"\n## Probability of improvement: {m} on {s}\n",
+                      table(_pi_rows(results, m, s, groups))]
+    return "\n".join(parts)
+
+
+def _html(results: dict, groups: list[str], controllers: set[str], resolved: dict,
+          figures: list[Path]) -> str:
+    def table(rows: list[list[str]]) -> str:
+        head, *body = rows  # cells are HTML already
+        th = "".join(f"<th>{c}</th>" for c in head)
+        trs = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body)
+        return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
+
+    headline = _headline(results, groups, controllers)
+    headline[0] = [html.escape(c) for c in headline[0]]
+    links = {g: [t for t, spec in resolved["trials"].items() if group_of(spec) == g]
+             for g in groups if g not in controllers}
+    for row in headline[1:]:
+        name = row[0]
+        row[0] = html.escape(name) + "".join(
+            f' <a href="trials/{html.escape(t)}/">s{resolved["trials"][t]["seed"]}</a>'
+            for t in links.get(name, []))
+        row[1:] = [html.escape(c) for c in row[1:]]
+    body = [f"<h1>Sweep {html.escape(results['suite'])}</h1>",
+            f"<p>{html.escape(_NOTE)}</p>", "<h2>Take-off success</h2>", table(headline)]
+    for m in results["probability_of_improvement"]:
+        for s in results["scenarios"]:
+            rows = _pi_rows(results, m, s, groups)
+            rows = [[html.escape(c) for c in r] for r in rows]
+            body += [f"<h2>Probability of improvement: {html.escape(m)} on "
+                     f"{html.escape(s)}</h2>", table(rows)]
+    for p in figures:
+        data = base64.b64encode(p.read_bytes()).decode()
+        body.append(f'<h2>{html.escape(p.stem.replace("_", " "))}</h2>'
+                    f'<img alt="{html.escape(p.stem)}" src="data:image/png;base64,{data}">')
+    body.append('<p>Tables for any other tool: <a href="runs.csv">runs.csv</a>, '
+                '<a href="episodes.csv">episodes.csv</a>, '
+                '<a href="results.json">results.json</a>.</p>')
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
+             "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
+             "padding:4px 8px;text-align:right}td:first-child,th:first-child{text-align:left}"
+             "img{max-width:100%}")
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>Sweep {html.escape(results['suite'])}</title><style>{style}</style>"
+            "</head><body>\n" + "\n".join(body) + "\n</body></html>\n")

@@ -1,0 +1,218 @@
+"""Statistics of a sweep over training seeds, with ``rliable`` (Agarwal et al., 2021).
+
+A *run* is one trained model (one trial); its *score* on a test scenario and metric is the
+mean of that metric over the test episodes it flew (NaN episodes left out: a take-off that
+never settles has no settle time). Trials of the same algorithm, variant and training
+scenario form a *group* (``ppo-default-randomized``); their seeds are the runs.
+
+- **Learned groups**: IQM, median and mean of the run scores with 95 % stratified
+  bootstrap confidence intervals over runs (``rliable.library.get_interval_estimates``;
+  interval kind ``"runs"``).
+- **Controllers** have no training seeds: one deterministic controller is one run. Their
+  IQM, median and mean are taken over test episodes, with a bootstrap over episodes
+  (interval kind ``"episodes"``). The two kinds are reported side by side with their kind
+  named, never pooled.
+- **Probability of improvement** ``P(X > Y)`` (``rliable.metrics.probability_of_improvement``,
+  Mann-Whitney with ties counted 1/2) on run scores, oriented so that larger means better
+  (every metric but ``success`` is better when smaller). A controller enters as one run
+  (its test mean); the interval bootstraps the learned side's runs (``"runs"``), and a pair
+  of controllers gets no interval (``"none"``).
+- **Performance profiles** of the success rate: the fraction of runs whose success rate
+  on a test scenario exceeds tau, pooled over test scenarios, with bootstrap bands.
+- **Sample-efficiency curves**: the IQM over a group's runs of the training-time held-out
+  success rate at each evaluation, against timesteps and against wall-clock seconds (the
+  runs' mean wall time at that evaluation), with stratified bootstrap bands.
+
+Every bootstrap is seeded (``seed``; rliable resamples with numpy's global generator, which
+is seeded for each call and restored after it), so a report is reproducible.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["HIGHER_IS_BETTER", "group_of", "run_scores", "aggregate", "improvement",
+           "success_profiles", "sample_efficiency"]
+
+#: Metrics where larger is better; every other metric is better when smaller.
+HIGHER_IS_BETTER = frozenset({"success"})
+_STATS = ("iqm", "median", "mean")
+
+
+def group_of(trial: Mapping[str, Any]) -> str:
+    """``<algo>-<variant>-<training scenario>``: the trials whose seeds are its runs."""
+    return f"{trial['algo']}-{trial['variant']}-{trial['scenario']}"
+
+
+def run_scores(episodes: list[dict[str, Any]], metric: str) -> dict[str, dict[str, Any]]:
+    """Per policy (trial id or controller) and test scenario: the per-episode values of
+    ``metric`` and the run score (their mean over non-NaN episodes).
+
+    Args:
+        episodes: rows of the evaluations' ``episodes.csv`` (policy, scenario, metric).
+
+    Returns:
+        ``{policy: {scenario: np.ndarray of episode values}}``.
+    """
+    out: dict[str, dict[str, list[float]]] = {}
+    for row in episodes:
+        out.setdefault(row["policy"], {}).setdefault(row["scenario"], []).append(
+            float(row[metric]))
+    return {p: {s: np.asarray(v) for s, v in by.items()} for p, by in out.items()}
+
+
+def _run_mean(values: np.ndarray) -> float:
+    finite = values[~np.isnan(values)]
+    return float(finite.mean()) if finite.size else math.nan
+
+
+def _three(x: np.ndarray) -> np.ndarray:
+    """IQM (rliable's), median and mean of an ``(n, 1)`` array of one task's scores.
+
+    (rliable's ``aggregate_median`` is the median over *tasks* of the per-task mean; over
+    the runs of one task it is the median that is wanted.)"""
+    from rliable import metrics
+
+    return np.array([metrics.aggregate_iqm(x), float(np.median(x)), float(np.mean(x))])
+
+
+@contextlib.contextmanager
+def _seeded(seed: int):
+    """A reproducible rliable bootstrap: its ``StratifiedBootstrap`` draws the resampling
+    indices from numpy's global generator (not from the ``random_state`` it is given), so
+    that generator is seeded here and restored afterwards. Also silences arch's warning
+    that ``random_state`` is deprecated."""
+    state = np.random.get_state()  # noqa: NPY002 (the generator rliable uses)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", category=FutureWarning, module="arch")
+            yield
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
+def aggregate(values: np.ndarray, kind: str, reps: int = 2000, seed: int = 0
+              ) -> dict[str, Any]:
+    """IQM, median and mean of ``values`` with 95 % bootstrap intervals.
+
+    Args:
+        values: ``(n,)`` run scores (``kind="runs"``) or episode values
+            (``kind="episodes"``); NaNs are left out and counted.
+        kind: what is resampled.
+
+    Returns:
+        ``{"iqm", "median", "mean": value, "<stat>_ci": [lo, hi], "n", "n_nan",
+        "interval"}`` (NaN estimates and intervals when no value is finite).
+    """
+    from rliable import library
+
+    values = np.asarray(values, dtype=float)
+    finite = values[~np.isnan(values)]
+    out: dict[str, Any] = {"n": int(finite.size), "n_nan": int(values.size - finite.size),
+                           "interval": kind}
+    if finite.size == 0:
+        for s in _STATS:
+            out[s], out[f"{s}_ci"] = math.nan, [math.nan, math.nan]
+        return out
+    with _seeded(seed):
+        point, ci = library.get_interval_estimates(
+            {"x": finite[:, None]}, _three, reps=reps,
+            random_state=np.random.RandomState(seed))
+    for i, s in enumerate(_STATS):
+        out[s] = float(point["x"][i])
+        lo, hi = ci["x"][:, i]
+        out[f"{s}_ci"] = [float(lo), float(hi)] if finite.size > 1 else [out[s], out[s]]
+    return out
+
+
+def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, seed: int = 0
+                ) -> dict[str, Any]:
+    """``P(X > Y)`` on ``metric`` from run scores ``x`` and ``y`` (``(runs, tasks)``; one
+    row for a controller), oriented so that larger is better.
+
+    Returns:
+        ``{"p": value, "ci": [lo, hi], "interval": "runs" | "none"}``.
+    """
+    from rliable import library, metrics
+
+    sign = 1.0 if metric in HIGHER_IS_BETTER else -1.0
+    x, y = sign * np.asarray(x, dtype=float), sign * np.asarray(y, dtype=float)
+    keep = ~(np.isnan(x).any(axis=1))
+    x = x[keep]
+    y = y[~(np.isnan(y).any(axis=1))]
+    if x.size == 0 or y.size == 0:
+        return {"p": math.nan, "ci": [math.nan, math.nan], "interval": "none"}
+    p = float(metrics.probability_of_improvement(x, y))
+    if x.shape[0] == 1 and y.shape[0] == 1:
+        return {"p": p, "ci": [p, p], "interval": "none"}
+    with _seeded(seed):
+        _, ci = library.get_interval_estimates(
+            {"xy": [x, y]}, metrics.probability_of_improvement, reps=reps,
+            random_state=np.random.RandomState(seed))
+    lo, hi = np.ravel(ci["xy"])
+    return {"p": p, "ci": [float(lo), float(hi)], "interval": "runs"}
+
+
+def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: int = 2000,
+                     seed: int = 0) -> dict[str, dict[str, np.ndarray]]:
+    """Performance profiles of run success rates ``{group: (runs, tasks)}``: for each tau,
+    the fraction of (run, task) scores above it, with bootstrap bands.
+
+    Returns:
+        ``{group: {"profile": (len(taus),), "lo": ..., "hi": ...}}``.
+    """
+    from rliable import library
+
+    # What library.create_performance_profile does, with a seeded generator (it has none).
+    with _seeded(seed):
+        profiles, cis = library.get_interval_estimates(
+            {g: np.asarray(v, dtype=float) for g, v in scores.items()},
+            lambda x: library.score_distributions(x, taus), reps=reps,
+            random_state=np.random.RandomState(seed))
+    return {g: {"profile": profiles[g], "lo": cis[g][0], "hi": cis[g][1]} for g in scores}
+
+
+def sample_efficiency(curves: list[dict[str, np.ndarray]], reps: int = 2000, seed: int = 0
+                      ) -> dict[str, np.ndarray] | None:
+    """IQM over runs of the held-out success rate at each evaluation.
+
+    Args:
+        curves: one per run: ``{"timesteps", "wall_time_s", "success_rate"}`` arrays (a
+            run's ``evaluations.csv``); only the evaluations every run reached are used.
+
+    Returns:
+        ``{"timesteps", "wall_time_s" (mean over runs), "iqm", "lo", "hi"}`` or ``None``
+        (no evaluation common to all runs).
+    """
+    from rliable import library, metrics
+
+    common = set(curves[0]["timesteps"].tolist())
+    for c in curves[1:]:
+        common &= set(c["timesteps"].tolist())
+    steps = np.array(sorted(common))
+    if steps.size == 0:
+        return None
+    succ = np.empty((len(curves), steps.size))
+    wall = np.empty_like(succ)
+    for i, c in enumerate(curves):
+        idx = [int(np.flatnonzero(c["timesteps"] == s)[0]) for s in steps]
+        succ[i] = c["success_rate"][idx]
+        wall[i] = c["wall_time_s"][idx]
+
+    iqm, lo, hi = (np.empty(steps.size) for _ in range(3))
+    for j in range(steps.size):  # one interval per evaluation, over the runs
+        with _seeded(seed + j):
+            point, ci = library.get_interval_estimates(
+                {"x": succ[:, [j]]}, metrics.aggregate_iqm, reps=reps,
+                random_state=np.random.RandomState(seed + j))
+        iqm[j] = float(point["x"])
+        lo[j], hi[j] = np.ravel(ci["x"]) if len(curves) > 1 else (iqm[j], iqm[j])
+    return {"timesteps": steps, "wall_time_s": wall.mean(axis=0), "iqm": iqm, "lo": lo,
+            "hi": hi}
