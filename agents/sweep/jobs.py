@@ -8,6 +8,7 @@ Layout under the output folder::
     trials/<trial id>/            a train.py run folder, plus
         trial.json                written last: id, hash, timesteps, wall time, attempts
     trials/.<trial id>.attempts   how many times the trial was started
+    trials/.<trial id>.worker     host and process id of its latest attempt
     evaluations/<evaluation id>/  written as a whole (staged, then renamed)
         episodes.csv              one row per test episode: policy, trial, algo, scenario,
                                   episode, seed, then every metric of evaluate.py
@@ -31,8 +32,8 @@ from typing import Any
 
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
 
-__all__ = ["StaleResultError", "trial_dir", "evaluation_dir", "read_done", "run_trial",
-           "run_evaluation", "set_threads", "EPISODE_KEYS"]
+__all__ = ["StaleResultError", "trial_dir", "worker_path", "evaluation_dir", "read_done",
+           "run_trial", "run_evaluation", "set_threads", "EPISODE_KEYS"]
 
 #: Columns of episodes.csv before the metrics.
 EPISODE_KEYS = ("policy", "trial", "algo", "scenario", "episode", "seed")
@@ -56,6 +57,11 @@ def set_threads(n: int = 1) -> None:
 
 def trial_dir(out: Path, trial_id: str) -> Path:
     return Path(out) / "trials" / trial_id
+
+
+def worker_path(out: Path, trial_id: str) -> Path:
+    """``trials/.<id>.worker``: host and process id of the trial's latest attempt."""
+    return Path(out) / "trials" / f".{trial_id}.worker"
 
 
 def evaluation_dir(out: Path, evaluation_id: str) -> Path:
@@ -92,6 +98,8 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     if done is not None:
         return done
     attempts = _bump(folder.with_name(f".{folder.name}.attempts"))
+    atomic_write_text(worker_path(Path(out), trial["id"]),
+                      f"{os.uname().nodename} {os.getpid()}\n")
     t0 = time.time()
     if folder.exists() and not is_run_folder(folder):
         shutil.rmtree(folder)  # an attempt killed before train.py wrote its run files

@@ -1,0 +1,85 @@
+"""A sweep on Ray's own multi-node test cluster (two nodes on this machine, loopback only):
+killing the worker of a running trial still completes the sweep with every result (the
+trial is retried and resumes from its checkpoint), and a second run does no work."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from agents.sweep.jobs import worker_path
+from agents.sweep.suite import parse_suite, resolve
+
+SUITE = {
+    "name": "faults",
+    "training": {"algorithms": ["ppo"], "seeds": [0, 1], "scenarios": ["randomized"],
+                 "timesteps": 12288, "eval_freq": 4096, "eval_episodes": 2,
+                 "checkpoint_freq": 2048,
+                 "set": {"ppo": ["n_envs=4", "n_steps=256", "batch_size=256", "n_epochs=2"]}},
+    "test": {"scenarios": ["randomized"], "episodes": 2, "seed": 2_000_000},
+    "controllers": ["pid"],
+    "retries": 2,
+}
+
+
+@pytest.fixture()
+def cluster():
+    import ray
+    from ray.cluster_utils import Cluster
+
+    from agents.sweep.runner import LOOPBACK, WORKER_ENV, _loopback_only
+
+    _loopback_only()
+    c = Cluster(initialize_head=True, head_node_args={"num_cpus": 1,
+                                                      "include_dashboard": False})
+    c.add_node(num_cpus=1)
+    ray.init(address=c.address, runtime_env={"env_vars": dict(WORKER_ENV)},
+             log_to_driver=False)
+    try:
+        c.wait_for_nodes()
+        assert {n["NodeManagerAddress"] for n in ray.nodes()} == {LOOPBACK}
+        assert len(ray.nodes()) == 2
+        yield c
+    finally:
+        ray.shutdown()
+        c.shutdown()
+
+
+def test_a_killed_worker_is_retried_and_the_sweep_completes(cluster, tmp_path):
+    from agents.sweep.runner import run_suite, warm_kernels
+
+    resolved = resolve(parse_suite(SUITE))
+    warm_kernels({"randomized"})
+    victim = "ppo-default-randomized-s0"
+    killed: dict[str, int] = {}
+
+    def kill_mid_trial() -> None:
+        checkpoints = tmp_path / "trials" / victim / "checkpoints"
+        deadline = time.time() + 240
+        while time.time() < deadline:
+            if checkpoints.is_dir() and any(checkpoints.iterdir()):
+                _, pid = worker_path(tmp_path, victim).read_text().split()
+                os.kill(int(pid), signal.SIGKILL)
+                killed["pid"] = int(pid)
+                return
+            time.sleep(0.05)
+
+    killer = threading.Thread(target=kill_mid_trial)
+    killer.start()
+    status = run_suite(resolved, tmp_path, retries=2)
+    killer.join()
+    assert killed, "the trial ended before it could be killed"
+    assert set(status.values()) == {"done"}, status
+    assert (tmp_path / "trials" / f".{victim}.attempts").read_text().strip() == "2"
+    for trial_id in resolved["trials"]:
+        assert (tmp_path / "trials" / trial_id / "trial.json").is_file()
+    for ev_id in resolved["evaluations"]:
+        assert (tmp_path / "evaluations" / ev_id / "episodes.csv").is_file()
+    events: list[str] = []
+    again = run_suite(resolved, tmp_path, retries=2,
+                      on_event=lambda kind, task_id, record: events.append(kind))
+    assert set(again.values()) == {"done"} and set(events) == {"skip"}
