@@ -22,6 +22,7 @@ import signal
 import sys
 from pathlib import Path
 
+import yaml
 from rich.console import Console
 from rich.table import Table
 
@@ -41,6 +42,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=None, help="training seed (default 0)")
     p.add_argument("--scenario", default=None, choices=sorted(SCENARIOS),
                    help="training scenario (default randomized)")
+    p.add_argument("--scenario-set", nargs="*", default=None, metavar="FIELD=VALUE",
+                   help="override scenario fields (values in YAML), e.g. --scenario-set "
+                        "gust_pulse_amplitude=[0,30] 'gust_pulse_direction={unit_vector: 0}'")
     p.add_argument("--run-dir", default=None,
                    help="the run folder (default runs/<algo>/<env>__<algo>__<seed>__<time>/)")
     p.add_argument("--resume", default=None, metavar="RUN_DIR",
@@ -103,8 +107,20 @@ def main(argv: list[str] | None = None) -> int:
     if a.resume and a.force:
         parser.error("--resume continues a run; --force would delete it")
     _check_device(parser, a.device)
+    scenario_set = None
+    if a.scenario_set is not None:
+        scenario_set = {}
+        for item in a.scenario_set:
+            key, sep, value = item.partition("=")
+            if not sep or not key:
+                parser.error(f"--scenario-set {item!r}: expected FIELD=VALUE")
+            try:
+                scenario_set[key] = yaml.safe_load(value)
+            except yaml.YAMLError:
+                parser.error(f"--scenario-set {item!r}: the value is not valid YAML")
     args = TrainArgs(algo=a.algo, total_timesteps=a.total_timesteps, n_envs=a.n_envs,
-                     seed=a.seed, scenario=a.scenario, run_dir=a.run_dir, resume=a.resume,
+                     seed=a.seed, scenario=a.scenario, scenario_set=scenario_set,
+                     run_dir=a.run_dir, resume=a.resume,
                      device=a.device, hyperparams=a.hyperparams, set=list(a.set),
                      progress=not a.no_progress, force=a.force, threads=a.threads,
                      eval_freq=a.eval_freq, eval_episodes=a.eval_episodes,

@@ -63,13 +63,17 @@ class SuccessEvalCallback(BaseCallback):
         start_time: wall-clock start of the run (``time.time()``), for the curve.
         stop_at_success: end training (``_on_step`` returns False) at the first
             evaluation whose success rate is at least this (None: never).
+        env_kwargs: scenario overrides of the training envs (the evaluation flies the
+            same scenario).
     """
 
     def __init__(self, run_dir: Path, scenario: str, algo: str, eval_freq: int,
                  n_episodes: int, start_time: float | None = None,
                  bundle_info: dict[str, Any] | None = None, verbose: int = 0,
-                 stop_at_success: float | None = None) -> None:
+                 stop_at_success: float | None = None,
+                 env_kwargs: dict[str, Any] | None = None) -> None:
         super().__init__(verbose)
+        self.env_kwargs = dict(env_kwargs or {})
         self.run_dir = Path(run_dir)
         self.scenario = scenario
         self.algo = algo
@@ -106,7 +110,7 @@ class SuccessEvalCallback(BaseCallback):
     def evaluate(self) -> dict[str, float]:
         normalization = normalization_of(self.model)
         result = evaluate_success(LearnedPolicy(self.model, normalization), self.scenario,
-                                  self.seeds)
+                                  self.seeds, self.env_kwargs)
         row = {"timesteps": float(self.num_timesteps),
                "wall_time_s": time.time() - self.start_time, **result}
         self.history.append(row)

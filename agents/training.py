@@ -63,6 +63,7 @@ from agents.vec_env import HAUQVecEnv
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 from hauq_env.provenance import manifest
+from hauq_env.scenarios import make_scenario, overrides_from_data
 
 __all__ = ["TrainArgs", "TrainingInterrupted", "make_vec_env", "new_run_dir", "train",
            "latest_checkpoint", "is_run_folder", "RESUME_FIXED"]
@@ -81,6 +82,9 @@ class TrainArgs:
     n_envs: int | None = None  # None: the file's n_envs
     seed: int | None = None
     scenario: str | None = None
+    #: scenario field overrides as plain data (overrides_from_data), e.g. random force
+    #: pulses drawn into the training scenario; None: none (or the run's own on a resume)
+    scenario_set: dict[str, Any] | None = None
     run_dir: str | None = None
     resume: str | None = None
     device: str = "cpu"
@@ -97,10 +101,10 @@ class TrainArgs:
 
 #: Defaults of the settings a new run may leave unset.
 DEFAULTS = {"seed": 0, "scenario": "randomized", "eval_freq": 100_000, "eval_episodes": 20,
-            "checkpoint_freq": 200_000}
+            "checkpoint_freq": 200_000, "scenario_set": {}}
 #: Settings a resumed run keeps from its folder; giving another value is an error.
 RESUME_FIXED = ("seed", "scenario", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq",
-                "hyperparams")
+                "hyperparams", "scenario_set")
 
 
 class TrainingInterrupted(RuntimeError):
@@ -120,10 +124,12 @@ class TrainingInterrupted(RuntimeError):
 
 
 def make_vec_env(n_envs: int, scenario: str, seed: int | None,
-                 normalize: dict[str, Any] | None) -> VecEnv:
+                 normalize: dict[str, Any] | None,
+                 scenario_set: dict[str, Any] | None = None) -> VecEnv:
     """The native batched env as an SB3 ``VecEnv``, with ``VecMonitor`` and, if asked,
-    ``VecNormalize``."""
-    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=scenario))
+    ``VecNormalize`` (``scenario_set``: field overrides as plain data)."""
+    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=scenario,
+                                         **overrides_from_data(scenario_set or {})))
     venv.seed(seed)
     if normalize:
         venv = VecNormalize(venv, **normalize)
@@ -179,6 +185,10 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     algo_cls = algorithm_class(args.algo)
     run_dir, params, saved = _run_folder_and_params(args)
     args = _resolved(args, saved)
+    try:
+        make_scenario(args.scenario, **overrides_from_data(args.scenario_set))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"--scenario-set: {exc}") from None
     torch.set_num_threads(args.threads)
     check_hyperparams(args.algo, params)
     zoo, kwargs = split_hyperparams(params)
@@ -205,7 +215,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         norm = dict(zoo["normalize"])
         if norm and "gamma" in kwargs:  # as the zoo does: returns discounted like the agent
             norm["gamma"] = kwargs["gamma"]
-        venv = make_vec_env(n_envs, args.scenario, args.seed, norm or None)
+        venv = make_vec_env(n_envs, args.scenario, args.seed, norm or None, args.scenario_set)
         model = algo_cls(zoo["policy"], venv, seed=args.seed, device=args.device,
                          tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
         remaining = total
@@ -217,7 +227,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         args.scenario, replay_buffer=hasattr(model, "replay_buffer"), bundle_info=info)
     evaluation = SuccessEvalCallback(run_dir, args.scenario, args.algo, args.eval_freq,
                                      args.eval_episodes, start, bundle_info=info,
-                                     stop_at_success=args.stop_at_success)
+                                     stop_at_success=args.stop_at_success,
+                                     env_kwargs=overrides_from_data(args.scenario_set))
     flag: dict[str, Any] = {}
     with _stop_on_signals(flag):
         model.learn(remaining, callback=CallbackList([checkpoints, evaluation,
@@ -320,6 +331,8 @@ def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
                 values[f.name] = saved.get(f.name)
             elif f.name in DEFAULTS:
                 values[f.name] = DEFAULTS[f.name]
+        if values[f.name] is None and f.name in DEFAULTS:  # a run from before the setting
+            values[f.name] = DEFAULTS[f.name]
     return TrainArgs(**values)
 
 
@@ -327,7 +340,8 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     """The model of a checkpoint bundle, with its statistics and replay buffer."""
     info = read_manifest(checkpoint)
     steps = int(info["timesteps"])
-    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=args.scenario))
+    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=args.scenario,
+                                         **overrides_from_data(args.scenario_set or {})))
     venv.seed(args.seed + steps)
     if info.get("normalize"):
         venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)

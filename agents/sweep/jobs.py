@@ -112,7 +112,8 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     else:
         train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
                         scenario=trial["scenario"], run_dir=str(folder),
-                        set=list(trial["overrides"]), eval_freq=trial["eval_freq"],
+                        set=list(trial["overrides"]), scenario_set=dict(trial["scenario_set"]),
+                        eval_freq=trial["eval_freq"],
                         eval_episodes=trial["eval_episodes"],
                         checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True,
                         threads=1),

@@ -8,7 +8,7 @@ A suite (YAML) looks like ``suites/smoke.yml``::
       algorithms: [ppo]             # agents.algorithms.ALGORITHMS
       seeds: [0, 1]                 # training seeds
       scenarios: [randomized]       # registered scenarios
-      timesteps: 4096               # budget per trial
+      timesteps: 4096               # budget per trial, or per algorithm: {ppo: 2000000, ...}
       eval_freq: 2048               # held-out evaluations while training [timesteps]
       eval_episodes: 4
       checkpoint_freq: 2048
@@ -16,6 +16,10 @@ A suite (YAML) looks like ``suites/smoke.yml``::
       variants:                     # named hyperparameter variants (default: one, "default")
         default: {}
         wide: {algorithms: [ppo], set: ["policy_kwargs.net_arch=[128, 128]"]}
+        pulses:                     # scenario overrides drawn into training (plain data:
+          algorithms: [ppo]         # [low, high] uniform, {unit_vector: max elevation})
+          scenario: {gust_pulse_amplitude: [0, 30], gust_pulse_start: [0.5, 4.0],
+                     gust_pulse_direction: {unit_vector: 0.5}}
     test:
       scenarios: [randomized]
       episodes: 4
@@ -44,6 +48,7 @@ from agents.algorithms import ALGORITHMS
 from agents.callbacks import EVAL_SEED_OFFSET
 from agents.config import apply_overrides, check_hyperparams, load_hyperparams
 from hauq_env import ENV_ID
+from hauq_env.scenarios import make_scenario, overrides_from_data
 
 __all__ = ["SuiteError", "Suite", "Trial", "Evaluation", "load_suite", "parse_suite",
            "resolve", "config_hash", "TEST_SEED_MIN"]
@@ -67,6 +72,8 @@ class Trial:
         timesteps: training budget.
         eval_freq, eval_episodes, checkpoint_freq: train.py's settings.
         overrides: ``--set`` overrides (suite-wide for the algorithm, then the variant's).
+        scenario_set: the variant's scenario field overrides (plain data,
+            ``train.py --scenario-set``), e.g. random force pulses in training.
         hyperparams: the resolved hyperparameters (file + overrides), for the hash.
     """
 
@@ -80,6 +87,7 @@ class Trial:
     eval_episodes: int
     checkpoint_freq: int
     overrides: tuple[str, ...]
+    scenario_set: dict[str, Any]
     hyperparams: dict[str, Any] = field(compare=False)
 
     @property
@@ -264,8 +272,14 @@ def _trials(raw: Any, scenarios: list[str]) -> tuple[Trial, ...]:
         raise _fail("training.seeds", seeds, "expected a non-empty list of distinct integers")
     seeds = [_int(s, "training.seeds", 0, TEST_SEED_MIN // 2) for s in seeds]
     train_scenarios = _names(tr["scenarios"], "training.scenarios", scenarios)
-    timesteps = _int(tr["timesteps"], "training.timesteps", 1)
-    eval_freq = _int(tr.get("eval_freq", max(1, timesteps // 10)), "training.eval_freq", 1)
+    raw_steps = tr["timesteps"]
+    if isinstance(raw_steps, dict):  # a budget per algorithm
+        _mapping(raw_steps, "training.timesteps", set(algos), set(algos))
+        budgets = {a: _int(raw_steps[a], f"training.timesteps.{a}", 1) for a in algos}
+    else:
+        budgets = dict.fromkeys(algos, _int(raw_steps, "training.timesteps", 1))
+    eval_freq = _int(tr.get("eval_freq", max(1, min(budgets.values()) // 10)),
+                     "training.eval_freq", 1)
     eval_episodes = _int(tr.get("eval_episodes", 20), "training.eval_episodes", 1, 100_000)
     checkpoint_freq = _int(tr.get("checkpoint_freq", eval_freq), "training.checkpoint_freq",
                            1)
@@ -279,10 +293,17 @@ def _trials(raw: Any, scenarios: list[str]) -> tuple[Trial, ...]:
         where = f"training.variants.{vname}"
         if not isinstance(vname, str) or not vname.replace("_", "").isalnum():
             raise _fail("training.variants", vname, "variant names are letters, digits, _")
-        v = _mapping(vraw or {}, where, {"algorithms", "set"})
+        v = _mapping(vraw or {}, where, {"algorithms", "set", "scenario"})
         v_algos = _names(v["algorithms"], f"{where}.algorithms", list(algos)) \
             if "algorithms" in v else algos
         v_set = _overrides(v.get("set"), f"{where}.set")
+        scenario_set = v.get("scenario") or {}
+        for scenario in train_scenarios:
+            try:
+                make_scenario(scenario, **overrides_from_data(scenario_set))
+            except (TypeError, ValueError) as exc:
+                raise SuiteError(f"{where}.scenario (on {scenario}): {exc}".splitlines()[0]
+                                 ) from None
         for algo in v_algos:
             overrides = _overrides(per_algo.get(algo), f"training.set.{algo}") + v_set
             try:
@@ -293,8 +314,8 @@ def _trials(raw: Any, scenarios: list[str]) -> tuple[Trial, ...]:
             for scenario in train_scenarios:
                 for seed in seeds:
                     out.append(Trial(f"{algo}-{vname}-{scenario}-s{seed}", algo, vname,
-                                     scenario, seed, timesteps, eval_freq, eval_episodes,
-                                     checkpoint_freq, overrides, params))
+                                     scenario, seed, budgets[algo], eval_freq, eval_episodes,
+                                     checkpoint_freq, overrides, dict(scenario_set), params))
     return tuple(out)
 
 

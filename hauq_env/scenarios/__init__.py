@@ -17,6 +17,7 @@ from hauq_env.scenarios.distributions import (
     Uniform,
     UniformVector,
     UnitVector,
+    overrides_from_data,
     vector_suffixes,
 )
 from hauq_env.scenarios.paper import PAPER_VELOCITY_COUPLING, ScenarioConfig
@@ -44,5 +45,6 @@ __all__ = [
     "make_scenario",
     "sample_episodes",
     "overrides_from_record",
+    "overrides_from_data",
     "vector_suffixes",
 ]

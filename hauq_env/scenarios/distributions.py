@@ -35,6 +35,7 @@ __all__ = [
     "param_writer",
     "write_vehicle",
     "vector_suffixes",
+    "overrides_from_data",
 ]
 
 
@@ -457,3 +458,30 @@ def write_vehicle(theta: np.ndarray, slices: dict[str, slice], vehicle: VehicleP
 def vector_suffixes(name: str) -> tuple[str, str, str]:
     """Record suffixes of a vector field's components."""
     return ("_roll", "_pitch", "_yaw") if name == "start_attitude" else ("_x", "_y", "_z")
+
+
+def overrides_from_data(data: dict[str, Any]) -> dict[str, Any]:
+    """Scenario keyword overrides from plain data (YAML or JSON: files, command lines).
+
+    A number stays a number; a list becomes a tuple (``[low, high]`` draws uniformly, three
+    numbers are a vector, ``[[3], [3]]`` a uniform box); ``{"unit_vector": e}`` draws random
+    unit vectors with elevations in ``[-e, e]`` [rad] (:class:`UnitVector`). The scenario
+    then checks each value as for any keyword override.
+
+    Raises:
+        TypeError: ``data`` is not a mapping of names, or a value of another form.
+    """
+    if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):
+        raise TypeError(f"scenario overrides {data!r} must be a mapping of field names")
+
+    def convert(name: str, value: Any) -> Any:
+        if isinstance(value, dict):
+            if set(value) != {"unit_vector"}:
+                raise TypeError(f"{name}={value!r}: the only mapping allowed is "
+                                "{'unit_vector': max_elevation}")
+            return UnitVector(float(value["unit_vector"]))
+        if isinstance(value, list):
+            return tuple(convert(name, v) if isinstance(v, list) else v for v in value)
+        return value
+
+    return {k: convert(k, v) for k, v in data.items()}

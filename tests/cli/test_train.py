@@ -137,6 +137,13 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
         (["--algo", "ppo", "--device", "cuda:0"], "CUDA is not available"),
         (["--algo", "ppo", "--device", "nonsense"], "is not a torch device"),
         (["--algo", "ppo", "--resume", str(ppo_run), "--force"], "--force would delete it"),
+        (["--algo", "ppo", "--scenario-set", "gust_pulse_amplitude"], "expected FIELD=VALUE"),
+        (["--algo", "ppo", "--scenario-set", "gust_pulse_amplitude=[30, 0]", "--run-dir",
+          str(tmp_path / "s")], "--scenario-set: gust_pulse_amplitude=(30, 0) must be"),
+        (["--algo", "ppo", "--scenario-set", "bogus=1", "--run-dir", str(tmp_path / "s")],
+         "unexpected keyword argument 'bogus'"),
+        (["--algo", "ppo", "--scenario-set", "gust_pulse_direction={sphere: 1}", "--run-dir",
+          str(tmp_path / "s")], "the only mapping allowed is"),
     ]
     import train
 
@@ -146,7 +153,7 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
         err = capsys.readouterr().err
         assert exit_.value.code == 2 and msg in err, (args, err[-500:])
         assert msg in err.strip().splitlines()[-1]  # usage, then one error line
-    for name in ("g", "c", "n", "b"):
+    for name in ("g", "c", "n", "b", "s"):
         assert not (tmp_path / name).exists()  # refused before any work
     res = _run("train.py", "--algo", "ppo", "--set", "gamma=2", "--run-dir",
                str(tmp_path / "g"), "--no-progress")
@@ -186,3 +193,32 @@ def test_sb3_contrib_algorithms_train_evaluate_and_load_safely(algo, tmp_path):
     safe = LearnedPolicy.load(run, algo, safe=True)
     obs = np.random.default_rng(0).normal(size=(5, 22)).astype(np.float32)
     np.testing.assert_array_equal(plain.predict(obs)[0], safe.predict(obs)[0])
+
+
+def test_scenario_overrides_reach_training_and_stay_on_resume(tmp_path):
+    """Random force pulses drawn into the training scenario (the rejection protocol's pulse
+    with random amplitude, direction and time): the training envs draw them, args.yml keeps
+    them, a resume keeps them."""
+    import yaml
+
+    from agents.training import make_vec_env
+    from hauq_env.scenarios import Uniform, UnitVector
+
+    data = {"gust_pulse_amplitude": [10, 30], "gust_pulse_start": [0.5, 4.0],
+            "gust_pulse_direction": {"unit_vector": 0.0}}
+    venv = make_vec_env(2, "randomized", 0, None, data)
+    config = venv.venv.venv.sim.scenario
+    assert config.gust_pulse_amplitude == Uniform(10.0, 30.0)
+    assert config.gust_pulse_direction == UnitVector(0.0)
+    run = tmp_path / "pulses"
+    res = _run("train.py", "--algo", "ppo", "--total-timesteps", "256", "--n-envs", "2",
+               "--set", "n_steps=128", "batch_size=128", "n_epochs=1", "--run-dir", str(run),
+               "--scenario-set", "gust_pulse_amplitude=[10, 30]", "gust_pulse_start=[0.5, 4.0]",
+               "gust_pulse_direction={unit_vector: 0}", *TINY)
+    assert res.returncode == 0, res.stderr
+    saved = yaml.safe_load((run / "args.yml").read_text())["scenario_set"]
+    assert saved == data
+    res = _run("train.py", "--algo", "ppo", "--resume", str(run), "--total-timesteps", "512",
+               *TINY)
+    assert res.returncode == 0, res.stderr
+    assert yaml.safe_load((run / "args.yml").read_text())["scenario_set"] == data

@@ -99,3 +99,27 @@ def test_unreadable_files(tmp_path):
     bad.write_text("name: [unclosed\n")
     with pytest.raises(SuiteError, match=r"not valid YAML \(line"):
         load_suite(bad)
+
+
+def test_budgets_per_algorithm_and_scenario_overrides_per_variant():
+    raw = _with("training.timesteps", {"ppo": 8192, "sac": 2048})
+    raw["training"]["algorithms"] = ["ppo", "sac"]
+    raw["training"]["variants"] = {"default": {}, "pulses": {
+        "algorithms": ["ppo"], "scenario": {"gust_pulse_amplitude": [0, 40],
+                                            "gust_pulse_direction": {"unit_vector": 0.5}}}}
+    trials = resolve(parse_suite(raw))["trials"]
+    assert {t["algo"]: t["timesteps"] for t in trials.values()} == {"ppo": 8192, "sac": 2048}
+    pulses = trials["ppo-pulses-randomized-s0"]
+    assert pulses["scenario_set"]["gust_pulse_amplitude"] == [0, 40]
+    assert trials["ppo-default-randomized-s0"]["scenario_set"] == {}
+    assert pulses["hash"] != trials["ppo-default-randomized-s0"]["hash"]
+    for value, words in (({"gust_pulse_amplitude": [40, 0]}, "gust_pulse_amplitude=(40, 0)"),
+                         ({"bogus": 1}, "unexpected keyword argument 'bogus'")):
+        raw["training"]["variants"]["pulses"]["scenario"] = value
+        with pytest.raises(SuiteError, match=r"training\.variants\.pulses\.scenario") as info:
+            parse_suite(raw)
+        assert words in str(info.value) and "\n" not in str(info.value)
+    raw["training"]["variants"]["pulses"]["scenario"] = {}
+    raw["training"]["timesteps"] = {"ppo": 8192}
+    with pytest.raises(SuiteError, match=r"training\.timesteps: missing key 'sac'"):
+        parse_suite(raw)
