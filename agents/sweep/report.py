@@ -245,6 +245,8 @@ def _save(fig, path: Path) -> Path:
 def _cell(stats: dict[str, Any]) -> str:
     if stats["n"] == 0:
         return "n/a"
+    if stats["interval"] == "none":
+        return f"{stats['iqm']:.3g} (one value, no interval)"
     lo, hi = stats["iqm_ci"]
     return f"{stats['iqm']:.3g} [{lo:.3g}, {hi:.3g}]"
 

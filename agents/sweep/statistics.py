@@ -109,7 +109,8 @@ def aggregate(values: np.ndarray, kind: str, reps: int = 2000, seed: int = 0
 
     Returns:
         ``{"iqm", "median", "mean": value, "<stat>_ci": [lo, hi], "n", "n_nan",
-        "interval"}`` (NaN estimates and intervals when no value is finite).
+        "interval"}`` (NaN estimates and intervals when no value is finite; NaN
+        intervals and kind ``"none"`` for a single value).
     """
     from rliable import library
 
@@ -128,7 +129,11 @@ def aggregate(values: np.ndarray, kind: str, reps: int = 2000, seed: int = 0
     for i, s in enumerate(_STATS):
         out[s] = float(point["x"][i])
         lo, hi = ci["x"][:, i]
-        out[f"{s}_ci"] = [float(lo), float(hi)] if finite.size > 1 else [out[s], out[s]]
+        out[f"{s}_ci"] = [float(lo), float(hi)]
+    if finite.size == 1:  # one value has no sampling distribution to speak of
+        out["interval"] = "none"
+        for s in _STATS:
+            out[f"{s}_ci"] = [math.nan, math.nan]
     return out
 
 
@@ -151,7 +156,7 @@ def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, see
         return {"p": math.nan, "ci": [math.nan, math.nan], "interval": "none"}
     p = float(metrics.probability_of_improvement(x, y))
     if x.shape[0] == 1 and y.shape[0] == 1:
-        return {"p": p, "ci": [p, p], "interval": "none"}
+        return {"p": p, "ci": [math.nan, math.nan], "interval": "none"}
     with _seeded(seed):
         _, ci = library.get_interval_estimates(
             {"xy": [x, y]}, metrics.probability_of_improvement, reps=reps,
@@ -213,6 +218,6 @@ def sample_efficiency(curves: list[dict[str, np.ndarray]], reps: int = 2000, see
                 {"x": succ[:, [j]]}, metrics.aggregate_iqm, reps=reps,
                 random_state=np.random.RandomState(seed + j))
         iqm[j] = float(point["x"])
-        lo[j], hi[j] = np.ravel(ci["x"]) if len(curves) > 1 else (iqm[j], iqm[j])
+        lo[j], hi[j] = np.ravel(ci["x"]) if len(curves) > 1 else (math.nan, math.nan)
     return {"timesteps": steps, "wall_time_s": wall.mean(axis=0), "iqm": iqm, "lo": lo,
             "hi": hi}
