@@ -59,7 +59,12 @@ def main(argv: list[str] | None = None) -> int:
         return _status(parser, args)
     if args.command == "report":
         return _report(parser, args)
-    return _run(parser, args, sys.argv[1:] if argv is None else argv)
+    try:
+        return _run(parser, args, sys.argv[1:] if argv is None else argv)
+    except KeyboardInterrupt:
+        print(f"sweep.py: interrupted; finished results are kept in {args.out}; run the same "
+              "command to resume", file=sys.stderr)
+        return 130
 
 
 def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
