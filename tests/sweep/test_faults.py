@@ -17,7 +17,7 @@ from agents.sweep.suite import parse_suite, resolve
 SUITE = {
     "name": "faults",
     "training": {"algorithms": ["ppo"], "seeds": [0, 1], "scenarios": ["randomized"],
-                 "timesteps": 12288, "eval_freq": 4096, "eval_episodes": 2,
+                 "timesteps": 8192, "eval_freq": 4096, "eval_episodes": 2,
                  "checkpoint_freq": 2048,
                  "set": {"ppo": ["n_envs=4", "n_steps=256", "batch_size=256", "n_epochs=2"]}},
     "test": {"scenarios": ["randomized"], "episodes": 2, "seed": 2_000_000},

@@ -79,28 +79,38 @@ def test_ray_results_equal_the_same_jobs_in_process(smoke, tmp_path):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
-def test_a_changed_suite_is_refused_before_any_work(smoke, tmp_path):
+def test_a_changed_suite_is_refused_before_any_work(smoke, tmp_path, capsys):
+    import sweep
+
     out, first = smoke
     assert first.returncode == 0
     changed = tmp_path / "smoke.yml"
     changed.write_text(SMOKE.read_text().replace("timesteps: 4096", "timesteps: 6144"))
-    result = _sweep("run", str(changed), "--out", str(out))
-    assert result.returncode == 2
-    last = result.stderr.strip().splitlines()[-1]
+    with pytest.raises(SystemExit) as exit_:
+        sweep.main(["run", str(changed), "--out", str(out)])
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert exit_.value.code == 2
     assert "was made by a different configuration" in last and "--force" in last
-    assert "Traceback" not in result.stderr
 
 
-@pytest.mark.parametrize("args, words", [
-    (("run", "suites/missing.yml", "--out", "x"), "No such file"),
-    (("run", "suites/smoke.yml", "--out", "x", "--num-cpus", "0"), "--num-cpus=0"),
-    (("status", "nowhere"), "holds no sweep"),
-])
-def test_bad_input_exits_2_with_one_line(args, words):
-    result = _sweep(*args)
-    assert result.returncode == 2
-    assert words in result.stderr.strip().splitlines()[-1]
-    assert "Traceback" not in result.stderr
+def test_bad_input_exits_2_with_one_line(capsys):
+    import sweep
+
+    cases = [
+        (("run", "suites/missing.yml", "--out", "x"), "No such file"),
+        (("run", "suites/smoke.yml", "--out", "x", "--num-cpus", "0"), "--num-cpus=0"),
+        (("status", "nowhere"), "holds no sweep"),
+        (("report", "nowhere"), "holds no sweep"),
+        (("report", "nowhere", "--reps", "5"), "--reps=5 must be >= 100"),
+    ]
+    for args, words in cases:  # in this process (fast); one real process below
+        with pytest.raises(SystemExit) as exit_:
+            sweep.main(list(args))
+        assert exit_.value.code == 2
+        assert words in capsys.readouterr().err.strip().splitlines()[-1], args
+    result = _sweep("run", "suites/missing.yml", "--out", "x")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "No such file" in result.stderr.strip().splitlines()[-1]
 
 
 def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
