@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
 import time
@@ -56,7 +57,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     if args.command == "status":
-        return _status(parser, args)
+        try:
+            return _status(parser, args)
+        except BrokenPipeError:  # the reader (e.g. head) stopped early: not an error
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
     if args.command == "report":
         return _report(parser, args)
     try:

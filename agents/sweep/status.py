@@ -14,7 +14,7 @@ from typing import Any
 
 from agents.sweep.jobs import StaleResultError, evaluation_dir, read_done, trial_dir
 from agents.sweep.runner import failure_path
-from hauq_env.fileio import _alive
+from hauq_env.fileio import TEMP_MARK, _alive
 
 __all__ = ["RESOLVED", "STATES", "sweep_status", "driver_alive"]
 
@@ -29,6 +29,12 @@ def driver_alive(out: Path) -> bool:
         return _alive(int((Path(out) / ".lock").read_text().strip()))
     except (OSError, ValueError):
         return False
+
+
+def _started(folder: Path) -> bool:
+    """A trial's run folder or attempt count, or an evaluation's staged folder, exists."""
+    return (folder.exists() or folder.with_name(f".{folder.name}.attempts").exists()
+            or any(folder.parent.glob(f".{folder.name}{TEMP_MARK}*")))
 
 
 def sweep_status(out: Path | str) -> dict[str, Any]:
@@ -59,7 +65,7 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
             elif failure.is_file():
                 state = "failed"
                 result["reasons"][task_id] = failure.read_text().strip()
-            elif folder.exists() or folder.with_name(f".{folder.name}.attempts").exists():
+            elif _started(folder):
                 state = "running" if live else "interrupted"
             else:
                 state = "pending"

@@ -123,3 +123,33 @@ def test_budgets_per_algorithm_and_scenario_overrides_per_variant():
     raw["training"]["timesteps"] = {"ppo": 8192}
     with pytest.raises(SuiteError, match=r"training\.timesteps: missing key 'sac'"):
         parse_suite(raw)
+
+
+def test_status_reads_the_folder_alone(tmp_path):
+    import json
+    import os
+
+    from agents.sweep.status import sweep_status
+
+    resolved = resolve(parse_suite(BASE))
+    (tmp_path / "suite.resolved.json").write_text(json.dumps(resolved))
+    t0, t1 = list(resolved["trials"])
+    e_pid = "pid--randomized"
+    trials, evals = tmp_path / "trials", tmp_path / "evaluations"
+    (trials / t0).mkdir(parents=True)
+    (trials / t0 / "trial.json").write_text(json.dumps({"hash": resolved["trials"][t0]["hash"]}))
+    (trials / t1).mkdir()  # started, not finished
+    (evals / f".{e_pid}.partial-x").mkdir(parents=True)  # an evaluation being written
+    (tmp_path / "failures").mkdir()
+    (tmp_path / "failures" / f"{t1}--randomized.txt").write_text("its trial failed\n")
+    states = sweep_status(tmp_path)
+    assert states["trials"] == {t0: "done", t1: "interrupted"}
+    assert states["evaluations"][e_pid] == "interrupted"
+    assert states["evaluations"][f"{t1}--randomized"] == "failed"
+    assert states["reasons"][f"{t1}--randomized"] == "its trial failed"
+    assert states["evaluations"][f"{t0}--randomized"] == "pending"
+    (tmp_path / ".lock").write_text(f"{os.getpid()}\n")  # a live run holds the folder
+    states = sweep_status(tmp_path)
+    assert states["trials"][t1] == "running" and states["evaluations"][e_pid] == "running"
+    (trials / t0 / "trial.json").write_text(json.dumps({"hash": "another"}))
+    assert sweep_status(tmp_path)["trials"][t0] == "stale"
