@@ -6,7 +6,8 @@ in-process (the tests do both).
 Layout under the output folder::
 
     trials/<trial id>/            a train.py run folder, plus
-        trial.json                written last: id, hash, timesteps, wall time, attempts
+        trial.json                written last: id, hash, timesteps, attempts, the wall time
+                                  of the last attempt (evaluations.csv has the run's clock)
     trials/.<trial id>.attempts   how many times the trial was started
     trials/.<trial id>.worker     host and process id of its latest attempt
     evaluations/<evaluation id>/  written as a whole (staged, then renamed)
@@ -33,7 +34,7 @@ from typing import Any
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
 
 __all__ = ["StaleResultError", "trial_dir", "worker_path", "evaluation_dir", "read_done",
-           "run_trial", "run_evaluation", "set_threads", "EPISODE_KEYS"]
+           "run_trial", "run_evaluation", "train_command", "set_threads", "EPISODE_KEYS"]
 
 #: Columns of episodes.csv before the metrics.
 EPISODE_KEYS = ("policy", "trial", "algo", "scenario", "episode", "seed")
@@ -108,7 +109,8 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
         if finished is None or finished < trial["timesteps"]:
             train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"],
                             resume=str(folder), progress=False, threads=1),
-                  argv=["sweep.py", "trial", trial["id"], "--resume"])
+                  argv=["train.py", "--algo", trial["algo"], "--resume", str(folder),
+                        "--total-timesteps", str(trial["timesteps"]), "--no-progress"])
     else:
         train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
                         scenario=trial["scenario"], run_dir=str(folder),
@@ -117,7 +119,7 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
                         eval_episodes=trial["eval_episodes"],
                         checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True,
                         threads=1),
-              argv=["sweep.py", "trial", trial["id"]])
+              argv=train_command(trial, folder))
     final, _ = newest_bundle(folder / "final")
     record = {"id": trial["id"], "hash": trial["hash"], "status": "done",
               "timesteps": int(final.name.split("-")[-1]), "final_model": str(
@@ -125,6 +127,21 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
               "wall_time_s": round(time.time() - t0, 1), "host": os.uname().nodename}
     atomic_write_json(record_path, record)
     return record
+
+
+def train_command(trial: dict[str, Any], folder: Path) -> list[str]:
+    """The ``train.py`` command line that trains ``trial`` into ``folder`` (what the run
+    folder's ``command.txt`` and manifest record)."""
+    argv = ["train.py", "--algo", trial["algo"], "--total-timesteps", str(trial["timesteps"]),
+            "--seed", str(trial["seed"]), "--scenario", trial["scenario"], "--run-dir",
+            str(folder), "--eval-freq", str(trial["eval_freq"]), "--eval-episodes",
+            str(trial["eval_episodes"]), "--checkpoint-freq", str(trial["checkpoint_freq"])]
+    if trial["overrides"]:
+        argv += ["--set", *trial["overrides"]]
+    if trial["scenario_set"]:
+        argv += ["--scenario-set", *(f"{k}={json.dumps(v)}"
+                                     for k, v in trial["scenario_set"].items())]
+    return [*argv, "--force", "--no-progress"]
 
 
 def _bump(path: Path) -> int:

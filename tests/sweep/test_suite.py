@@ -153,3 +153,21 @@ def test_status_reads_the_folder_alone(tmp_path):
     assert states["trials"][t1] == "running" and states["evaluations"][e_pid] == "running"
     (trials / t0 / "trial.json").write_text(json.dumps({"hash": "another"}))
     assert sweep_status(tmp_path)["trials"][t0] == "stale"
+
+
+def test_a_trial_records_the_train_py_command_that_makes_it(tmp_path):
+    """command.txt of a sweep trial is a real train.py command: parsed by train.py's own
+    parser it gives the trial's settings."""
+    import train
+    from agents.sweep.jobs import train_command
+
+    raw = _with("training.variants", {"pulses": {"scenario": {
+        "gust_pulse_amplitude": [0, 40], "gust_pulse_direction": {"unit_vector": 0.5}}}})
+    trial = resolve(parse_suite(raw))["trials"]["ppo-pulses-randomized-s1"]
+    argv = train_command(trial, tmp_path / "t")
+    assert argv[0] == "train.py"
+    a = train.build_parser().parse_args(argv[1:])
+    assert (a.algo, a.seed, a.scenario, a.total_timesteps) == ("ppo", 1, "randomized", 4096)
+    assert a.set == ["n_envs=4"] and a.run_dir == str(tmp_path / "t")
+    assert a.scenario_set == ["gust_pulse_amplitude=[0, 40]",
+                              'gust_pulse_direction={"unit_vector": 0.5}']
