@@ -72,8 +72,10 @@ def start_ray(address: str | None = None, num_cpus: int | None = None) -> None:
 def _loopback_only() -> None:
     """Make Ray use 127.0.0.1 for the nodes it starts: its setting is read when ``ray`` is
     imported (and inherited by the processes it starts), so it is set in the environment
-    and, if ``ray`` is imported already, in its constants too."""
+    and, if ``ray`` is imported already, in its constants too. Ray's usage statistics,
+    which it would otherwise send to its developers, are switched off."""
     os.environ[_LOOPBACK_SETTING] = "0"
+    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     constants = sys.modules.get("ray._private.ray_constants")
     if constants is not None:
         constants.ENABLE_RAY_CLUSTER = False

@@ -20,7 +20,7 @@ def _sweep(*args: str) -> subprocess.CompletedProcess:
                           text=True, timeout=600)
 
 
-def test_local_ray_listens_on_loopback_only():
+def test_local_ray_listens_on_loopback_only_and_reports_nothing():
     import psutil
     import ray
 
@@ -35,6 +35,9 @@ def test_local_ray_listens_on_loopback_only():
                      if c.status == psutil.CONN_LISTEN and c.pid in ours]
         assert listening  # GCS, raylet, workers
         assert all(ip in (LOOPBACK, f"::ffff:{LOOPBACK}") for ip in listening), listening
+        from ray._common.usage import usage_lib
+
+        assert not usage_lib.usage_stats_enabled()  # nothing reported to Ray's developers
     finally:
         stop_ray()
     assert not ray.is_initialized()
