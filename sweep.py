@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from agents.sweep.jobs import StaleResultError, evaluation_dir, trial_dir
+from agents.sweep.jobs import StaleResultError, read_done, task_records
 from agents.sweep.status import RESOLVED, STATES, sweep_status
 from agents.sweep.suite import SuiteError, load_suite, resolve
 from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
@@ -199,16 +199,11 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
 
 def _discard_stale(resolved, out: Path) -> None:
     """--force: remove the results whose hash is not the suite's."""
-    from agents.sweep.jobs import read_done
-
-    for kind, folder_of, record in (("trials", trial_dir, "trial.json"),
-                                    ("evaluations", evaluation_dir, "result.json")):
-        for task_id, spec in resolved[kind].items():
-            folder = folder_of(out, task_id)
-            try:
-                read_done(folder / record, spec["hash"])
-            except StaleResultError:
-                shutil.rmtree(folder)
+    for _, spec, folder, record in task_records(resolved, out):
+        try:
+            read_done(record, spec["hash"])
+        except StaleResultError:
+            shutil.rmtree(folder)
 
 
 if __name__ == "__main__":

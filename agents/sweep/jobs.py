@@ -28,12 +28,14 @@ import json
 import os
 import shutil
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
 
-__all__ = ["StaleResultError", "trial_dir", "worker_path", "evaluation_dir", "read_done",
+__all__ = ["StaleResultError", "RECORDS", "trial_dir", "worker_path", "evaluation_dir",
+           "task_records", "read_done",
            "run_trial", "run_evaluation", "train_command", "set_threads", "EPISODE_KEYS"]
 
 #: Columns of episodes.csv before the metrics.
@@ -56,6 +58,10 @@ def set_threads(n: int = 1) -> None:
     numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
 
 
+#: The record each kind of task writes last (its folder is ``<out>/<kind>/<id>``).
+RECORDS = {"trials": "trial.json", "evaluations": "result.json"}
+
+
 def trial_dir(out: Path, trial_id: str) -> Path:
     return Path(out) / "trials" / trial_id
 
@@ -67,6 +73,15 @@ def worker_path(out: Path, trial_id: str) -> Path:
 
 def evaluation_dir(out: Path, evaluation_id: str) -> Path:
     return Path(out) / "evaluations" / evaluation_id
+
+
+def task_records(resolved: dict[str, Any], out: Path
+                 ) -> Iterator[tuple[str, dict[str, Any], Path, Path]]:
+    """``(kind, spec, folder, record path)`` of every trial, then every evaluation."""
+    for kind, name in RECORDS.items():
+        for task_id, spec in resolved[kind].items():
+            folder = Path(out) / kind / task_id
+            yield kind, spec, folder, folder / name
 
 
 def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
@@ -89,7 +104,6 @@ def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
 
 def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     """Train one trial (or resume it), write ``trial.json``; return that record."""
-    from agents.bundle import newest_bundle
     from agents.training import TrainArgs, is_run_folder, train
 
     set_threads(1)
@@ -104,9 +118,9 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     t0 = time.time()
     if folder.exists() and not is_run_folder(folder):
         shutil.rmtree(folder)  # an attempt killed before train.py wrote its run files
-    if is_run_folder(folder) and _has_checkpoint(folder):
-        finished = _final_timesteps(folder)
-        if finished is None or finished < trial["timesteps"]:
+    if is_run_folder(folder) and _newest(folder / "checkpoints") is not None:
+        final = _newest(folder / "final")
+        if final is None or final[1] < trial["timesteps"]:
             train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"],
                             resume=str(folder), progress=False, threads=1),
                   argv=["train.py", "--algo", trial["algo"], "--resume", str(folder),
@@ -120,10 +134,10 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
                         checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True,
                         threads=1),
               argv=train_command(trial, folder))
-    final, _ = newest_bundle(folder / "final")
+    final, timesteps = _newest(folder / "final")
     record = {"id": trial["id"], "hash": trial["hash"], "status": "done",
-              "timesteps": int(final.name.split("-")[-1]), "final_model": str(
-                  final.relative_to(folder)), "attempts": attempts,
+              "timesteps": timesteps, "final_model": str(final.relative_to(folder)),
+              "attempts": attempts,
               "wall_time_s": round(time.time() - t0, 1), "host": os.uname().nodename}
     atomic_write_json(record_path, record)
     return record
@@ -155,24 +169,15 @@ def _bump(path: Path) -> int:
     return n + 1
 
 
-def _has_checkpoint(folder: Path) -> bool:
-    from agents.bundle import newest_bundle
+def _newest(slot: Path) -> tuple[Path, int] | None:
+    """The newest complete bundle of a slot and its timesteps (``None``: none)."""
+    from agents.bundle import newest_bundle, read_manifest
 
     try:
-        newest_bundle(folder / "checkpoints")
-    except ValueError:
-        return False
-    return True
-
-
-def _final_timesteps(folder: Path) -> int | None:
-    from agents.bundle import newest_bundle
-
-    try:
-        final, _ = newest_bundle(folder / "final")
+        folder, _ = newest_bundle(slot)
     except ValueError:
         return None
-    return int(final.name.split("-")[-1])
+    return folder, int(read_manifest(folder)["timesteps"])
 
 
 def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:

@@ -33,10 +33,11 @@ from agents.sweep.statistics import (
     aggregate,
     group_of,
     improvement,
+    run_score,
     sample_efficiency,
     success_profiles,
 )
-from hauq_env.fileio import atomic_save, atomic_write_json, atomic_write_text
+from hauq_env.fileio import atomic_write_json, atomic_write_text
 
 __all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report"]
 
@@ -104,7 +105,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0) -> dict[str, 
                 by_policy: dict[str, list[float]] = {}
                 for r in rows:
                     by_policy.setdefault(r["policy"], []).append(float(r[m]))
-                scores = {p: _nanmean(v) for p, v in by_policy.items()}
+                scores = {p: run_score(v) for p, v in by_policy.items()}
                 per_run[g, s, m] = scores
                 per_episode[g, s, m] = np.array([float(r[m]) for r in rows])
                 for p, v in scores.items():
@@ -186,12 +187,6 @@ def _controllers(resolved: dict[str, Any]) -> set[str]:
     return {e["policy"] for e in resolved["evaluations"].values() if e["trial"] is None}
 
 
-def _nanmean(values: list[float]) -> float:
-    a = np.asarray(values, dtype=float)
-    a = a[~np.isnan(a)]
-    return float(a.mean()) if a.size else math.nan
-
-
 def _write_tables(out: Path, episodes: list[dict[str, Any]], runs: list[dict[str, Any]]
                   ) -> None:
     for name, rows in (("episodes.csv", episodes), ("runs.csv", runs)):
@@ -203,10 +198,9 @@ def _write_tables(out: Path, episodes: list[dict[str, Any]], runs: list[dict[str
 
 
 def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from hauq_env.evaluation.plots import save_figure  # (selects the Agg backend)
 
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -220,7 +214,7 @@ def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
         axes[1].set_xlabel("wall-clock time of training [s]")
         axes[0].set_ylabel("held-out success (IQM over seeds)")
         axes[0].legend(fontsize=8)
-        paths.append(_save(fig, folder / "sample_efficiency.png"))
+        paths.append(save_figure(fig, folder / "sample_efficiency.png", dpi=100))
     if profiles:
         fig, ax = plt.subplots(figsize=(5.5, 3.8))
         for g, p in profiles.items():
@@ -229,17 +223,8 @@ def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
         ax.set_xlabel("success rate tau")
         ax.set_ylabel("fraction of runs x scenarios > tau")
         ax.legend(fontsize=8)
-        paths.append(_save(fig, folder / "success_profile.png"))
+        paths.append(save_figure(fig, folder / "success_profile.png", dpi=100))
     return paths
-
-
-def _save(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig.tight_layout()
-    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
-    plt.close(fig)
-    return path
 
 
 def _cell(stats: dict[str, Any]) -> str:

@@ -25,12 +25,12 @@ from pathlib import Path
 from typing import Any
 
 from agents.sweep.jobs import (
+    RECORDS,
     StaleResultError,
-    evaluation_dir,
     read_done,
     run_evaluation,
     run_trial,
-    trial_dir,
+    task_records,
 )
 from hauq_env.fileio import atomic_write_text
 
@@ -111,10 +111,8 @@ def failure_path(out: Path, task_id: str) -> Path:
 
 def check_fresh(resolved: dict[str, Any], out: Path) -> None:
     """Refuse (``StaleResultError``) any finished result the suite now means otherwise."""
-    for t in resolved["trials"].values():
-        read_done(trial_dir(out, t["id"]) / "trial.json", t["hash"])
-    for e in resolved["evaluations"].values():
-        read_done(evaluation_dir(out, e["id"]) / "result.json", e["hash"])
+    for _, spec, _, record in task_records(resolved, out):
+        read_done(record, spec["hash"])
 
 
 def _remote(fn: Callable, retries: int) -> Any:
@@ -150,26 +148,23 @@ def run_suite(resolved: dict[str, Any], out: Path, retries: int,
         evals_of.setdefault(e["trial"] or "", []).append(e)
 
     def submit(kind: str, spec: dict[str, Any]) -> None:
-        folder = trial_dir(out, spec["id"]) if kind == "trial" else evaluation_dir(
-            out, spec["id"])
-        record = read_done(folder / ("trial.json" if kind == "trial" else "result.json"),
-                           spec["hash"])
+        record = read_done(Path(out) / kind / spec["id"] / RECORDS[kind], spec["hash"])
         if record is not None:
             status[spec["id"]] = "done"
             report("skip", spec["id"], record)
-            if kind == "trial":
+            if kind == "trials":
                 for e in evals_of.get(spec["id"], []):
-                    submit("evaluation", e)
+                    submit("evaluations", e)
             return
         failure_path(out, spec["id"]).unlink(missing_ok=True)
-        task = trial_task if kind == "trial" else eval_task
+        task = trial_task if kind == "trials" else eval_task
         pending[task.remote(spec, out_s)] = (kind, spec["id"])
         report("start", spec["id"], None)
 
     for e in evals_of.get("", []):
-        submit("evaluation", e)
+        submit("evaluations", e)
     for t in resolved["trials"].values():
-        submit("trial", t)
+        submit("trials", t)
     while pending:
         ready, _ = ray.wait(list(pending), num_returns=1)
         ref = ready[0]
@@ -183,7 +178,7 @@ def run_suite(resolved: dict[str, Any], out: Path, retries: int,
             atomic_write_text(path, f"{time.strftime('%Y-%m-%dT%H:%M:%S')} {reason}\n")
             status[task_id] = "failed"
             report("failed", task_id, None)
-            if kind == "trial":
+            if kind == "trials":
                 for e in evals_of.get(task_id, []):
                     status[e["id"]] = "failed"
                     atomic_write_text(failure_path(out, e["id"]),
@@ -192,9 +187,9 @@ def run_suite(resolved: dict[str, Any], out: Path, retries: int,
             continue
         status[task_id] = "done"
         report("done", task_id, record)
-        if kind == "trial":
+        if kind == "trials":
             for e in evals_of.get(task_id, []):
-                submit("evaluation", e)
+                submit("evaluations", e)
     return status
 
 

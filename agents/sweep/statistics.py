@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["HIGHER_IS_BETTER", "group_of", "run_scores", "aggregate", "improvement",
+__all__ = ["HIGHER_IS_BETTER", "group_of", "run_score", "aggregate", "improvement",
            "success_profiles", "sample_efficiency"]
 
 #: Metrics where larger is better; every other metric is better when smaller.
@@ -50,24 +50,10 @@ def group_of(trial: Mapping[str, Any]) -> str:
     return f"{trial['algo']}-{trial['variant']}-{trial['scenario']}"
 
 
-def run_scores(episodes: list[dict[str, Any]], metric: str) -> dict[str, dict[str, Any]]:
-    """Per policy (trial id or controller) and test scenario: the per-episode values of
-    ``metric`` and the run score (their mean over non-NaN episodes).
-
-    Args:
-        episodes: rows of the evaluations' ``episodes.csv`` (policy, scenario, metric).
-
-    Returns:
-        ``{policy: {scenario: np.ndarray of episode values}}``.
-    """
-    out: dict[str, dict[str, list[float]]] = {}
-    for row in episodes:
-        out.setdefault(row["policy"], {}).setdefault(row["scenario"], []).append(
-            float(row[metric]))
-    return {p: {s: np.asarray(v) for s, v in by.items()} for p, by in out.items()}
-
-
-def _run_mean(values: np.ndarray) -> float:
+def run_score(values: np.ndarray | list[float]) -> float:
+    """A run's score: the mean of its episode values, NaN episodes left out (NaN if all
+    are)."""
+    values = np.asarray(values, dtype=float)
     finite = values[~np.isnan(values)]
     return float(finite.mean()) if finite.size else math.nan
 

@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.jobs import StaleResultError, evaluation_dir, read_done, trial_dir
+from agents.sweep.jobs import StaleResultError, read_done, task_records
 from agents.sweep.runner import failure_path
 from hauq_env.fileio import TEMP_MARK, _alive
 
@@ -50,24 +50,22 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
         raise ValueError(f"{out} holds no sweep ({RESOLVED} missing or unreadable)") from None
     live = driver_alive(out)
     result: dict[str, Any] = {"trials": {}, "evaluations": {}, "reasons": {}}
-    for kind, record_name, folder_of in (("trials", "trial.json", trial_dir),
-                                         ("evaluations", "result.json", evaluation_dir)):
-        for task_id, spec in resolved[kind].items():
-            folder = folder_of(out, task_id)
-            try:
-                done = read_done(folder / record_name, spec["hash"]) is not None
-            except StaleResultError:
-                result[kind][task_id] = "stale"
-                continue
-            failure = failure_path(out, task_id)
-            if done:
-                state = "done"
-            elif failure.is_file():
-                state = "failed"
-                result["reasons"][task_id] = failure.read_text().strip()
-            elif _started(folder):
-                state = "running" if live else "interrupted"
-            else:
-                state = "pending"
-            result[kind][task_id] = state
+    for kind, spec, folder, record in task_records(resolved, out):
+        task_id = spec["id"]
+        try:
+            done = read_done(record, spec["hash"]) is not None
+        except StaleResultError:
+            result[kind][task_id] = "stale"
+            continue
+        failure = failure_path(out, task_id)
+        if done:
+            state = "done"
+        elif failure.is_file():
+            state = "failed"
+            result["reasons"][task_id] = failure.read_text().strip()
+        elif _started(folder):
+            state = "running" if live else "interrupted"
+        else:
+            state = "pending"
+        result[kind][task_id] = state
     return result

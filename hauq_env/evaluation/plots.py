@@ -20,7 +20,8 @@ import numpy as np
 from hauq_env.evaluation.metrics import METRIC_UNITS, Trajectory
 from hauq_env.fileio import atomic_save
 
-__all__ = ["episode_figures", "metric_boxplots", "gust_grid_heatmaps", "BOXPLOT_METRICS"]
+__all__ = ["episode_figures", "metric_boxplots", "gust_grid_heatmaps", "save_figure",
+           "BOXPLOT_METRICS"]
 
 BOXPLOT_METRICS = (
     "settle_time_s",
@@ -34,9 +35,10 @@ BOXPLOT_METRICS = (
 )
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path, dpi: int = 110) -> Path:
+    """Lay out, write atomically (PNG) and close a figure; returns ``path``."""
     fig.tight_layout()
-    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=110))
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
     plt.close(fig)
     return path
 
@@ -56,7 +58,7 @@ def episode_figures(traj: Trajectory, policy: str, out_dir: Path) -> list[Path]:
         axes[1, k].set_xlabel("t [s]")
     axes[0, 0].legend()
     fig.suptitle(f"{policy}: position and velocity (paper Fig. 2)")
-    paths.append(_save(fig, out_dir / f"{policy}_fig2_position.png"))
+    paths.append(save_figure(fig, out_dir / f"{policy}_fig2_position.png"))
 
     fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     for k, name in enumerate(("roll", "pitch", "yaw")):
@@ -69,7 +71,7 @@ def episode_figures(traj: Trajectory, policy: str, out_dir: Path) -> list[Path]:
         axes[1, k].set_xlabel("t [s]")
     axes[0, 0].legend()
     fig.suptitle(f"{policy}: attitude and command, body rates (paper Fig. 3)")
-    paths.append(_save(fig, out_dir / f"{policy}_fig3_attitude.png"))
+    paths.append(save_figure(fig, out_dir / f"{policy}_fig3_attitude.png"))
 
     if traj.disturbance_estimate is not None:
         fig, axes = plt.subplots(1, 3, figsize=(12, 3.5), sharex=True)
@@ -80,7 +82,7 @@ def episode_figures(traj: Trajectory, policy: str, out_dir: Path) -> list[Path]:
             axes[k].set_xlabel("t [s]")
         axes[0].legend()
         fig.suptitle(f"{policy}: disturbance estimate against the truth (paper Figs. 4-5)")
-        paths.append(_save(fig, out_dir / f"{policy}_fig4_observer.png"))
+        paths.append(save_figure(fig, out_dir / f"{policy}_fig4_observer.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for k in range(4):
@@ -90,7 +92,7 @@ def episode_figures(traj: Trajectory, policy: str, out_dir: Path) -> list[Path]:
     ax.set_ylabel("rotor force [N]")
     ax.legend(ncol=5, fontsize=8)
     ax.set_title(f"{policy}: rotor forces (paper Fig. 6)")
-    paths.append(_save(fig, out_dir / f"{policy}_fig6_rotors.png"))
+    paths.append(save_figure(fig, out_dir / f"{policy}_fig6_rotors.png"))
 
     fig = plt.figure(figsize=(5.5, 5))
     ax = fig.add_subplot(projection="3d")
@@ -103,7 +105,7 @@ def episode_figures(traj: Trajectory, policy: str, out_dir: Path) -> list[Path]:
     ax.set_zlabel("z [m]")
     ax.legend()
     ax.set_title(f"{policy}: trajectory (paper Fig. 7)")
-    paths.append(_save(fig, out_dir / f"{policy}_fig7_trajectory.png"))
+    paths.append(save_figure(fig, out_dir / f"{policy}_fig7_trajectory.png"))
     return paths
 
 
@@ -120,7 +122,7 @@ def metric_boxplots(rows: dict[str, list[dict[str, float]]], path: Path) -> Path
         ax.set_title(f"{metric} [{METRIC_UNITS[metric]}]", fontsize=9)
         ax.tick_params(axis="x", labelrotation=30, labelsize=8)
     fig.suptitle("metrics across policies (NaN episodes dropped)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def gust_grid_heatmaps(rows: dict[str, list[dict]], path: Path) -> Path:

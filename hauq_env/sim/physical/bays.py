@@ -13,10 +13,14 @@ import numpy as np
 from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS
-from hauq_env.sim.physical.hull import add_buoyancy, level_from_area, segment_area_into
+from hauq_env.sim.physical.hull import (
+    add_buoyancy,
+    axis_point,
+    level_from_area,
+    segment_area_into,
+)
 from hauq_env.sim.physical.layout import BAYS, PARAMS
 from hauq_env.sim.physical.wave_cache import BAY_POINT, point_elevation
-from hauq_env.sim.state import POS0 as _POS
 
 __all__ = ["FULL_TAPER", "bay_state", "mass_into", "bays_into"]
 
@@ -89,9 +93,7 @@ def bays_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: float
         y_in = y_in0 if k == 0 else y_in1
         y_ext = -2.0 * ri
         if wet:
-            bwx = x[_POS] + r[0, 0] * xk - r[0, 2] * dh
-            bwy = x[_POS + 1] + r[1, 0] * xk - r[1, 2] * dh
-            bwz = x[_POS + 2] + r[2, 0] * xk - r[2, 2] * dh
+            bwx, bwy, bwz = axis_point(x, r, xk, dh)
             eta = point_elevation(th, lw, BAY_POINT + k, t, bwx, bwy)
             y_ext = (eta - bwz) / cth
         ab, m1b, _ = segment_area_into(min(y_in, y_ext), ri)

@@ -24,6 +24,7 @@ from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS
 from hauq_env.sim.rotations import cross
+from hauq_env.sim.state import POS0 as _POS
 
 __all__ = [
     "segment_area",
@@ -31,6 +32,7 @@ __all__ = [
     "segment_area_into",
     "level_from_area",
     "LEVEL_TABLE_SIZE",
+    "axis_point",
     "section_normal",
     "buoyancy_wrench",
     "add_buoyancy",
@@ -86,6 +88,14 @@ def segment_centroid(y: np.ndarray | float, r: float) -> np.ndarray:
     area = segment_area(yc, r)
     moment = -(2.0 / 3.0) * np.maximum(r * r - yc * yc, 0.0) ** 1.5
     return np.divide(moment, area, out=np.zeros_like(area), where=area > 0.0)
+
+
+@njit(**INLINE_OPTIONS)
+def axis_point(x: np.ndarray, r: np.ndarray, xb: float, dh: float):
+    """World position [m] of the hull-axis point at body x ``xb``, the axis lying ``dh``
+    below the body origin (``x``: state, ``r``: R(q))."""
+    return (x[_POS] + r[0, 0] * xb - r[0, 2] * dh, x[_POS + 1] + r[1, 0] * xb - r[1, 2] * dh,
+            x[_POS + 2] + r[2, 0] * xb - r[2, 2] * dh)
 
 
 @njit(**INLINE_OPTIONS)

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
-from hauq_env.sim.physical.hull import add_buoyancy, segment_area_into
+from hauq_env.sim.physical.hull import add_buoyancy, axis_point, segment_area_into
 from hauq_env.sim.physical.layout import PARAMS
 from hauq_env.sim.physical.wave_cache import (
     linearized,
@@ -108,17 +108,14 @@ def strip_waves_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray,
     lin = linearized(lw)
     reuse = lin and strips_recorded(lw)
     if not reuse:
-        wave_line_start(th, _WAVES, n_waves, t, x[_POS] + r[0, 0] * x0 - r[0, 2] * dh,
-                        x[_POS + 1] + r[1, 0] * x0 - r[1, 2] * dh, r[0, 0], r[1, 0], dxs,
-                        phases)
+        p0x, p0y, _ = axis_point(x, r, x0, dh)
+        wave_line_start(th, _WAVES, n_waves, t, p0x, p0y, r[0, 0], r[1, 0], dxs, phases)
     for j in range(n_strips):
         xj = x0 + dxs * j
         if j > 0 and not reuse:
             wave_line_advance(n_waves, phases)
-        pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
+        pwx, pwy, pwz = axis_point(x, r, xj, dh)
         if lin:
-            pwx = x[_POS] + r[0, 0] * xj - r[0, 2] * dh
-            pwy = x[_POS + 1] + r[1, 0] * xj - r[1, 2] * dh
             rec = strip_record(j)
             if not reuse:
                 wave_line_expansion_into(th, _WAVES, n_waves, t, pwx, pwy, pwz, phases, lw,
@@ -168,7 +165,7 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
     for j in range(n_strips):
         xj = x0 + dxs * j
         # strip axis point, world, and the water there (eta, velocity, acceleration)
-        pwz = x[_POS + 2] + r[2, 0] * xj - r[2, 2] * dh
+        _, _, pwz = axis_point(x, r, xj, dh)
         w0 = 7 * j  # eta, velocity, acceleration (world) of the water at the strip
         eta, qx, qy, qz = waves_all[w0], waves_all[w0 + 1], waves_all[w0 + 2], waves_all[w0 + 3]
         gx, gy, gz = waves_all[w0 + 4], waves_all[w0 + 5], waves_all[w0 + 6]
