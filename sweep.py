@@ -5,6 +5,7 @@ controller on the same held-out test episodes) on Ray, and show where it stands.
     python sweep.py run suites/standard.yml --out results/standard --address auto
     python sweep.py status results/standard
     python sweep.py report results/standard   # recompute report.md / report.html / results.json
+    python sweep.py report results/standard --to docs/results/standard   # a summary copy
 
 ``run`` starts a local Ray instance bound to 127.0.0.1 (or joins ``--address``), skips
 every trial and evaluation already done, resumes interrupted trials from their newest
@@ -50,6 +51,11 @@ def _parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="recompute the report from the folder's files")
     rp.add_argument("out", type=Path, help="output folder of a run")
     rp.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
+    rp.add_argument("--to", type=Path, default=None, metavar="DEST",
+                    help="write a summary copy there instead (report.md, report.html, "
+                         "results.json, runs.csv, figures/, suite.yml; no per-episode table, "
+                         "no run folders): an empty folder or an earlier summary of the same "
+                         "suite")
     return p
 
 
@@ -98,18 +104,41 @@ def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         parser.error(f"--reps={args.reps} must be >= 100")
     if not (args.out / RESOLVED).is_file():
         parser.error(f"{args.out} holds no sweep ({RESOLVED} missing)")
+    if args.to is not None:
+        _check_summary_folder(parser, args.to, args.out)
     try:
         lock = FolderLock(args.out).acquire()
     except LockedError as exc:
         parser.error(f"{args.out}: {exc}")
     try:
-        build_report(args.out, reps=args.reps)
+        build_report(args.out, reps=args.reps, to=args.to)
     except ValueError as exc:
         parser.error(str(exc))
     finally:
         lock.release()
-    print(f"report: {args.out / 'report.html'} ({args.out / 'results.json'})")
+    dest = args.out if args.to is None else args.to
+    print(f"report: {dest / 'report.html'} ({dest / 'results.json'})")
     return 0
+
+
+def _check_summary_folder(parser: argparse.ArgumentParser, dest: Path, out: Path) -> None:
+    """``--to`` must be a new or empty folder, or a summary of the same suite (which a
+    new summary replaces file by file): nothing else is overwritten."""
+    from agents.sweep.report import SCHEMA
+
+    if dest.exists() and not dest.is_dir():
+        parser.error(f"--to={dest} is a file; give a folder")
+    if not dest.is_dir() or not any(dest.iterdir()) or dest.resolve() == out.resolve():
+        return
+    name = json.loads((out / RESOLVED).read_text())["name"]
+    try:
+        previous = json.loads((dest / "results.json").read_text())
+    except (OSError, ValueError):
+        parser.error(f"--to={dest} is a non-empty folder without a sweep summary; give an "
+                     "empty folder")
+    if previous.get("schema") != SCHEMA or previous.get("suite") != name:
+        parser.error(f"--to={dest} holds the summary of sweep "
+                     f"{previous.get('suite')!r}, not {name!r}; give another folder")
 
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str]) -> int:

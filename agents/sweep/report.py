@@ -7,10 +7,16 @@ Writes, beside the trials and evaluations (each file atomically)::
     runs.csv        group, policy, kind (learned | controller), scenario, metric, score:
                     one row per run (trained model or controller), test scenario and metric;
                     the score is the mean over the run's test episodes (NaN episodes out)
-    results.json    the aggregates below, schema "hauq-sweep-results/1" (docs/scaling.md)
+    results.json    the aggregates below, schema "hauq-sweep-results/1" (docs/scaling.md);
+                    a value that does not exist (no finite episode, no interval) is null
     figures/        sample_efficiency.png, success_profile.png
-    report.md       headline table, probability-of-improvement matrices, figures
+    report.md       headline table, control metrics per test scenario, probability-of-
+                    improvement matrices, figures
     report.html     the same, self-contained (figures embedded), links to the run folders
+
+A summary copy for elsewhere (``sweep.py report DIR --to DEST``) holds the same report
+computed from ``DIR`` without its bulky parts: no ``episodes.csv`` and no links to run
+folders, which stay in ``DIR``.
 
 Statistics: :mod:`agents.sweep.statistics` (rliable).
 """
@@ -37,9 +43,10 @@ from agents.sweep.statistics import (
     sample_efficiency,
     success_profiles,
 )
+from hauq_env.evaluation.metrics import METRIC_UNITS
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 
-__all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report"]
+__all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report", "markdown_table"]
 
 SCHEMA = "hauq-sweep-results/1"
 #: Metrics aggregated in results.json (those an episode table has).
@@ -79,13 +86,26 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     return resolved, episodes, curves
 
 
-def build_report(out: Path | str, reps: int = 2000, seed: int = 0) -> dict[str, Any]:
+def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
+                 to: Path | str | None = None) -> dict[str, Any]:
     """Compute the statistics of a sweep folder and write every report file.
+
+    Args:
+        out: the sweep folder.
+        reps: bootstrap replications.
+        seed: seed of every bootstrap.
+        to: write a summary copy there instead (no ``episodes.csv``, no run-folder links);
+            default: the full report into ``out``.
+
+    Returns:
+        The content of ``results.json``.
 
     Raises:
         ValueError: the folder holds no finished evaluation.
     """
     out = Path(out)
+    dest = out if to is None else Path(to)
+    summary = dest.resolve() != out.resolve()
     resolved, episodes, curves = _load(out)
     if not episodes:
         raise ValueError(f"{out} holds no finished evaluation to report on")
@@ -134,6 +154,11 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0) -> dict[str, 
                 np.array(list(per_run[x, s, m].values()))[:, None],
                 np.array(list(per_run[y, s, m].values()))[:, None], m, reps, seed)
                 for y in groups if y != x} for x in groups}
+    # Over every test scenario at once: rliable's multi-task form (the mean over scenarios
+    # of the per-scenario probability), the runs being the rows of (runs, scenarios).
+    pooled = {m: {x: {y: improvement(_run_table(per_run, x, scenarios, m),
+                                     _run_table(per_run, y, scenarios, m), m, reps, seed)
+                      for y in groups if y != x} for x in groups} for m in pi}
 
     learned = [g for g in groups if g not in controllers]
     profiles = success_profiles(
@@ -150,21 +175,35 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0) -> dict[str, 
         "metrics": {m: {"higher_is_better": m in HIGHER_IS_BETTER} for m in metrics},
         "groups": aggregates,
         "probability_of_improvement": pi,
+        "probability_of_improvement_all_scenarios": pooled,
         "success_profiles": {g: {"tau": _TAUS.tolist(), **{k: v.tolist() for k, v in p.items()}}
                              for g, p in profiles.items()},
         "sample_efficiency": {g: {k: np.asarray(v).tolist() for k, v in c.items()}
                               for g, c in efficiency.items()},
         "bootstrap": {"reps": reps, "seed": seed, "confidence": 0.95},
     }
-    figures = _figures(out / "figures", profiles, efficiency)
-    _write_tables(out, episodes, runs)
-    atomic_write_json(out / "results.json", _rounded(results), allow_nan=True)
-    md = _markdown(results, groups, controllers, resolved)
-    atomic_write_text(out / "report.md", md + "".join(
+    results = _rounded(results)
+    dest.mkdir(parents=True, exist_ok=True)
+    figures = _figures(dest / "figures", profiles, efficiency)
+    _write_table(dest / "runs.csv", runs)
+    if summary:
+        atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
+    else:
+        _write_table(dest / "episodes.csv", episodes)
+    atomic_write_json(dest / "results.json", results, allow_nan=False)
+    md = _markdown(results, groups, controllers, summary)
+    atomic_write_text(dest / "report.md", md + "".join(
         f"\n![{p.stem}](figures/{p.name})\n" for p in figures))
-    atomic_write_text(out / "report.html", _html(results, groups, controllers, resolved,
-                                                 figures))
+    atomic_write_text(dest / "report.html", _html(results, groups, controllers, resolved,
+                                                  figures, summary))
     return results
+
+
+def _run_table(per_run: dict, group: str, scenarios: list[str], metric: str) -> np.ndarray:
+    """``(runs, scenarios)`` scores of one group (one row for a controller)."""
+    policies = list(per_run[group, scenarios[0], metric])
+    return np.array([[per_run[group, s, metric].get(p, math.nan) for s in scenarios]
+                     for p in policies])
 
 
 #: Significant digits of the numbers in results.json: numpy's sums may differ in the last
@@ -174,8 +213,10 @@ DIGITS = 10
 
 
 def _rounded(obj: Any) -> Any:
+    """``obj`` with floats rounded to :data:`DIGITS` and NaN / inf as ``None`` (JSON has
+    no NaN: what does not exist is null)."""
     if isinstance(obj, float):
-        return float(f"{obj:.{DIGITS}g}") if math.isfinite(obj) else obj
+        return float(f"{obj:.{DIGITS}g}") if math.isfinite(obj) else None
     if isinstance(obj, dict):
         return {k: _rounded(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -187,14 +228,12 @@ def _controllers(resolved: dict[str, Any]) -> set[str]:
     return {e["policy"] for e in resolved["evaluations"].values() if e["trial"] is None}
 
 
-def _write_tables(out: Path, episodes: list[dict[str, Any]], runs: list[dict[str, Any]]
-                  ) -> None:
-    for name, rows in (("episodes.csv", episodes), ("runs.csv", runs)):
-        buf = io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-        w.writeheader()
-        w.writerows(rows)
-        atomic_write_text(out / name, buf.getvalue())
+def _write_table(path: Path, rows: list[dict[str, Any]]) -> None:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    atomic_write_text(path, buf.getvalue())
 
 
 def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
@@ -228,16 +267,17 @@ def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
 
 
 def _cell(stats: dict[str, Any]) -> str:
-    if stats["n"] == 0:
+    if stats["n"] == 0 or stats["iqm"] is None:
         return "n/a"
-    if stats["interval"] == "none":
+    if stats["interval"] == "none" or None in stats["iqm_ci"]:
         return f"{stats['iqm']:.3g} (one value, no interval)"
     lo, hi = stats["iqm_ci"]
     return f"{stats['iqm']:.3g} [{lo:.3g}, {hi:.3g}]"
 
 
-def _headline(results: dict, groups: list[str], controllers: set[str]) -> list[list[str]]:
-    rows = [["policy", "kind", "runs", *[f"success on {s}" for s in results["scenarios"]]]]
+def _headline(results: dict, groups: list[str]) -> list[list[str]]:
+    """Success rate: a row per group, a column per test scenario."""
+    rows = [["policy", "kind", "runs", *results["scenarios"]]]
     for g in groups:
         agg = results["groups"][g]
         rows.append([g, agg["kind"], str(agg["runs"]), *[
@@ -245,8 +285,17 @@ def _headline(results: dict, groups: list[str], controllers: set[str]) -> list[l
     return rows
 
 
-def _pi_rows(results: dict, metric: str, scenario: str, groups: list[str]) -> list[list[str]]:
-    table = results["probability_of_improvement"][metric][scenario]
+def _metric_rows(results: dict, scenario: str, groups: list[str]) -> list[list[str]]:
+    """Every control metric but success on one test scenario: a row per group."""
+    metrics = [m for m in results["metrics"] if m != "success"]
+    rows = [["policy", *(f"{m} [{METRIC_UNITS.get(m, '-')}]" for m in metrics)]]
+    for g in groups:
+        agg = results["groups"][g]["scenarios"][scenario]
+        rows.append([g, *(_cell(agg[m]) for m in metrics)])
+    return rows
+
+
+def _pi_rows(table: dict, metric: str, groups: list[str]) -> list[list[str]]:
     rows = [[f"P(row > column), {metric}", *groups]]
     for x in groups:
         cells = []
@@ -255,7 +304,11 @@ def _pi_rows(results: dict, metric: str, scenario: str, groups: list[str]) -> li
                 cells.append("—")
                 continue
             r = table[x][y]
-            ci = "" if r["interval"] == "none" else f" [{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]"
+            if r["p"] is None:
+                cells.append("n/a")
+                continue
+            ci = ("" if r["interval"] == "none" or None in r["ci"]
+                  else f" [{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]")
             cells.append(f"{r['p']:.2f}{ci}")
         rows.append([x, *cells])
     return rows
@@ -264,61 +317,90 @@ def _pi_rows(results: dict, metric: str, scenario: str, groups: list[str]) -> li
 _NOTE = ("IQM over training seeds with 95 % stratified bootstrap intervals (rliable) for "
          "learned policies; controllers have no training seeds: their figures are over test "
          "episodes with an episode bootstrap (kind 'controller'). The two kinds of interval "
-         "are not comparable one to one.")
+         "are not comparable one to one. A learned group is <algorithm>-<variant>-<training "
+         "scenario>; n/a: no episode had a value (a take-off that never settles has no "
+         "settle time).")
+_SUMMARY_NOTE = ("This is a summary copy: the per-episode table (episodes.csv) and the run "
+                 "folders stay in the sweep folder it was computed from.")
+_PI_NOTE = ("P(row > column): the probability that a run of the row group beats a run of "
+            "the column group (Mann-Whitney, ties counted 1/2; larger is better for success, "
+            "smaller for every other metric), with 95 % bootstrap intervals over runs; a "
+            "controller is one run. Over all test scenarios: the mean of the per-scenario "
+            "probabilities.")
 
 
-def _markdown(results: dict, groups: list[str], controllers: set[str], resolved: dict) -> str:
-    def table(rows: list[list[str]]) -> str:
-        head, *body = rows
-        return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
-                          *("| " + " | ".join(r) + " |" for r in body)]) + "\n"
+def _sections(results: dict, groups: list[str]
+              ) -> list[tuple[int, str, str, list[list[str]]]]:
+    """The report's tables in order: ``(heading level, title, note, rows)``."""
+    out = [(2, "Take-off success on each test scenario", "", _headline(results, groups))]
+    for i, (m, table) in enumerate(
+            results["probability_of_improvement_all_scenarios"].items()):
+        out.append((2, f"Probability of improvement over all test scenarios: {m}",
+                    _PI_NOTE if i == 0 else "", _pi_rows(table, m, groups)))
+    for s in results["scenarios"]:
+        out.append((2, f"Control metrics on {s}", "", _metric_rows(results, s, groups)))
+    for m, by_scenario in results["probability_of_improvement"].items():
+        for s, table in by_scenario.items():
+            out.append((3, f"Probability of improvement on {s}: {m}", "",
+                        _pi_rows(table, m, groups)))
+    return out
 
-    parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n", "## Take-off success\n",
-             table(_headline(results, groups, controllers))]
-    for m in results["probability_of_improvement"]:
-        for s in results["scenarios"]:
-            parts += [f"\n## Probability of improvement: {m} on {s}\n",
-                      table(_pi_rows(results, m, s, groups))]
+
+def markdown_table(rows: list[list[str]]) -> str:
+    """A GitHub-flavoured markdown table of ``rows`` (the first is the header)."""
+    head, *body = rows
+    return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+                      *("| " + " | ".join(r) + " |" for r in body)]) + "\n"
+
+
+def _markdown(results: dict, groups: list[str], controllers: set[str], summary: bool) -> str:
+    parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n"]
+    if summary:
+        parts.append(_SUMMARY_NOTE + "\n")
+    for level, title, note, rows in _sections(results, groups):
+        parts.append(f"{'#' * level} {title}\n")
+        if note:
+            parts.append(note + "\n")
+        parts.append(markdown_table(rows))
     return "\n".join(parts)
 
 
 def _html(results: dict, groups: list[str], controllers: set[str], resolved: dict,
-          figures: list[Path]) -> str:
+          figures: list[Path], summary: bool) -> str:
     def table(rows: list[list[str]]) -> str:
         head, *body = rows  # cells are HTML already
         th = "".join(f"<th>{c}</th>" for c in head)
         trs = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body)
         return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
 
-    headline = _headline(results, groups, controllers)
-    headline[0] = [html.escape(c) for c in headline[0]]
     links = {g: [t for t, spec in resolved["trials"].items() if group_of(spec) == g]
-             for g in groups if g not in controllers}
-    for row in headline[1:]:
-        name = row[0]
-        row[0] = html.escape(name) + "".join(
-            f' <a href="trials/{html.escape(t)}/">s{resolved["trials"][t]["seed"]}</a>'
-            for t in links.get(name, []))
-        row[1:] = [html.escape(c) for c in row[1:]]
+             for g in groups if g not in controllers and not summary}
     body = [f"<h1>Sweep {html.escape(results['suite'])}</h1>",
-            f"<p>{html.escape(_NOTE)}</p>", "<h2>Take-off success</h2>", table(headline)]
-    for m in results["probability_of_improvement"]:
-        for s in results["scenarios"]:
-            rows = _pi_rows(results, m, s, groups)
-            rows = [[html.escape(c) for c in r] for r in rows]
-            body += [f"<h2>Probability of improvement: {html.escape(m)} on "
-                     f"{html.escape(s)}</h2>", table(rows)]
+            f"<p>{html.escape(_NOTE)}</p>"]
+    if summary:
+        body.append(f"<p>{html.escape(_SUMMARY_NOTE)}</p>")
+    for i, (level, title, note, rows) in enumerate(_sections(results, groups)):
+        rows = [[html.escape(c) for c in r] for r in rows]
+        if i == 0:  # the headline: each group with links to its run folders
+            for row, g in zip(rows[1:], groups, strict=True):
+                row[0] += "".join(
+                    f' <a href="trials/{html.escape(t)}/">s{resolved["trials"][t]["seed"]}</a>'
+                    for t in links.get(g, []))
+        body.append(f"<h{level}>{html.escape(title)}</h{level}>")
+        if note:
+            body.append(f"<p>{html.escape(note)}</p>")
+        body.append(table(rows))
     for p in figures:
         data = base64.b64encode(p.read_bytes()).decode()
         body.append(f'<h2>{html.escape(p.stem.replace("_", " "))}</h2>'
                     f'<img alt="{html.escape(p.stem)}" src="data:image/png;base64,{data}">')
-    body.append('<p>Tables for any other tool: <a href="runs.csv">runs.csv</a>, '
-                '<a href="episodes.csv">episodes.csv</a>, '
-                '<a href="results.json">results.json</a>.</p>')
-    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
-             "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
-             "padding:4px 8px;text-align:right}td:first-child,th:first-child{text-align:left}"
-             "img{max-width:100%}")
+    files = ["runs.csv", "results.json"] + ([] if summary else ["episodes.csv"])
+    body.append("<p>Tables for any other tool: " + ", ".join(
+        f'<a href="{f}">{f}</a>' for f in files) + ".</p>")
+    style = ("body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em}"
+             "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
+             "td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
+             "td:first-child,th:first-child{text-align:left}img{max-width:100%}")
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>Sweep {html.escape(results['suite'])}</title><style>{style}</style>"
             "</head><body>\n" + "\n".join(body) + "\n</body></html>\n")

@@ -123,7 +123,11 @@ def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
 
     out, first = smoke
     assert first.returncode == 0
-    results = json.loads((out / "results.json").read_text())
+
+    def no_constant(name):
+        raise AssertionError(f"results.json holds {name}: not JSON")
+
+    results = json.loads((out / "results.json").read_text(), parse_constant=no_constant)
     assert results["schema"] == "hauq-sweep-results/1"
     pid = results["groups"]["pid"]
     ppo = results["groups"]["ppo-default-randomized"]
@@ -148,11 +152,40 @@ def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
     pi = results["probability_of_improvement"]["success"]["randomized"]
     for x, y in (("pid", "ppo-default-randomized"), ("ppo-default-randomized", "pid")):
         assert pi[x][y]["p"] + pi[y][x]["p"] == pytest.approx(1.0)
+    # one test scenario: the pooled matrix is that scenario's
+    assert results["probability_of_improvement_all_scenarios"]["success"] == pi
+    # PPO never survives the gust run after 4096 steps: no value, null rather than NaN
+    ppo_gust = ppo["scenarios"]["randomized"]["gust_peak_deviation_m"]
+    assert (ppo_gust["n"], ppo_gust["iqm"], ppo_gust["iqm_ci"]) == (0, None, [None, None])
     assert "ppo-default-randomized" in results["sample_efficiency"]
     before = (out / "results.json").read_bytes()
     again = _sweep("report", str(out))
     assert again.returncode == 0, again.stderr[-2000:]
     assert (out / "results.json").read_bytes() == before
+
+
+def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp_path):
+    import re
+
+    out, first = smoke
+    assert first.returncode == 0
+    dest = tmp_path / "summary"
+    result = _sweep("report", str(out), "--to", str(dest))
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert sorted(p.name for p in dest.iterdir()) == [
+        "figures", "report.html", "report.md", "results.json", "runs.csv", "suite.yml"]
+    assert (dest / "results.json").read_bytes() == (out / "results.json").read_bytes()
+    assert (dest / "runs.csv").read_bytes() == (out / "runs.csv").read_bytes()
+    links = re.findall(r'href="([^"]+)"', (dest / "report.html").read_text())
+    assert links and all((dest / href).exists() for href in links), links
+    assert "trials/" not in (dest / "report.html").read_text()
+    assert _sweep("report", str(out), "--to", str(dest)).returncode == 0  # its own summary
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "notes.txt").write_text("mine")
+    refused = _sweep("report", str(out), "--to", str(tmp_path / "other"))
+    assert refused.returncode == 2 and "Traceback" not in refused.stderr
+    assert "non-empty folder" in refused.stderr.strip().splitlines()[-1]
+    assert (tmp_path / "other" / "notes.txt").read_text() == "mine"
 
 
 def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
