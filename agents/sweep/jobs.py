@@ -27,6 +27,7 @@ import io
 import json
 import os
 import shutil
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -138,9 +139,19 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     record = {"id": trial["id"], "hash": trial["hash"], "status": "done",
               "timesteps": timesteps, "final_model": str(final.relative_to(folder)),
               "attempts": attempts,
-              "wall_time_s": round(time.time() - t0, 1), "host": os.uname().nodename}
+              "wall_time_s": round(time.time() - t0, 1), "host": os.uname().nodename,
+              "cluster_cpus": cluster_cpus()}
     atomic_write_json(record_path, record)
     return record
+
+
+def cluster_cpus() -> int | None:
+    """CPUs of the Ray cluster this task runs in (how many one-CPU tasks run at once), or
+    ``None`` outside Ray."""
+    ray = sys.modules.get("ray")  # a task on Ray has imported it; nothing else needs to
+    if ray is None or not ray.is_initialized():
+        return None
+    return int(ray.cluster_resources().get("CPU", 0))
 
 
 def train_command(trial: dict[str, Any], folder: Path) -> list[str]:
@@ -227,7 +238,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     record = {"id": ev["id"], "hash": ev["hash"], "status": "done", "policy": ev["policy"],
               "trial": ev["trial"], "algo": ev["algo"], "scenario": ev["scenario"],
               "episodes": ev["episodes"], "seed": ev["seed"], "gust": ev["gust"],
-              "model": flown, "wall_time_s": round(wall, 2)}
+              "model": flown, "wall_time_s": round(wall, 2), "cluster_cpus": cluster_cpus()}
     with staged_folder(folder, replace=True) as stage:
         (stage / "episodes.csv").write_text(buf.getvalue())
         atomic_write_json(stage / "result.json", record)

@@ -5,19 +5,11 @@ changed a finished trial's meaning is refused."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-SMOKE = ROOT / "suites" / "smoke.yml"
-
-
-def _sweep(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "sweep.py", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=600)
+from tests.sweep.conftest import SMOKE
+from tests.sweep.conftest import sweep_cli as _sweep
 
 
 def test_local_ray_listens_on_loopback_only_and_reports_nothing():
@@ -41,13 +33,6 @@ def test_local_ray_listens_on_loopback_only_and_reports_nothing():
     finally:
         stop_ray()
     assert not ray.is_initialized()
-
-
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory):
-    out = tmp_path_factory.mktemp("sweep") / "smoke"
-    first = _sweep("run", str(SMOKE), "--out", str(out))
-    return out, first
 
 
 def test_smoke_suite_runs_on_ray_and_a_second_run_does_no_work(smoke):

@@ -1,0 +1,201 @@
+"""What a sweep costs: measured time per trial and evaluation, and how it spreads over CPUs.
+
+    python benchmarks/sweep_cost.py results/standard
+    python benchmarks/sweep_cost.py results/standard --cpus 1 2 4 8 16 64 --json cost.json
+
+Reads a sweep folder (its finished trials' ``evaluations.csv`` and ``trial.json``, its
+evaluations' ``result.json``) and prints, per group of trials (algorithm, variant, training
+scenario): how many are done, the mean training wall time and timesteps per second, and
+the CPU counts of the Ray instances they ran on (``cluster_cpus``; ``?`` for records that
+predate that field). Tasks not yet done are costed at the mean of the finished tasks of
+their kind: trials of their group, else of their algorithm (any variant or scenario), else
+``--assume ALGO=SECONDS``; evaluations of trained models or of controllers.
+
+The projection replays the runner's order on N one-CPU workers with those durations
+(controllers' evaluations and every trial queued at the start in the suite's order, a
+trial's evaluations queued when it ends; each task goes to the first free worker). It
+assumes a task takes as long on any of N CPUs as it took where it was measured, which
+holds only while the tasks do not compete for memory bandwidth or a shared file system:
+figures beyond the CPUs it was measured on are estimates on paper.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import heapq
+import json
+import statistics
+import sys
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+from agents.sweep.statistics import group_of
+from hauq_env.fileio import atomic_write_json
+from hauq_env.provenance import manifest
+
+
+def _training_time(folder: Path) -> tuple[float, float] | None:
+    """(wall seconds of training, timesteps) of a finished trial, from its curve (whose
+    wall time goes on across resumes), or ``None`` if it is not finished."""
+    if not (folder / "trial.json").is_file() or not (folder / "evaluations.csv").is_file():
+        return None
+    with (folder / "evaluations.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows:
+        return None
+    return float(rows[-1]["wall_time_s"]), float(rows[-1]["timesteps"])
+
+
+def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]:
+    """Per-task durations of a sweep folder: measured where done, estimated otherwise
+    (``None`` where nothing to estimate from)."""
+    assume = assume or {}
+    resolved = json.loads((out / "suite.resolved.json").read_text())
+    trials: dict[str, dict[str, Any]] = {}
+    for tid, spec in resolved["trials"].items():
+        measured = _training_time(out / "trials" / tid)
+        record = (json.loads((out / "trials" / tid / "trial.json").read_text())
+                  if measured else {})
+        trials[tid] = {"group": group_of(spec), "algo": spec["algo"],
+                       "seconds": measured and measured[0],
+                       "timesteps": measured and measured[1],
+                       "cluster_cpus": record.get("cluster_cpus")}
+    evaluations: dict[str, dict[str, Any]] = {}
+    for eid, spec in resolved["evaluations"].items():
+        path = out / "evaluations" / eid / "result.json"
+        record = json.loads(path.read_text()) if path.is_file() else {}
+        evaluations[eid] = {"trial": spec["trial"], "seconds": record.get("wall_time_s"),
+                            "kind": "controller" if spec["trial"] is None else "model",
+                            "cluster_cpus": record.get("cluster_cpus")}
+    groups: dict[str, list[float]] = {}
+    for t in trials.values():
+        if t["seconds"] is not None:
+            groups.setdefault(t["group"], []).append(t["seconds"])
+            groups.setdefault(t["algo"], []).append(t["seconds"])
+    groups.update({f"assumed {a}": [s] for a, s in assume.items()})
+    kinds: dict[str, list[float]] = {}
+    for e in evaluations.values():
+        if e["seconds"] is not None:
+            kinds.setdefault(e["kind"], []).append(e["seconds"])
+    for t in trials.values():
+        t["estimated"] = None
+        if t["seconds"] is None:
+            t["estimated"] = next((k for k in (t["group"], t["algo"], f"assumed {t['algo']}")
+                                   if k in groups), None)
+            t["seconds"] = t["estimated"] and statistics.fmean(groups[t["estimated"]])
+    for e in evaluations.values():
+        e["estimated"] = e["seconds"] is None
+        if e["estimated"]:
+            e["seconds"] = statistics.fmean(kinds[e["kind"]]) if e["kind"] in kinds else None
+    return {"suite": resolved["name"], "trials": trials, "evaluations": evaluations}
+
+
+def makespan(cost: dict[str, Any], cpus: int) -> float:
+    """Wall seconds of the whole sweep on ``cpus`` one-CPU workers, replaying the runner's
+    order with the tasks' durations (see the module docstring)."""
+    evals_of: dict[str | None, list[float]] = {}
+    for e in cost["evaluations"].values():
+        evals_of.setdefault(e["trial"], []).append(e["seconds"])
+    queue: deque[tuple[str | None, float]] = deque(
+        [(None, s) for s in evals_of.get(None, [])]
+        + [(tid, t["seconds"]) for tid, t in cost["trials"].items()])
+    free = [0.0] * cpus  # when each worker is next free
+    running: list[tuple[float, str]] = []  # (end, trial id) of trials not yet ended
+    now = end = 0.0
+    while queue or running:
+        while queue:
+            tid, seconds = queue.popleft()
+            start = max(heapq.heappop(free), now)
+            heapq.heappush(free, start + seconds)
+            end = max(end, start + seconds)
+            if tid is not None:
+                heapq.heappush(running, (start + seconds, tid))
+        if running:  # the next trial to end queues its evaluations
+            now, tid = heapq.heappop(running)
+            queue.extend((None, s) for s in evals_of.get(tid, []))
+    return end
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("out", type=Path, help="a sweep folder")
+    p.add_argument("--cpus", type=int, nargs="+", default=[1, 2, 4, 8, 16, 32, 64])
+    p.add_argument("--assume", nargs="+", default=[], metavar="ALGO=SECONDS",
+                   help="training time of a trial of an algorithm none of whose trials is "
+                        "done yet")
+    p.add_argument("--json", type=Path, default=None, help="write the figures here too")
+    args = p.parse_args(argv)
+    assume = {}
+    for item in args.assume:
+        algo, _, value = item.partition("=")
+        try:
+            assume[algo] = float(value)
+        except ValueError:
+            p.error(f"--assume {item!r}: give ALGO=SECONDS, e.g. crossq=2100")
+        if not assume[algo] > 0:
+            p.error(f"--assume {item!r}: the seconds must be > 0")
+    if not (args.out / "suite.resolved.json").is_file():
+        p.error(f"{args.out} holds no sweep (suite.resolved.json missing)")
+    if any(n < 1 for n in args.cpus):
+        p.error(f"--cpus={args.cpus} must all be >= 1")
+    cost = measure(args.out, assume)
+    missing = sorted({t["algo"] for t in cost["trials"].values() if t["seconds"] is None})
+    if missing:
+        p.error(f"{args.out}: no finished trial of {', '.join(missing)} to cost the others "
+                "by; give --assume ALGO=SECONDS")
+    if any(e["seconds"] is None for e in cost["evaluations"].values()):
+        p.error(f"{args.out}: no finished evaluation of each kind to cost the others by")
+
+    print(f"sweep {cost['suite']!r} in {args.out}")
+    print(f"{'group':<30} {'done':>7} {'mean s':>8} {'timesteps/s':>12}  cluster CPUs")
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for t in cost["trials"].values():
+        groups.setdefault(t["group"], []).append(t)
+    rows = []
+    for g, ts in groups.items():
+        done = [t for t in ts if not t["estimated"]]
+        if not done:
+            rows.append({"group": g, "trials": len(ts), "done": 0,
+                         "mean_seconds": ts[0]["seconds"], "estimated_from": ts[0]["estimated"]})
+            print(f"{g:<30} {0:>3}/{len(ts):<3} {ts[0]['seconds']:>8.0f} {'':>12}  "
+                  f"(estimated from {ts[0]['estimated']})")
+            continue
+        rate = statistics.fmean(t["timesteps"] / t["seconds"] for t in done)
+        cpus = sorted({str(t["cluster_cpus"] or "?") for t in done})
+        rows.append({"group": g, "trials": len(ts), "done": len(done),
+                     "mean_seconds": statistics.fmean(t["seconds"] for t in done),
+                     "timesteps_per_s": rate, "cluster_cpus": cpus})
+        print(f"{g:<30} {len(done):>3}/{len(ts):<3} {rows[-1]['mean_seconds']:>8.0f} "
+              f"{rate:>12.0f}  {','.join(cpus)}")
+    for kind in ("model", "controller"):
+        es = [e for e in cost["evaluations"].values() if e["kind"] == kind]
+        done = [e for e in es if not e["estimated"]]
+        if es:
+            print(f"{'evaluations of ' + kind + 's':<30} {len(done):>3}/{len(es):<3} "
+                  f"{statistics.fmean(e['seconds'] for e in done):>8.1f}")
+    trial_s = sum(t["seconds"] for t in cost["trials"].values())
+    eval_s = sum(e["seconds"] for e in cost["evaluations"].values())
+    estimated = sum(t["seconds"] for t in cost["trials"].values() if t["estimated"]) + sum(
+        e["seconds"] for e in cost["evaluations"].values() if e["estimated"])
+    print(f"total: {len(cost['trials'])} trials {trial_s / 3600:.2f} CPU-h + "
+          f"{len(cost['evaluations'])} evaluations {eval_s / 3600:.2f} CPU-h "
+          f"({estimated / 3600:.2f} CPU-h of it estimated from finished tasks)")
+    spans = {n: makespan(cost, n) for n in args.cpus}
+    longest = max(t["seconds"] for t in cost["trials"].values())
+    print(f"{'CPUs':>5} {'wall s':>9} {'wall h':>7} {'speed-up':>9}   (longest trial "
+          f"{longest:.0f} s)")
+    for n, span in spans.items():
+        print(f"{n:>5} {span:>9.0f} {span / 3600:>7.2f} {spans[args.cpus[0]] / span:>9.2f}")
+    if args.json:
+        atomic_write_json(args.json, manifest(
+            ["benchmarks/sweep_cost.py", *(argv if argv is not None else sys.argv[1:])],
+            suite=cost["suite"], groups=rows, trial_cpu_seconds=trial_s,
+            evaluation_cpu_seconds=eval_s, estimated_cpu_seconds=estimated,
+            longest_trial_s=longest, makespan_s={str(n): s for n, s in spans.items()}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
