@@ -211,9 +211,15 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
         stop_ray()
     wall = time.time() - t0
     failed = sorted(k for k, v in status.items() if v == "failed")
+    this_run = {"command": " ".join(["python", "sweep.py", *argv]),
+                "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(t0)),
+                "address": args.address or "local", "cpus": cpus,
+                "wall_time_s": round(wall, 1), "ran": counts["done"],
+                "failed": len(failed)}
     atomic_write_json(out / "manifest.json", manifest(
         ["sweep.py", *argv], suite=suite.name, cpus=cpus, wall_time_s=round(wall, 1),
-        done=sum(v == "done" for v in status.values()), failed=failed))
+        done=sum(v == "done" for v in status.values()), failed=failed,
+        runs=[*_earlier_runs(out), this_run]))
     console.print(f"{counts['done']} run, {counts['skip']} already done, {len(failed)} failed "
                   f"in {wall:.1f} s on {cpus} CPUs")
     if any(v == "done" for k, v in status.items() if k in resolved["evaluations"]):
@@ -224,6 +230,15 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
     for task_id in failed:
         console.print(f"  failed: {task_id} (python sweep.py status {out})")
     return 1 if failed else 0
+
+
+def _earlier_runs(out: Path) -> list[dict]:
+    """The ``runs`` of the folder's manifest: one entry per ``run`` that finished (an
+    interrupted one leaves no entry; its tasks' records keep their times)."""
+    try:
+        return list(json.loads((out / "manifest.json").read_text()).get("runs", []))
+    except (OSError, ValueError):
+        return []
 
 
 def _discard_stale(resolved, out: Path) -> None:

@@ -83,3 +83,27 @@ def test_a_killed_worker_is_retried_and_the_sweep_completes(cluster, tmp_path):
     again = run_suite(resolved, tmp_path, retries=2,
                       on_event=lambda kind, task_id, record: events.append(kind))
     assert set(again.values()) == {"done"} and set(events) == {"skip"}
+
+
+def test_the_same_command_on_a_cluster_gives_the_same_tables(cluster, smoke, tmp_path):
+    """``sweep.py run --address`` joins a running two-node cluster, leaves it running, and
+    gives the per-episode tables of the local smoke sweep byte for byte."""
+    import json
+
+    import ray
+
+    from tests.sweep.conftest import SMOKE, sweep_cli
+
+    local, first = smoke
+    assert first.returncode == 0, first.stderr[-2000:]
+    out = tmp_path / "on-cluster"
+    run = sweep_cli("run", str(SMOKE), "--out", str(out), "--address", cluster.address)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "on 2 CPUs" in run.stdout  # the cluster's two one-CPU nodes
+    assert len(ray.nodes()) == 2 and all(n["Alive"] for n in ray.nodes())  # still up
+    evaluations = sorted(p.relative_to(local) for p in local.glob("evaluations/*/episodes.csv"))
+    assert len(evaluations) == 3
+    for rel in evaluations:
+        assert (out / rel).read_bytes() == (local / rel).read_bytes(), rel
+    assert json.loads((out / "manifest.json").read_text())["runs"][-1]["address"] \
+        == cluster.address
