@@ -13,7 +13,8 @@ checkpoint, retries tasks whose worker died, and records failures without stoppi
 others. A suite that changed what a finished result means is refused (``--force``
 discards such results). Suite files: ``agents/sweep/suite.py``; output layout:
 ``agents/sweep/jobs.py`` and ``docs/scaling.md``. Bad input exits with status 2 and one
-line.
+line; Ctrl-C (status 130) or SIGTERM (143) stops the run with one line, finished results
+kept, and the same command resumes.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -70,12 +72,29 @@ def main(argv: list[str] | None = None) -> int:
             return 0
     if args.command == "report":
         return _report(parser, args)
+    previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         return _run(parser, args, sys.argv[1:] if argv is None else argv)
-    except KeyboardInterrupt:
-        print(f"sweep.py: interrupted; finished results are kept in {args.out}; run the same "
-              "command to resume", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        # (Ray's blocking calls re-raise a handler's exception as a plain KeyboardInterrupt)
+        term = isinstance(exc, Terminated) or _RECEIVED.get("signum") == signal.SIGTERM
+        print(f"sweep.py: {'SIGTERM' if term else 'interrupted'}; finished results are kept "
+              f"in {args.out}; run the same command to resume", file=sys.stderr)
+        return 128 + (signal.SIGTERM if term else signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a scheduler or ``kill`` stopping the run): handled as Ctrl-C is."""
+
+
+_RECEIVED: dict[str, int] = {}
+
+
+def _terminated(signum: int, frame: object) -> None:
+    _RECEIVED["signum"] = signum
+    raise Terminated
 
 
 def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
@@ -202,6 +221,7 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
                       + (f" ({record['wall_time_s']:.1f} s)" if kind == "done" else ""))
 
     start_ray(args.address, args.num_cpus)
+    signal.signal(signal.SIGTERM, _terminated)  # again: Ray's start put its own in place
     try:
         import ray
 

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-__all__ = ["manifest", "git_commit", "versions"]
+__all__ = ["manifest", "git_commit", "versions", "machine"]
 
 _PACKAGES = ("hauq", "numpy", "numba", "gymnasium", "scipy", "stable_baselines3", "torch")
 
@@ -52,8 +52,26 @@ def manifest(command: list[str], **fields: Any) -> dict[str, Any]:
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "versions": versions(),
         "git_commit": git_commit(),
-        "machine": {"platform": platform.platform(), "processor": platform.processor()
-                    or platform.machine(), "cpus": os.cpu_count(),
-                    "python_executable": sys.executable},
+        "machine": machine(),
         **fields,
     }
+
+
+def machine() -> dict[str, Any]:
+    """The machine: host name, platform, processor (its model name where the OS gives
+    one), CPU count, the Python executable."""
+    return {"host": platform.node(), "platform": platform.platform(),
+            "processor": _cpu_model() or platform.processor() or platform.machine(),
+            "cpus": os.cpu_count(), "python_executable": sys.executable}
+
+
+def _cpu_model() -> str | None:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.partition(":")[2].strip()
+    except OSError:
+        pass
+    return None
+

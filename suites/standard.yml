@@ -9,7 +9,9 @@ training:
   algorithms: [ppo, sac, crossq]
   seeds: [0, 1, 2, 3, 4]
   scenarios: [randomized, physical]
-  timesteps: {ppo: 2000000, sac: 600000, crossq: 300000}
+  # Budgets: PPO reaches 90 % held-out success after 1.6-2.0 M timesteps; SAC's shipped
+  # model after 0.9 M (a 600 k budget left seed 0 at 0 %).
+  timesteps: {ppo: 2000000, sac: 1200000, crossq: 300000}
   eval_freq: 100000
   eval_episodes: 20
   checkpoint_freq: 100000

@@ -139,10 +139,20 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     record = {"id": trial["id"], "hash": trial["hash"], "status": "done",
               "timesteps": timesteps, "final_model": str(final.relative_to(folder)),
               "attempts": attempts,
-              "wall_time_s": round(time.time() - t0, 1), "host": os.uname().nodename,
-              "cluster_cpus": cluster_cpus()}
+              "wall_time_s": round(time.time() - t0, 1), **_provenance()}
     atomic_write_json(record_path, record)
     return record
+
+
+def _provenance() -> dict[str, Any]:
+    """Where and when a task ran: host, processor, the Ray cluster's CPUs, the code's git
+    commit, the UTC time it finished."""
+    from hauq_env.provenance import git_commit, machine
+
+    here = machine()
+    return {"host": here["host"], "processor": here["processor"],
+            "cluster_cpus": cluster_cpus(), "git_commit": git_commit(),
+            "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
 
 
 def cluster_cpus() -> int | None:
@@ -238,7 +248,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     record = {"id": ev["id"], "hash": ev["hash"], "status": "done", "policy": ev["policy"],
               "trial": ev["trial"], "algo": ev["algo"], "scenario": ev["scenario"],
               "episodes": ev["episodes"], "seed": ev["seed"], "gust": ev["gust"],
-              "model": flown, "wall_time_s": round(wall, 2), "cluster_cpus": cluster_cpus()}
+              "model": flown, "wall_time_s": round(wall, 2), **_provenance()}
     with staged_folder(folder, replace=True) as stage:
         (stage / "episodes.csv").write_text(buf.getvalue())
         atomic_write_json(stage / "result.json", record)

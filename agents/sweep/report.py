@@ -86,6 +86,29 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     return resolved, episodes, curves
 
 
+def _provenance(out: Path, resolved: dict[str, Any]) -> dict[str, Any]:
+    """Where, when and with which code the finished tasks ran (from their records; a
+    record without a field counts as ``"unrecorded"``)."""
+    records = []
+    for kind, name in (("trials", "trial.json"), ("evaluations", "result.json")):
+        for task_id in resolved[kind]:
+            path = out / kind / task_id / name
+            if path.is_file():
+                records.append(json.loads(path.read_text()))
+
+    def count(key: str) -> dict[str, int]:
+        counts: dict[str, int] = {}
+        for r in records:
+            value = str(r.get(key) or "unrecorded")
+            counts[value] = counts.get(value, 0) + 1
+        return dict(sorted(counts.items()))
+
+    times = sorted(r["finished_utc"] for r in records if r.get("finished_utc"))
+    return {"tasks": len(records), "hosts": count("host"), "processors": count("processor"),
+            "cluster_cpus": count("cluster_cpus"), "git_commits": count("git_commit"),
+            "finished_utc": [times[0], times[-1]] if times else None}
+
+
 def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
                  to: Path | str | None = None) -> dict[str, Any]:
     """Compute the statistics of a sweep folder and write every report file.
@@ -150,15 +173,14 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
             continue
         pi[m] = {}
         for s in scenarios:
-            pi[m][s] = {x: {y: improvement(
-                np.array(list(per_run[x, s, m].values()))[:, None],
-                np.array(list(per_run[y, s, m].values()))[:, None], m, reps, seed)
-                for y in groups if y != x} for x in groups}
+            pi[m][s] = _pairwise(groups, lambda x, y, s=s, m=m: improvement(
+                _run_table(per_run, x, [s], m), _run_table(per_run, y, [s], m), m, reps,
+                seed))
     # Over every test scenario at once: rliable's multi-task form (the mean over scenarios
     # of the per-scenario probability), the runs being the rows of (runs, scenarios).
-    pooled = {m: {x: {y: improvement(_run_table(per_run, x, scenarios, m),
-                                     _run_table(per_run, y, scenarios, m), m, reps, seed)
-                      for y in groups if y != x} for x in groups} for m in pi}
+    pooled = {m: _pairwise(groups, lambda x, y, m=m: improvement(
+        _run_table(per_run, x, scenarios, m), _run_table(per_run, y, scenarios, m), m,
+        reps, seed)) for m in pi}
 
     learned = [g for g in groups if g not in controllers]
     profiles = success_profiles(
@@ -181,6 +203,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
         "sample_efficiency": {g: {k: np.asarray(v).tolist() for k, v in c.items()}
                               for g, c in efficiency.items()},
         "bootstrap": {"reps": reps, "seed": seed, "confidence": 0.95},
+        "provenance": _provenance(out, resolved),
     }
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)
@@ -197,6 +220,20 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     atomic_write_text(dest / "report.html", _html(results, groups, controllers, resolved,
                                                   figures, summary))
     return results
+
+
+def _pairwise(groups: list[str], prob) -> dict[str, dict[str, dict[str, Any]]]:
+    """``{x: {y: prob(x, y)}}`` for every ordered pair, computing each unordered pair once:
+    ``P(Y > X) = 1 - P(X > Y)`` (ties count 1/2 both ways), and on the same bootstrap
+    samples its interval is the mirror image ``[1 - hi, 1 - lo]``."""
+    table: dict[str, dict[str, dict[str, Any]]] = {g: {} for g in groups}
+    for i, x in enumerate(groups):
+        for y in groups[i + 1:]:
+            r = prob(x, y)
+            table[x][y] = r
+            table[y][x] = {"p": 1.0 - r["p"], "ci": [1.0 - r["ci"][1], 1.0 - r["ci"][0]],
+                           "interval": r["interval"]}
+    return {x: {y: table[x][y] for y in groups if y != x} for x in groups}
 
 
 def _run_table(per_run: dict, group: str, scenarios: list[str], metric: str) -> np.ndarray:
@@ -353,8 +390,22 @@ def markdown_table(rows: list[list[str]]) -> str:
                       *("| " + " | ".join(r) + " |" for r in body)]) + "\n"
 
 
+def _provenance_note(prov: dict[str, Any]) -> str:
+    def listed(counts: dict[str, int]) -> str:
+        return ", ".join(f"{k} ({n})" for k, n in counts.items())
+
+    when = (f"finished between {prov['finished_utc'][0]} and {prov['finished_utc'][1]}"
+            if prov["finished_utc"] else "finishing times unrecorded")
+    return (f"{prov['tasks']} tasks (trials and evaluations), {when}; hosts: "
+            f"{listed(prov['hosts'])}; processors: {listed(prov['processors'])}; CPUs of "
+            f"the Ray cluster: {listed(prov['cluster_cpus'])}; code (git commit): "
+            f"{listed(prov['git_commits'])}. Wall times of training depend on the machine "
+            "and on what else it ran.")
+
+
 def _markdown(results: dict, groups: list[str], controllers: set[str], summary: bool) -> str:
-    parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n"]
+    parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n",
+             _provenance_note(results["provenance"]) + "\n"]
     if summary:
         parts.append(_SUMMARY_NOTE + "\n")
     for level, title, note, rows in _sections(results, groups):
@@ -376,7 +427,8 @@ def _html(results: dict, groups: list[str], controllers: set[str], resolved: dic
     links = {g: [t for t, spec in resolved["trials"].items() if group_of(spec) == g]
              for g in groups if g not in controllers and not summary}
     body = [f"<h1>Sweep {html.escape(results['suite'])}</h1>",
-            f"<p>{html.escape(_NOTE)}</p>"]
+            f"<p>{html.escape(_NOTE)}</p>",
+            f"<p>{html.escape(_provenance_note(results['provenance']))}</p>"]
     if summary:
         body.append(f"<p>{html.escape(_SUMMARY_NOTE)}</p>")
     for i, (level, title, note, rows) in enumerate(_sections(results, groups)):

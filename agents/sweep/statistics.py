@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["HIGHER_IS_BETTER", "group_of", "run_score", "aggregate", "improvement",
-           "success_profiles", "sample_efficiency"]
+__all__ = ["HIGHER_IS_BETTER", "group_of", "run_score", "iqm", "improvement_probability",
+           "aggregate", "improvement", "success_profiles", "sample_efficiency"]
 
 #: Metrics where larger is better; every other metric is better when smaller.
 HIGHER_IS_BETTER = frozenset({"success"})
@@ -58,14 +58,42 @@ def run_score(values: np.ndarray | list[float]) -> float:
     return float(finite.mean()) if finite.size else math.nan
 
 
+def iqm(scores: np.ndarray) -> float:
+    """The interquartile mean of every score (``rliable.metrics.aggregate_iqm``: scipy's
+    25 % ``trim_mean`` over all entries, the same operations without scipy's per-call
+    checks, which cost 50x the statistic inside a 2000-sample bootstrap)."""
+    a = np.ravel(scores)
+    cut = int(0.25 * a.size)
+    return float(np.mean(np.partition(a, (cut, a.size - cut - 1))[cut:a.size - cut]))
+
+
+def improvement_probability(x: np.ndarray, y: np.ndarray) -> float:
+    """``P(X > Y)`` averaged over tasks (``rliable.metrics.probability_of_improvement``:
+    the Mann-Whitney U of each task's runs over ``runs_x * runs_y``, ties counted 1/2),
+    from every pair of runs at once.
+
+    Args:
+        x, y: ``(runs_x, tasks)`` and ``(runs_y, tasks)`` scores.
+    """
+    a, b = x[:, None, :], y[None, :, :]
+    pairs = x.shape[0] * y.shape[0]
+    u = np.sum(a > b, axis=(0, 1)) + 0.5 * np.sum(a == b, axis=(0, 1))
+    return float(np.mean(u / pairs))
+
+
 def _three(x: np.ndarray) -> np.ndarray:
     """IQM (rliable's), median and mean of an ``(n, 1)`` array of one task's scores.
 
     (rliable's ``aggregate_median`` is the median over *tasks* of the per-task mean; over
-    the runs of one task it is the median that is wanted.)"""
-    from rliable import metrics
-
-    return np.array([metrics.aggregate_iqm(x), float(np.median(x)), float(np.mean(x))])
+    the runs of one task it is the median that is wanted.) One sort serves all three: the
+    bootstrap calls this 2000 times per interval."""
+    a = np.ravel(x)
+    n = a.size
+    s = np.sort(a)
+    cut = int(0.25 * n)
+    mid = n // 2
+    median = s[mid] if n % 2 else 0.5 * (s[mid - 1] + s[mid])
+    return np.array([s[cut:n - cut].mean(), median, np.add.reduce(a) / n])
 
 
 @contextlib.contextmanager
@@ -131,7 +159,7 @@ def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, see
     Returns:
         ``{"p": value, "ci": [lo, hi], "interval": "runs" | "none"}``.
     """
-    from rliable import library, metrics
+    from rliable import library
 
     sign = 1.0 if metric in HIGHER_IS_BETTER else -1.0
     x, y = sign * np.asarray(x, dtype=float), sign * np.asarray(y, dtype=float)
@@ -140,12 +168,12 @@ def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, see
     y = y[~(np.isnan(y).any(axis=1))]
     if x.size == 0 or y.size == 0:
         return {"p": math.nan, "ci": [math.nan, math.nan], "interval": "none"}
-    p = float(metrics.probability_of_improvement(x, y))
+    p = improvement_probability(x, y)
     if x.shape[0] == 1 and y.shape[0] == 1:
         return {"p": p, "ci": [math.nan, math.nan], "interval": "none"}
     with _seeded(seed):
         _, ci = library.get_interval_estimates(
-            {"xy": [x, y]}, metrics.probability_of_improvement, reps=reps,
+            {"xy": [x, y]}, improvement_probability, reps=reps,
             random_state=np.random.RandomState(seed))
     lo, hi = np.ravel(ci["xy"])
     return {"p": p, "ci": [float(lo), float(hi)], "interval": "runs"}
@@ -182,7 +210,7 @@ def sample_efficiency(curves: list[dict[str, np.ndarray]], reps: int = 2000, see
         ``{"timesteps", "wall_time_s" (mean over runs), "iqm", "lo", "hi"}`` or ``None``
         (no evaluation common to all runs).
     """
-    from rliable import library, metrics
+    from rliable import library
 
     common = set(curves[0]["timesteps"].tolist())
     for c in curves[1:]:
@@ -197,13 +225,13 @@ def sample_efficiency(curves: list[dict[str, np.ndarray]], reps: int = 2000, see
         succ[i] = c["success_rate"][idx]
         wall[i] = c["wall_time_s"][idx]
 
-    iqm, lo, hi = (np.empty(steps.size) for _ in range(3))
+    curve, lo, hi = (np.empty(steps.size) for _ in range(3))
     for j in range(steps.size):  # one interval per evaluation, over the runs
         with _seeded(seed + j):
             point, ci = library.get_interval_estimates(
-                {"x": succ[:, [j]]}, metrics.aggregate_iqm, reps=reps,
+                {"x": succ[:, [j]]}, iqm, reps=reps,
                 random_state=np.random.RandomState(seed + j))
-        iqm[j] = float(point["x"])
+        curve[j] = float(point["x"])
         lo[j], hi[j] = np.ravel(ci["x"]) if len(curves) > 1 else (math.nan, math.nan)
-    return {"timesteps": steps, "wall_time_s": wall.mean(axis=0), "iqm": iqm, "lo": lo,
+    return {"timesteps": steps, "wall_time_s": wall.mean(axis=0), "iqm": curve, "lo": lo,
             "hi": hi}

@@ -206,3 +206,36 @@ def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
     assert all(done and width > 0 for _, done, width in images), images
     assert errors == []
     assert links and all((out / href).exists() for href in links), links
+
+
+def test_sigterm_stops_the_run_with_one_line_and_the_same_command_resumes(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    from tests.sweep.conftest import ROOT
+
+    out = tmp_path / "smoke"
+    cmd = [sys.executable, "sweep.py", "run", str(SMOKE), "--out", str(out), "--num-cpus", "1"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.time() + 120
+    while not list(out.glob("trials/*/checkpoints/*")) and time.time() < deadline:
+        time.sleep(0.1)  # until a trial has made progress worth keeping
+    children = psutil.Process(proc.pid).children(recursive=True)  # Ray's processes
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143 and "Traceback" not in err
+    assert "SIGTERM; finished results are kept" in err.strip().splitlines()[-1]
+    time.sleep(2)
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    states = json.loads(_sweep("status", str(out), "--json").stdout)
+    trial_states = set(states["trials"].values())
+    assert trial_states <= {"done", "interrupted", "pending"} and trial_states != {"done"}
+    again = _sweep("run", str(SMOKE), "--out", str(out), "--num-cpus", "1")
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert set(json.loads(_sweep("status", str(out), "--json").stdout)["trials"].values()) \
+        == {"done"}

@@ -1,0 +1,70 @@
+"""The sweep's statistics are rliable's: the fast forms of its IQM and probability of
+improvement give its values, and the bootstrap intervals are its own."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from rliable import library, metrics
+
+from agents.sweep.statistics import (
+    _seeded,
+    _three,
+    aggregate,
+    improvement,
+    improvement_probability,
+    iqm,
+)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 7, 20, 100, 101])
+def test_iqm_median_mean_equal_rliable_and_numpy(n):
+    scores = np.random.default_rng(n).normal(size=(n, 1))
+    assert iqm(scores) == metrics.aggregate_iqm(scores)
+    # (one sort for all three: the IQM's sum may take its terms in another order)
+    np.testing.assert_allclose(
+        _three(scores), [metrics.aggregate_iqm(scores), np.median(scores), np.mean(scores)],
+        rtol=1e-14, atol=1e-17)
+
+
+@pytest.mark.parametrize("shape", [(5, 1), (1, 1), (5, 10), (3, 4)])
+def test_probability_of_improvement_equals_rliable(shape):
+    rng = np.random.default_rng(sum(shape))
+    for x, y in [
+        (rng.normal(size=shape), rng.normal(size=(4, shape[1]))),
+        (rng.integers(0, 3, size=shape) / 2, rng.integers(0, 3, size=(4, shape[1])) / 2),
+        (np.full(shape, 0.5), np.full(shape, 0.5)),  # rliable's equal-arrays case
+        (np.ones(shape), np.zeros((1, shape[1]))),  # a controller: one run
+    ]:
+        assert improvement_probability(x, y) == pytest.approx(
+            metrics.probability_of_improvement(x, y), abs=1e-12)
+
+
+def test_intervals_are_rliables_bootstrap():
+    values = np.random.default_rng(3).random(5)
+    ours = aggregate(values, "runs", reps=500, seed=7)
+    with _seeded(7):
+        point, ci = library.get_interval_estimates(
+            {"x": values[:, None]}, lambda s: np.array(
+                [metrics.aggregate_iqm(s), np.median(s), np.mean(s)]),
+            reps=500, random_state=np.random.RandomState(7))
+    assert ours["iqm"] == pytest.approx(point["x"][0], abs=1e-12)
+    assert ours["iqm_ci"] == pytest.approx(list(ci["x"][:, 0]), abs=1e-12)
+    assert ours["median_ci"] == pytest.approx(list(ci["x"][:, 1]), abs=1e-12)
+    x, y = values[:, None], values[::-1, None] + 0.05
+    ours = improvement(x, y, "success", reps=500, seed=7)
+    with _seeded(7):
+        _, ci = library.get_interval_estimates(
+            {"xy": [x, y]}, metrics.probability_of_improvement, reps=500,
+            random_state=np.random.RandomState(7))
+    assert ours["ci"] == pytest.approx(list(np.ravel(ci["xy"])), abs=1e-12)
+    assert ours["p"] == pytest.approx(metrics.probability_of_improvement(x, y), abs=1e-12)
+
+
+def test_an_interval_is_reproducible_and_leaves_numpys_generator_alone():
+    values = np.random.default_rng(4).random(6)
+    np.random.seed(123)  # noqa: NPY002
+    before = np.random.get_state()[1].copy()  # noqa: NPY002
+    a = aggregate(values, "runs", reps=300, seed=1)
+    assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002
+    assert aggregate(values, "runs", reps=300, seed=1) == a
