@@ -214,7 +214,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     else:
         _write_table(dest / "episodes.csv", episodes)
     atomic_write_json(dest / "results.json", results, allow_nan=False)
-    md = _markdown(results, groups, controllers, summary)
+    md = _markdown(results, groups, summary)
     atomic_write_text(dest / "report.md", md + "".join(
         f"\n![{p.stem}](figures/{p.name})\n" for p in figures))
     atomic_write_text(dest / "report.html", _html(results, groups, controllers, resolved,
@@ -403,7 +403,7 @@ def _provenance_note(prov: dict[str, Any]) -> str:
             "and on what else it ran.")
 
 
-def _markdown(results: dict, groups: list[str], controllers: set[str], summary: bool) -> str:
+def _markdown(results: dict, groups: list[str], summary: bool) -> str:
     parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n",
              _provenance_note(results["provenance"]) + "\n"]
     if summary:
