@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from hauq_env.envs import task
 from hauq_env.params import (
@@ -29,6 +30,7 @@ from hauq_env.scenarios import (
     make_scenario,
     sample_episodes,
 )
+from hauq_env.sim.jit import JIT_OPTIONS
 from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.state import QUAT0
 
@@ -67,9 +69,24 @@ def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
     expected = (4,) if n_envs is None else (n_envs, 4)
     if a.shape != expected:
         raise ValueError(f"action has shape {a.shape}; expected {expected} (values in [-1, 1])")
-    if not np.isfinite(a).all():
+    clipped = _finite_clipped(a.reshape(-1, 4))
+    if clipped is None:
         raise ValueError(f"action={action!r} contains NaN or inf; allowed range [-1, 1]")
-    return np.clip(a, -1.0, 1.0).reshape(-1, 4)
+    return clipped
+
+
+@njit(**JIT_OPTIONS)
+def _finite_clipped(a: np.ndarray) -> np.ndarray | None:
+    """``a`` clipped to ``[-1, 1]`` (a new array), or ``None`` if an entry is NaN or inf:
+    ``np.isfinite`` and ``np.clip`` in one pass, without their per-call cost."""
+    out = np.empty(a.shape)
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            v = a[i, j]
+            if not np.isfinite(v):
+                return None
+            out[i, j] = -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+    return out
 
 
 def _check_inside(scenario: DistributionConfig, termination: TerminationParams) -> None:
@@ -150,6 +167,7 @@ class TakeoffSimulation:
         self.record: dict[str, np.ndarray] = {}
         self._noise = np.zeros((n_envs, NOISE_BLOCK, model.noise_dim))
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
+        self._env_index = np.arange(n_envs)
 
     def reset(
         self, rngs: Sequence[np.random.Generator], mask: np.ndarray | None = None
@@ -222,10 +240,11 @@ class TakeoffSimulation:
         due = self._noise_pos >= NOISE_BLOCK
         if active is not None:
             due &= active
-        for i in np.flatnonzero(due):
-            self._refill_noise(i, rngs[i])
+        if due.any():  # (one step in 64: the test is cheaper than the index list)
+            for i in np.flatnonzero(due):
+                self._refill_noise(i, rngs[i])
         rows = np.minimum(self._noise_pos, NOISE_BLOCK - 1)
-        noise = self._noise[np.arange(self.n_envs), rows]
+        noise = self._noise[self._env_index, rows]
         self._noise_pos += 1
         forces = self.forces_from_action(action)
         model = self.model
