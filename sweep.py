@@ -28,7 +28,7 @@ import sys
 import time
 from pathlib import Path
 
-from agents.sweep.jobs import StaleResultError, read_done, task_records
+from agents.sweep.jobs import StaleResultError, read_done, task_records, worker_path
 from agents.sweep.status import RESOLVED, STATES, sweep_status
 from agents.sweep.suite import SuiteError, load_suite, resolve
 from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
@@ -262,12 +262,16 @@ def _earlier_runs(out: Path) -> list[dict]:
 
 
 def _discard_stale(resolved, out: Path) -> None:
-    """--force: remove the results whose hash is not the suite's."""
-    for _, spec, folder, record in task_records(resolved, out):
+    """--force: remove the results whose hash is not the suite's, with a trial's attempt
+    count and worker note (its next attempt is the first of a new trial)."""
+    for kind, spec, folder, record in task_records(resolved, out):
         try:
             read_done(record, spec["hash"])
         except StaleResultError:
             shutil.rmtree(folder)
+            if kind == "trials":
+                folder.with_name(f".{folder.name}.attempts").unlink(missing_ok=True)
+                worker_path(out, spec["id"]).unlink(missing_ok=True)
 
 
 if __name__ == "__main__":

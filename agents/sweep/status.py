@@ -1,18 +1,22 @@
 """The state of a sweep's output folder, read from its files alone (``sweep.py status``).
 
 Every trial and evaluation of ``suite.resolved.json`` is one of: ``done`` (its record with
-the suite's hash), ``failed`` (``failures/<id>.txt``), ``running`` (started, and a live
-``sweep.py run`` holds the folder's lock), ``interrupted`` (started, no live run: the next
-``run`` resumes it) or ``pending`` (not started).
+the suite's hash), ``failed`` (``failures/<id>.txt``), ``running``, ``interrupted``
+(started, not running now: the next ``run`` resumes it, or the live one when a CPU is
+free) or ``pending`` (not started). A started trial is running if a live ``sweep.py run``
+holds the folder's lock and its worker process (``trials/.<id>.worker``) is alive and has
+started no trial since; on another host, where the process cannot be looked up, the live
+lock alone decides. A started evaluation is running if a live run holds the lock.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.jobs import StaleResultError, read_done, task_records
+from agents.sweep.jobs import StaleResultError, read_done, task_records, worker_path
 from agents.sweep.runner import failure_path
 from hauq_env.fileio import TEMP_MARK, _alive
 
@@ -37,6 +41,26 @@ def _started(folder: Path) -> bool:
             or any(folder.parent.glob(f".{folder.name}{TEMP_MARK}*")))
 
 
+def _running_trials(out: Path, resolved: dict[str, Any]) -> set[str]:
+    """Trials whose worker runs them now: per live process of this host, the trial it
+    started last; every started trial of another host."""
+    here = os.uname().nodename  # as the trial writes it
+    newest: dict[int, tuple[float, str]] = {}  # pid -> (when noted, trial id)
+    elsewhere: set[str] = set()
+    for trial_id in resolved["trials"]:
+        path = worker_path(out, trial_id)
+        try:
+            host, pid = path.read_text().split()
+            when = path.stat().st_mtime
+        except (OSError, ValueError):
+            continue
+        if host != here:
+            elsewhere.add(trial_id)
+        elif _alive(int(pid)) and when >= newest.get(int(pid), (-1.0, ""))[0]:
+            newest[int(pid)] = (when, trial_id)
+    return elsewhere | {trial_id for _, trial_id in newest.values()}
+
+
 def sweep_status(out: Path | str) -> dict[str, Any]:
     """``{"trials": {id: state}, "evaluations": {id: state}, "reasons": {id: line}}``.
 
@@ -49,6 +73,7 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
     except (OSError, ValueError):
         raise ValueError(f"{out} holds no sweep ({RESOLVED} missing or unreadable)") from None
     live = driver_alive(out)
+    running = _running_trials(out, resolved) if live else set()
     result: dict[str, Any] = {"trials": {}, "evaluations": {}, "reasons": {}}
     for kind, spec, folder, record in task_records(resolved, out):
         task_id = spec["id"]
@@ -64,7 +89,8 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
             state = "failed"
             result["reasons"][task_id] = failure.read_text().strip()
         elif _started(folder):
-            state = "running" if live else "interrupted"
+            running_now = task_id in running if kind == "trials" else live
+            state = "running" if running_now else "interrupted"
         else:
             state = "pending"
         result[kind][task_id] = state

@@ -128,6 +128,8 @@ def test_budgets_per_algorithm_and_scenario_overrides_per_variant():
 def test_status_reads_the_folder_alone(tmp_path):
     import json
     import os
+    import subprocess
+    import sys
 
     from agents.sweep.status import sweep_status
 
@@ -149,8 +151,17 @@ def test_status_reads_the_folder_alone(tmp_path):
     assert states["reasons"][f"{t1}--randomized"] == "its trial failed"
     assert states["evaluations"][f"{t0}--randomized"] == "pending"
     (tmp_path / ".lock").write_text(f"{os.getpid()}\n")  # a live run holds the folder
-    states = sweep_status(tmp_path)
-    assert states["trials"][t1] == "running" and states["evaluations"][e_pid] == "running"
+    states = sweep_status(tmp_path)  # t1 has no worker: waiting for a CPU, not running
+    assert states["trials"][t1] == "interrupted" and states["evaluations"][e_pid] == "running"
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    worker = trials / f".{t1}.worker"
+    worker.write_text(f"{os.uname().nodename} {dead.pid}\n")
+    assert sweep_status(tmp_path)["trials"][t1] == "interrupted"  # its worker is gone
+    worker.write_text(f"{os.uname().nodename} {os.getpid()}\n")
+    assert sweep_status(tmp_path)["trials"][t1] == "running"
+    worker.write_text(f"another-host {dead.pid}\n")  # elsewhere: the live lock decides
+    assert sweep_status(tmp_path)["trials"][t1] == "running"
     (trials / t0 / "trial.json").write_text(json.dumps({"hash": "another"}))
     assert sweep_status(tmp_path)["trials"][t0] == "stale"
 

@@ -239,3 +239,23 @@ def test_sigterm_stops_the_run_with_one_line_and_the_same_command_resumes(tmp_pa
     assert again.returncode == 0, again.stderr[-2000:]
     assert set(json.loads(_sweep("status", str(out), "--json").stdout)["trials"].values()) \
         == {"done"}
+
+
+def test_force_discards_only_the_results_the_suite_now_means_otherwise(smoke, tmp_path):
+    import shutil
+
+    import sweep
+    from agents.sweep.suite import load_suite, resolve
+
+    out, first = smoke
+    assert first.returncode == 0
+    copy = tmp_path / "smoke"
+    shutil.copytree(out, copy)
+    changed = tmp_path / "smoke.yml"
+    changed.write_text(SMOKE.read_text().replace("timesteps: 4096", "timesteps: 6144"))
+    sweep._discard_stale(resolve(load_suite(changed)), copy)
+    trials = copy / "trials"
+    assert not list(trials.iterdir())  # both trials, their attempt counts and worker notes
+    assert sorted(p.name for p in (copy / "evaluations").iterdir()) == ["pid--randomized"]
+    assert (copy / "evaluations" / "pid--randomized" / "episodes.csv").read_bytes() == (
+        out / "evaluations" / "pid--randomized" / "episodes.csv").read_bytes()
