@@ -165,6 +165,23 @@ def test_out_of_range_actions_are_clipped():
     np.testing.assert_allclose(obs[18:22], [1.0, -1.0, 1.0, -1.0])
 
 
+def test_action_check_clips_as_numpy_does():
+    from hauq_env.envs.simulation import check_action
+
+    rng = np.random.default_rng(0)
+    edges = np.array([-0.0, 0.0, -1.0, 1.0, np.nextafter(1.0, 2.0), -1e308, 1e308, 0.5])
+    for a in [rng.normal(scale=2.0, size=4), edges[:4], edges[4:],
+              rng.normal(size=4).astype(np.float32), np.array([2, -2, 0, 1])]:
+        out = check_action(a, None)
+        expected = np.clip(np.asarray(a, dtype=np.float64), -1.0, 1.0).reshape(1, 4)
+        assert out.dtype == np.float64 and out.shape == (1, 4)
+        assert out.tobytes() == expected.tobytes()  # bit for bit, signed zeros included
+    batch = rng.normal(scale=2.0, size=(5, 4))
+    assert check_action(batch, 5).tobytes() == np.clip(batch, -1.0, 1.0).tobytes()
+    fortran = np.asfortranarray(batch)  # a layout other than C order
+    assert check_action(fortran, 5).tobytes() == np.clip(batch, -1.0, 1.0).tobytes()
+
+
 @pytest.mark.parametrize(
     ("action", "pattern"),
     [
