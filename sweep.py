@@ -123,18 +123,23 @@ def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         parser.error(f"--reps={args.reps} must be >= 100")
     if not (args.out / RESOLVED).is_file():
         parser.error(f"{args.out} holds no sweep ({RESOLVED} missing)")
-    if args.to is not None:
+    elsewhere = args.to is not None and args.to.resolve() != args.out.resolve()
+    if elsewhere:  # reads only complete records: no lock, so it works while a run goes on
         _check_summary_folder(parser, args.to, args.out)
-    try:
-        lock = FolderLock(args.out).acquire()
-    except LockedError as exc:
-        parser.error(f"{args.out}: {exc}")
+        lock = None
+    else:
+        try:
+            lock = FolderLock(args.out).acquire()
+        except LockedError as exc:
+            parser.error(f"{args.out}: {exc}; a summary elsewhere (--to DEST) can be "
+                         "written meanwhile")
     try:
         build_report(args.out, reps=args.reps, to=args.to)
     except ValueError as exc:
         parser.error(str(exc))
     finally:
-        lock.release()
+        if lock is not None:
+            lock.release()
     dest = args.out if args.to is None else args.to
     print(f"report: {dest / 'report.html'} ({dest / 'results.json'})")
     return 0

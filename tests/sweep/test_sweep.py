@@ -165,6 +165,17 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
     assert links and all((dest / href).exists() for href in links), links
     assert "trials/" not in (dest / "report.html").read_text()
     assert _sweep("report", str(out), "--to", str(dest)).returncode == 0  # its own summary
+    import os
+    import shutil
+
+    busy = tmp_path / "busy"  # a sweep a live run holds: a summary elsewhere still works
+    shutil.copytree(out, busy)
+    (busy / ".lock").write_text(f"{os.getpid()}\n")
+    assert _sweep("report", str(busy), "--to", str(tmp_path / "meanwhile")).returncode == 0
+    assert (tmp_path / "meanwhile" / "results.json").read_bytes() == (
+        out / "results.json").read_bytes()
+    locked = _sweep("report", str(busy))
+    assert locked.returncode == 2 and "--to DEST" in locked.stderr.strip().splitlines()[-1]
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine")
     refused = _sweep("report", str(out), "--to", str(tmp_path / "other"))
