@@ -23,6 +23,7 @@ whose hash differs (the suite changed what it means).
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import os
@@ -108,6 +109,7 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     from agents.training import TrainArgs, is_run_folder, train
 
     set_threads(1)
+    code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     folder = trial_dir(Path(out), trial["id"])
     record_path = folder / "trial.json"
     done = read_done(record_path, trial["hash"])
@@ -145,14 +147,23 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
 
 
 def _provenance() -> dict[str, Any]:
-    """Where and when a task ran: host, processor, the Ray cluster's CPUs, the code's git
-    commit, the UTC time it finished."""
-    from hauq_env.provenance import git_commit, machine
+    """Where and when a task ran: host, processor, the Ray cluster's CPUs, the git commit
+    of the code, the UTC time it finished."""
+    from hauq_env.provenance import machine
 
     here = machine()
     return {"host": here["host"], "processor": here["processor"],
-            "cluster_cpus": cluster_cpus(), "git_commit": git_commit(),
+            "cluster_cpus": cluster_cpus(), "git_commit": code_commit(),
             "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+
+
+@functools.cache
+def code_commit() -> str | None:
+    """The git commit checked out when this process first ran a task (Ray reuses worker
+    processes, which keep the modules they imported then), ``+dirty`` if files differed."""
+    from hauq_env.provenance import git_commit
+
+    return git_commit()
 
 
 def cluster_cpus() -> int | None:
@@ -215,6 +226,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     from hauq_env.fileio import remove_partials
 
     set_threads(1)
+    code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     out = Path(out)
     folder = evaluation_dir(out, ev["id"])
     done = read_done(folder / "result.json", ev["hash"])

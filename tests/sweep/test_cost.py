@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -40,9 +41,15 @@ def test_cost_of_a_real_sweep_folder(smoke, tmp_path):
     assert m.main([str(out), "--cpus", "1", "2", "--json", str(tmp_path / "cost.json")]) == 0
     cost = json.loads((tmp_path / "cost.json").read_text())
     trials = [json.loads(p.read_text()) for p in out.glob("trials/*/trial.json")]
+    evals = [json.loads(p.read_text()) for p in out.glob("evaluations/*/result.json")]
     cpus = json.loads((out / "manifest.json").read_text())["cpus"]
     assert [t["cluster_cpus"] for t in trials] == [cpus, cpus]  # recorded by the task
-    evals = [json.loads(p.read_text()) for p in out.glob("evaluations/*/result.json")]
+    for record in trials + evals:  # where, when and with which code each task ran
+        assert re.fullmatch(r"[0-9a-f]{40}(\+dirty)?", record["git_commit"]), record
+        assert record["host"] and record["processor"] and record["finished_utc"]
+    provenance = json.loads((out / "results.json").read_text())["provenance"]
+    assert provenance["tasks"] == len(trials) + len(evals) == 5
+    assert sum(provenance["git_commits"].values()) == 5
     assert cost["evaluation_cpu_seconds"] == pytest.approx(sum(e["wall_time_s"] for e in evals))
     assert cost["estimated_cpu_seconds"] == 0.0
     total = cost["trial_cpu_seconds"] + cost["evaluation_cpu_seconds"]
