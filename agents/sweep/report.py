@@ -231,8 +231,7 @@ def _pairwise(groups: list[str], prob) -> dict[str, dict[str, dict[str, Any]]]:
         for y in groups[i + 1:]:
             r = prob(x, y)
             table[x][y] = r
-            table[y][x] = {"p": 1.0 - r["p"], "ci": [1.0 - r["ci"][1], 1.0 - r["ci"][0]],
-                           "interval": r["interval"]}
+            table[y][x] = {**r, "p": 1.0 - r["p"], "ci": [1.0 - r["ci"][1], 1.0 - r["ci"][0]]}
     return {x: {y: table[x][y] for y in groups if y != x} for x in groups}
 
 
@@ -332,7 +331,8 @@ def _metric_rows(results: dict, scenario: str, groups: list[str]) -> list[list[s
     return rows
 
 
-def _pi_rows(table: dict, metric: str, groups: list[str]) -> list[list[str]]:
+def _pi_rows(table: dict, metric: str, groups: list[str], n_tasks: int = 1
+             ) -> list[list[str]]:
     rows = [[f"P(row > column), {metric}", *groups]]
     for x in groups:
         cells = []
@@ -346,7 +346,8 @@ def _pi_rows(table: dict, metric: str, groups: list[str]) -> list[list[str]]:
                 continue
             ci = ("" if r["interval"] == "none" or None in r["ci"]
                   else f" [{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]")
-            cells.append(f"{r['p']:.2f}{ci}")
+            part = "" if r["tasks"] == n_tasks else f" ({r['tasks']})"
+            cells.append(f"{r['p']:.2f}{ci}{part}")
         rows.append([x, *cells])
     return rows
 
@@ -363,7 +364,9 @@ _PI_NOTE = ("P(row > column): the probability that a run of the row group beats 
             "the column group (Mann-Whitney, ties counted 1/2; larger is better for success, "
             "smaller for every other metric), with 95 % bootstrap intervals over runs; a "
             "controller is one run. Over all test scenarios: the mean of the per-scenario "
-            "probabilities.")
+            "probabilities over the scenarios where both have a value, their number in "
+            "parentheses when it is not all of them (a policy that crashes every gust run "
+            "has no gust deviation there).")
 
 
 def _sections(results: dict, groups: list[str]
@@ -373,7 +376,8 @@ def _sections(results: dict, groups: list[str]
     for i, (m, table) in enumerate(
             results["probability_of_improvement_all_scenarios"].items()):
         out.append((2, f"Probability of improvement over all test scenarios: {m}",
-                    _PI_NOTE if i == 0 else "", _pi_rows(table, m, groups)))
+                    _PI_NOTE if i == 0 else "",
+                    _pi_rows(table, m, groups, len(results["scenarios"]))))
     for s in results["scenarios"]:
         out.append((2, f"Control metrics on {s}", "", _metric_rows(results, s, groups)))
     for m, by_scenario in results["probability_of_improvement"].items():

@@ -156,27 +156,35 @@ def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, see
     """``P(X > Y)`` on ``metric`` from run scores ``x`` and ``y`` (``(runs, tasks)``; one
     row for a controller), oriented so that larger is better.
 
+    A task (test scenario) enters only if both sides have a value on it (some run not
+    NaN: a metric such as the gust deviation has none for a policy that crashes every
+    gust run); then runs without a value on an entering task are left out.
+
     Returns:
-        ``{"p": value, "ci": [lo, hi], "interval": "runs" | "none"}``.
+        ``{"p": value, "ci": [lo, hi], "interval": "runs" | "none", "tasks": the number
+        of tasks that entered}``.
     """
     from rliable import library
 
     sign = 1.0 if metric in HIGHER_IS_BETTER else -1.0
     x, y = sign * np.asarray(x, dtype=float), sign * np.asarray(y, dtype=float)
-    keep = ~(np.isnan(x).any(axis=1))
-    x = x[keep]
+    tasks = ~np.isnan(x).all(axis=0) & ~np.isnan(y).all(axis=0)
+    x, y = x[:, tasks], y[:, tasks]
+    x = x[~(np.isnan(x).any(axis=1))]
     y = y[~(np.isnan(y).any(axis=1))]
+    none = {"p": math.nan, "ci": [math.nan, math.nan], "interval": "none",
+            "tasks": int(tasks.sum())}
     if x.size == 0 or y.size == 0:
-        return {"p": math.nan, "ci": [math.nan, math.nan], "interval": "none"}
+        return {**none, "tasks": 0}
     p = improvement_probability(x, y)
     if x.shape[0] == 1 and y.shape[0] == 1:
-        return {"p": p, "ci": [math.nan, math.nan], "interval": "none"}
+        return {**none, "p": p}
     with _seeded(seed):
         _, ci = library.get_interval_estimates(
             {"xy": [x, y]}, improvement_probability, reps=reps,
             random_state=np.random.RandomState(seed))
     lo, hi = np.ravel(ci["xy"])
-    return {"p": p, "ci": [float(lo), float(hi)], "interval": "runs"}
+    return {"p": p, "ci": [float(lo), float(hi)], "interval": "runs", "tasks": none["tasks"]}
 
 
 def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: int = 2000,

@@ -68,3 +68,18 @@ def test_an_interval_is_reproducible_and_leaves_numpys_generator_alone():
     a = aggregate(values, "runs", reps=300, seed=1)
     assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002
     assert aggregate(values, "runs", reps=300, seed=1) == a
+
+
+def test_a_scenario_enters_only_where_both_sides_have_a_value():
+    rng = np.random.default_rng(5)
+    x, y = rng.random((5, 4)), rng.random((1, 4))
+    x[:, 2] = np.nan  # e.g. every gust run of this scenario crashed: no deviation
+    r = improvement(x, y, "success", reps=200)
+    assert r["tasks"] == 3
+    keep = [0, 1, 3]
+    assert r["p"] == pytest.approx(metrics.probability_of_improvement(x[:, keep], y[:, keep]))
+    x[0, 0] = np.nan  # one run without a value on an entering scenario: that run is left out
+    r = improvement(x, y, "success", reps=200)
+    assert r["tasks"] == 3 and r["p"] == pytest.approx(
+        metrics.probability_of_improvement(x[1:, keep], y[:, keep]))
+    assert improvement(np.full((2, 1), np.nan), y[:, :1], "success")["tasks"] == 0
