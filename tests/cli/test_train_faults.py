@@ -125,6 +125,26 @@ def test_resume_passes_over_a_damaged_newest_checkpoint(tmp_path):
     assert f"resuming from {good}" in text
 
 
+def test_resume_finishes_a_run_stopped_after_its_last_checkpoint(tmp_path):
+    """A run killed after its checkpoint at the budget but before its final model: resume
+    writes the final model (and its evaluation) instead of refusing."""
+    import shutil
+
+    run = tmp_path / "f"
+    res = _train(*PPO, "--total-timesteps", "512", "--checkpoint-freq", "256",
+                 "--eval-freq", "256", "--run-dir", str(run))
+    assert res.returncode == 0, res.stderr
+    assert bundles(run / "checkpoints")[-1][0] == 512
+    shutil.rmtree(run / "final")
+    res = _train("--algo", "ppo", "--resume", str(run), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    assert "the budget is reached; writing the final model" in res.stdout.replace("\n", " ")
+    assert [n for n, _ in bundles(run / "final")] == [512]
+    _all_complete(run)
+    res = _train("--algo", "ppo", "--resume", str(run), "--no-progress")  # nothing left
+    assert res.returncode == 2 and "already at 512 of 512 timesteps" in res.stderr
+
+
 def test_resume_keeps_the_run_settings_and_refuses_contradicting_flags(tmp_path):
     run = tmp_path / "s"
     res = _train(*PPO, "--total-timesteps", "512", "--checkpoint-freq", "256",

@@ -26,7 +26,7 @@ SUITE = {
 }
 
 
-@pytest.fixture()
+@pytest.fixture(scope="module")
 def cluster():
     import ray
     from ray.cluster_utils import Cluster

@@ -149,8 +149,13 @@ def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
     assert (out / "results.json").read_bytes() == before
 
 
-def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp_path):
+def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp_path,
+                                                                      capsys):
+    import os
     import re
+    import shutil
+
+    import sweep
 
     out, first = smoke
     assert first.returncode == 0
@@ -164,23 +169,27 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
     links = re.findall(r'href="([^"]+)"', (dest / "report.html").read_text())
     assert links and all((dest / href).exists() for href in links), links
     assert "trials/" not in (dest / "report.html").read_text()
-    assert _sweep("report", str(out), "--to", str(dest)).returncode == 0  # its own summary
-    import os
-    import shutil
 
+    def in_process(*args: str) -> tuple[int, str]:  # the CLI without a new interpreter
+        try:
+            code = sweep.main(list(args))
+        except SystemExit as exc:
+            code = exc.code
+        return code, capsys.readouterr().err.strip()
+
+    assert in_process("report", str(out), "--to", str(dest))[0] == 0  # its own summary
     busy = tmp_path / "busy"  # a sweep a live run holds: a summary elsewhere still works
     shutil.copytree(out, busy)
     (busy / ".lock").write_text(f"{os.getpid()}\n")
-    assert _sweep("report", str(busy), "--to", str(tmp_path / "meanwhile")).returncode == 0
+    assert in_process("report", str(busy), "--to", str(tmp_path / "meanwhile"))[0] == 0
     assert (tmp_path / "meanwhile" / "results.json").read_bytes() == (
         out / "results.json").read_bytes()
-    locked = _sweep("report", str(busy))
-    assert locked.returncode == 2 and "--to DEST" in locked.stderr.strip().splitlines()[-1]
+    code, err = in_process("report", str(busy))
+    assert code == 2 and "--to DEST" in err.splitlines()[-1]
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine")
-    refused = _sweep("report", str(out), "--to", str(tmp_path / "other"))
-    assert refused.returncode == 2 and "Traceback" not in refused.stderr
-    assert "non-empty folder" in refused.stderr.strip().splitlines()[-1]
+    code, err = in_process("report", str(out), "--to", str(tmp_path / "other"))
+    assert code == 2 and "non-empty folder" in err.splitlines()[-1]
     assert (tmp_path / "other" / "notes.txt").read_text() == "mine"
 
 
