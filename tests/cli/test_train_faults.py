@@ -125,7 +125,7 @@ def test_resume_passes_over_a_damaged_newest_checkpoint(tmp_path):
     assert f"resuming from {good}" in text
 
 
-def test_resume_finishes_a_run_stopped_after_its_last_checkpoint(tmp_path):
+def test_resume_finishes_a_run_stopped_after_its_last_checkpoint(tmp_path, capsys):
     """A run killed after its checkpoint at the budget but before its final model: resume
     writes the final model (and its evaluation) instead of refusing."""
     import shutil
@@ -141,8 +141,12 @@ def test_resume_finishes_a_run_stopped_after_its_last_checkpoint(tmp_path):
     assert "the budget is reached; writing the final model" in res.stdout.replace("\n", " ")
     assert [n for n, _ in bundles(run / "final")] == [512]
     _all_complete(run)
-    res = _train("--algo", "ppo", "--resume", str(run), "--no-progress")  # nothing left
-    assert res.returncode == 2 and "already at 512 of 512 timesteps" in res.stderr
+    import train  # nothing left to do: refused (in this process: no new interpreter)
+
+    with pytest.raises(SystemExit) as exit_:
+        train.main(["--algo", "ppo", "--resume", str(run), "--no-progress"])
+    assert exit_.value.code == 2
+    assert "already at 512 of 512 timesteps" in capsys.readouterr().err.strip().splitlines()[-1]
 
 
 def test_resume_keeps_the_run_settings_and_refuses_contradicting_flags(tmp_path):
