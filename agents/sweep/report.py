@@ -86,7 +86,7 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     return resolved, episodes, curves
 
 
-def _provenance(out: Path, resolved: dict[str, Any]) -> dict[str, Any]:
+def _provenance_summary(out: Path, resolved: dict[str, Any]) -> dict[str, Any]:
     """Where, when and with which code the finished tasks ran (from their records; a
     record without a field counts as ``"unrecorded"``)."""
     records = []
@@ -203,7 +203,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
         "sample_efficiency": {g: {k: np.asarray(v).tolist() for k, v in c.items()}
                               for g, c in efficiency.items()},
         "bootstrap": {"reps": reps, "seed": seed, "confidence": 0.95},
-        "provenance": _provenance(out, resolved),
+        "provenance": _provenance_summary(out, resolved),
     }
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)
