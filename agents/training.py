@@ -206,12 +206,11 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         model = _resumed_model(algo_cls, args, checkpoint, n_envs)
         remaining = total - model.num_timesteps
         finished = (run_dir / "final" / bundle_name(model.num_timesteps)).exists()
-        if remaining <= 0 and finished:
+        if remaining < 0 or (remaining == 0 and finished):
             raise ValueError(f"--resume {run_dir}: already at {model.num_timesteps} of "
                              f"{total} timesteps; raise --total-timesteps")
-        if remaining <= 0:  # stopped after its last checkpoint, before the final model
+        if remaining == 0:  # stopped after its checkpoint at the budget, before the final
             log(f"the budget is reached; writing the final model of {checkpoint.name}")
-            remaining = 0
     else:
         if run_dir.exists() and args.force:
             shutil.rmtree(run_dir)  # --force starts from an empty folder
