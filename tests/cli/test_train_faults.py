@@ -149,15 +149,19 @@ def test_resume_finishes_a_run_stopped_after_its_last_checkpoint(tmp_path, capsy
     assert "already at 512 of 512 timesteps" in capsys.readouterr().err.strip().splitlines()[-1]
 
 
-def test_resume_keeps_the_run_settings_and_refuses_contradicting_flags(tmp_path):
+def test_resume_keeps_the_run_settings_and_refuses_contradicting_flags(tmp_path, capsys):
+    import train
+
     run = tmp_path / "s"
     res = _train(*PPO, "--total-timesteps", "512", "--checkpoint-freq", "256",
                  "--eval-freq", "384", "--seed", "3", "--run-dir", str(run))
     assert res.returncode == 0, res.stderr
-    res = _train("--algo", "ppo", "--resume", str(run), "--eval-freq", "100", "--no-progress")
-    assert res.returncode == 2 and "the run has eval_freq=384" in res.stderr
-    res = _train("--algo", "ppo", "--resume", str(run), "--seed", "4", "--no-progress")
-    assert res.returncode == 2 and "the run has seed=3" in res.stderr
+    for flag, words in ((["--eval-freq", "100"], "the run has eval_freq=384"),
+                        (["--seed", "4"], "the run has seed=3")):  # in this process
+        with pytest.raises(SystemExit) as exit_:
+            train.main(["--algo", "ppo", "--resume", str(run), *flag, "--no-progress"])
+        assert exit_.value.code == 2
+        assert words in capsys.readouterr().err.strip().splitlines()[-1]
     res = _train("--algo", "ppo", "--resume", str(run), "--total-timesteps", "1280",
                  "--no-progress")
     assert res.returncode == 0, res.stderr
