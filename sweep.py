@@ -72,12 +72,12 @@ def main(argv: list[str] | None = None) -> int:
             return 0
     if args.command == "report":
         return _report(parser, args)
+    _RECEIVED.clear()
     previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         return _run(parser, args, sys.argv[1:] if argv is None else argv)
-    except KeyboardInterrupt as exc:
-        # (Ray's blocking calls re-raise a handler's exception as a plain KeyboardInterrupt)
-        term = isinstance(exc, Terminated) or _RECEIVED.get("signum") == signal.SIGTERM
+    except KeyboardInterrupt:
+        term = _RECEIVED.get("signum") == signal.SIGTERM
         print(f"sweep.py: {'SIGTERM' if term else 'interrupted'}; finished results are kept "
               f"in {args.out}; run the same command to resume", file=sys.stderr)
         return 128 + (signal.SIGTERM if term else signal.SIGINT)
@@ -85,16 +85,15 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM (a scheduler or ``kill`` stopping the run): handled as Ctrl-C is."""
-
-
+#: The signal that stopped the run, remembered by the handler: Ray's blocking calls
+#: re-raise a handler's exception as a plain KeyboardInterrupt.
 _RECEIVED: dict[str, int] = {}
 
 
 def _terminated(signum: int, frame: object) -> None:
+    """SIGTERM (a scheduler or ``kill`` stopping the run): handled as Ctrl-C is."""
     _RECEIVED["signum"] = signum
-    raise Terminated
+    raise KeyboardInterrupt
 
 
 def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:

@@ -343,9 +343,7 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     """The model of a checkpoint bundle, with its statistics and replay buffer."""
     info = read_manifest(checkpoint)
     steps = int(info["timesteps"])
-    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=args.scenario,
-                                         **overrides_from_data(args.scenario_set or {})))
-    venv.seed(args.seed + steps)
+    venv = make_vec_env(n_envs, args.scenario, args.seed + steps, None, args.scenario_set)
     if info.get("normalize"):
         venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
     run_dir = checkpoint.parent.parent

@@ -36,7 +36,8 @@ from typing import Any
 
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
 
-__all__ = ["StaleResultError", "RECORDS", "trial_dir", "worker_path", "evaluation_dir",
+__all__ = ["StaleResultError", "RECORDS", "task_dir", "trial_dir", "worker_path",
+           "evaluation_dir",
            "task_records", "read_done",
            "run_trial", "run_evaluation", "train_command", "set_threads", "EPISODE_KEYS"]
 
@@ -64,8 +65,13 @@ def set_threads(n: int = 1) -> None:
 RECORDS = {"trials": "trial.json", "evaluations": "result.json"}
 
 
+def task_dir(out: Path, kind: str, task_id: str) -> Path:
+    """``<out>/<kind>/<id>``: the folder of a task (``kind`` a key of :data:`RECORDS`)."""
+    return Path(out) / kind / task_id
+
+
 def trial_dir(out: Path, trial_id: str) -> Path:
-    return Path(out) / "trials" / trial_id
+    return task_dir(out, "trials", trial_id)
 
 
 def worker_path(out: Path, trial_id: str) -> Path:
@@ -74,7 +80,7 @@ def worker_path(out: Path, trial_id: str) -> Path:
 
 
 def evaluation_dir(out: Path, evaluation_id: str) -> Path:
-    return Path(out) / "evaluations" / evaluation_id
+    return task_dir(out, "evaluations", evaluation_id)
 
 
 def task_records(resolved: dict[str, Any], out: Path
@@ -82,7 +88,7 @@ def task_records(resolved: dict[str, Any], out: Path
     """``(kind, spec, folder, record path)`` of every trial, then every evaluation."""
     for kind, name in RECORDS.items():
         for task_id, spec in resolved[kind].items():
-            folder = Path(out) / kind / task_id
+            folder = task_dir(out, kind, task_id)
             yield kind, spec, folder, folder / name
 
 

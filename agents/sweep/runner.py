@@ -30,6 +30,7 @@ from agents.sweep.jobs import (
     read_done,
     run_evaluation,
     run_trial,
+    task_dir,
     task_records,
 )
 from hauq_env.fileio import atomic_write_text
@@ -148,7 +149,7 @@ def run_suite(resolved: dict[str, Any], out: Path, retries: int,
         evals_of.setdefault(e["trial"] or "", []).append(e)
 
     def submit(kind: str, spec: dict[str, Any]) -> None:
-        record = read_done(Path(out) / kind / spec["id"] / RECORDS[kind], spec["hash"])
+        record = read_done(task_dir(out, kind, spec["id"]) / RECORDS[kind], spec["hash"])
         if record is not None:
             status[spec["id"]] = "done"
             report("skip", spec["id"], record)
