@@ -89,6 +89,37 @@ def _finite_clipped(a: np.ndarray) -> np.ndarray | None:
     return out
 
 
+@njit(**JIT_OPTIONS)
+def _any_noise_due(pos: np.ndarray, active: np.ndarray | None) -> bool:
+    """Whether an env (an active one, if ``active`` is given) has used up its noise block."""
+    for i in range(pos.shape[0]):
+        if pos[i] >= NOISE_BLOCK and (active is None or active[i]):
+            return True
+    return False
+
+
+@njit(**JIT_OPTIONS)
+def _next_noise(blocks: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """Each env's next row of noise, ``(n, noise_dim)``; advances ``pos`` in place.
+
+    Args:
+        blocks: ``(n, NOISE_BLOCK, noise_dim)`` the envs' noise blocks.
+        pos: ``(n,)`` int64 the next row of each block; an env past its block's end (one
+            about to be reset, whose step is discarded) gets the block's last row.
+    """
+    n, _, d = blocks.shape
+    out = np.empty((n, d))
+    for i in range(n):
+        row = min(pos[i], NOISE_BLOCK - 1)
+        for j in range(d):
+            out[i, j] = blocks[i, row, j]
+        pos[i] += 1
+    return out
+
+
+_action_to_force = njit(**JIT_OPTIONS)(action_to_force)  # the same arithmetic, compiled
+
+
 def _check_inside(scenario: DistributionConfig, termination: TerminationParams) -> None:
     """Raise ``ValueError`` if a start or target could lie outside the allowed box."""
     for name in ("start_position", "target"):
@@ -167,7 +198,6 @@ class TakeoffSimulation:
         self.record: dict[str, np.ndarray] = {}
         self._noise = np.zeros((n_envs, NOISE_BLOCK, model.noise_dim))
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
-        self._env_index = np.arange(n_envs)
 
     def reset(
         self, rngs: Sequence[np.random.Generator], mask: np.ndarray | None = None
@@ -217,7 +247,7 @@ class TakeoffSimulation:
 
     def forces_from_action(self, action: np.ndarray) -> np.ndarray:
         """Affine map of clipped actions ``[-1, 1]`` to rotor forces ``[0, F_max]`` [N]."""
-        return action_to_force(action, self.vehicle.max_rotor_force)
+        return _action_to_force(action, self.vehicle.max_rotor_force)
 
     def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator],
              active: np.ndarray | None = None, disturbance: bool = True) -> StepResult:
@@ -237,15 +267,13 @@ class TakeoffSimulation:
             disturbance: compute the true lumped disturbance (for ``info``); without it
                 ``StepResult.disturbance`` is ``None``.
         """
-        due = self._noise_pos >= NOISE_BLOCK
-        if active is not None:
-            due &= active
-        if due.any():  # (one step in 64: the test is cheaper than the index list)
+        if _any_noise_due(self._noise_pos, active):  # one step in 64
+            due = self._noise_pos >= NOISE_BLOCK
+            if active is not None:
+                due &= active
             for i in np.flatnonzero(due):
                 self._refill_noise(i, rngs[i])
-        rows = np.minimum(self._noise_pos, NOISE_BLOCK - 1)
-        noise = self._noise[self._env_index, rows]
-        self._noise_pos += 1
+        noise = _next_noise(self._noise, self._noise_pos)
         forces = self.forces_from_action(action)
         model = self.model
         dist = (model.disturbance(self.time, self.state, forces, self.theta, noise)
@@ -259,7 +287,7 @@ class TakeoffSimulation:
             new, self.target, action, self.prev_action, self._reward_w, self._limits,
             self._obs_high, repaired, model_code,
         )
-        if dist is not None and repaired.any():
+        if dist is not None and np.count_nonzero(repaired):
             # The state blew up within this step: what overflowed in the disturbance at its
             # start is reported as +-1e30 (inf) or 0 (NaN), so no NaN reaches a caller.
             rows = repaired != 0
