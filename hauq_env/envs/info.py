@@ -69,9 +69,24 @@ def _pick(values: np.ndarray, i: int | None, copy: bool = False) -> Any:
     return float(values[i]) if values.ndim == 1 else values[i]
 
 
-def record_info(sim: TakeoffSimulation) -> dict[str, np.ndarray]:
-    """A copy of every env's episode record, batched (``merge_rows`` masks the rows)."""
-    return {k: v.copy() for k, v in sim.record.items()}
+def record_info(sim: TakeoffSimulation, mask: np.ndarray) -> dict[str, np.ndarray]:
+    """The episode records of the envs in ``mask`` in vector-env form: name -> ``(n,)``
+    values (zeros outside ``mask``) and ``_name`` -> a copy of ``mask``.
+
+    Args:
+        sim: the simulation.
+        mask: ``(n,)`` bool, the envs that reset.
+    """
+    block = sim.record_block
+    if mask.all():
+        values = block.copy()
+    else:
+        values = np.zeros_like(block)
+        index = np.flatnonzero(mask)
+        values[:, index] = block[:, index]
+    out: dict[str, np.ndarray] = dict(zip(sim.record_names, values, strict=True))
+    out.update({"_" + k: mask.copy() for k in sim.record_names})
+    return out
 
 
 def merge_rows(parts: list[tuple[dict[str, Any], np.ndarray]], n: int) -> dict[str, Any]:
@@ -81,35 +96,73 @@ def merge_rows(parts: list[tuple[dict[str, Any], np.ndarray]], n: int) -> dict[s
     rows are zeros (``None`` for objects). Nested dicts merge the same way.
 
     Args:
-        parts: ``(batched info, (n,) bool mask)`` pairs; ``_key`` entries are ignored.
+        parts: ``(batched info, (n,) bool mask)`` pairs with disjoint masks; ``_key``
+            entries are ignored.
         n: number of envs.
     """
-    parts = [(values, mask) for values, mask in parts if mask.any()]
-    if len(parts) == 1 and parts[0][1].all():  # every env from one part: no copies needed
-        values = parts[0][0]
-        whole = {k: merge_rows([(v, parts[0][1])], n) if isinstance(v, dict) else v
+    rows = [_Rows(values, mask) for values, mask in parts if mask.any()]
+    if len(rows) == 1 and rows[0].count == n:  # every env from one part: no copies needed
+        values, mask = rows[0].values, rows[0].mask
+        whole = {k: merge_rows([(v, mask)], n) if isinstance(v, dict) else v
                  for k, v in values.items() if not k.startswith("_")}
         whole.update({"_" + k: np.ones(n, dtype=bool) for k in list(whole)})
         return whole
+    return _merge(rows, n)
+
+
+class _Rows:
+    """One part of a merge: its values, its mask and the mask's row indices."""
+
+    def __init__(self, values: dict[str, Any], mask: np.ndarray) -> None:
+        self.values = values
+        self.mask = mask
+        self.index = np.flatnonzero(mask)
+        self.count = self.index.size
+        self._outside: np.ndarray | None = None
+
+    @property
+    def outside(self) -> np.ndarray:
+        """Indices of the rows this part does not give."""
+        if self._outside is None:
+            self._outside = np.flatnonzero(~self.mask)
+        return self._outside
+
+
+def _merge(rows: list[_Rows], n: int) -> dict[str, Any]:
+    """:func:`merge_rows` of parts that each give some rows (indices precomputed)."""
+    keys: dict[str, list[_Rows]] = {}
+    for part in rows:
+        for key in part.values:
+            if not key.startswith("_"):
+                keys.setdefault(key, []).append(part)
     out: dict[str, Any] = {}
     masks: dict[str, np.ndarray] = {}
-    nested: dict[str, list[tuple[dict[str, Any], np.ndarray]]] = {}
-    for values, mask in parts:
-        for key, value in values.items():
-            if key.startswith("_"):
-                continue
-            if isinstance(value, dict):
-                nested.setdefault(key, []).append((value, mask))
-                continue
-            if key not in out:
-                out[key] = (np.full(value.shape, None, dtype=object) if value.dtype == object
-                            else np.zeros_like(value))
-                masks[key] = np.zeros(n, dtype=bool)
-            out[key][mask] = value[mask]
-            masks[key] |= mask
-    for key, sub in nested.items():
-        out[key] = merge_rows(sub, n)
-        masks[key] = np.logical_or.reduce([m for _, m in sub])
+    for key, given in keys.items():
+        if isinstance(given[0].values[key], dict):
+            out[key] = _merge([_Rows(p.values[key], p.mask) for p in given], n)
+        else:
+            out[key] = _merge_array(key, given, n)
+        masks[key] = (given[0].mask.copy() if len(given) == 1
+                      else np.logical_or.reduce([p.mask for p in given]))
     for key in list(out):
         out["_" + key] = masks[key]
+    return out
+
+
+def _merge_array(key: str, given: list[_Rows], n: int) -> np.ndarray:
+    """One key's array: each part's rows, zeros (``None``) elsewhere. The part giving the
+    most rows is copied whole and its other rows overwritten (cheaper than copying
+    most rows one by one)."""
+    base = max(given, key=lambda p: p.count)
+    value = base.values[key]
+    empty = None if value.dtype == object else 0
+    if 2 * base.count >= n:
+        out = value.copy()
+        out[base.outside] = empty
+    else:
+        out = np.full(value.shape, empty, dtype=value.dtype)
+        out[base.index] = value[base.index]
+    for part in given:
+        if part is not base:
+            out[part.index] = part.values[key][part.index]
     return out

@@ -195,7 +195,10 @@ class TakeoffSimulation:
         self.theta = np.zeros((n_envs, 0))
         self.target = np.zeros((n_envs, 3))
         self.prev_action = np.zeros((n_envs, 4))
-        self.record: dict[str, np.ndarray] = {}
+        #: Names of the episode record's entries (the scenario's drawn parameters).
+        self.record_names: tuple[str, ...] = ()
+        #: ``(len(record_names), n_envs)`` every env's record, one row per name.
+        self.record_block = np.zeros((0, n_envs))
         self._noise = np.zeros((n_envs, NOISE_BLOCK, model.noise_dim))
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
 
@@ -224,10 +227,10 @@ class TakeoffSimulation:
         self.target[idx] = draw.target
         self.time[idx] = 0.0
         self.prev_action[idx] = 0.0
-        if not self.record:
-            self.record = {k: np.zeros(self.n_envs) for k in draw.record}
-        for k, v in draw.record.items():
-            self.record[k][idx] = v
+        if not self.record_names:
+            self.record_names = tuple(draw.record)
+            self.record_block = np.zeros((len(self.record_names), self.n_envs))
+        self.record_block[:, idx] = [draw.record[k] for k in self.record_names]
         for i in idx:
             self._refill_noise(i, rngs[i])
         obs = task.observe(self.state, self.target, self.prev_action)
@@ -240,6 +243,12 @@ class TakeoffSimulation:
         obs[idx] = sensed
         self._noise_pos[idx] = 1
         return obs
+
+    @property
+    def record(self) -> dict[str, np.ndarray]:
+        """The episode record: name -> ``(n_envs,)`` values (views of
+        :attr:`record_block`; a reset overwrites the rows of the envs it resets)."""
+        return dict(zip(self.record_names, self.record_block, strict=True))
 
     def _refill_noise(self, i: int, rng: np.random.Generator) -> None:
         self._noise[i] = rng.standard_normal((NOISE_BLOCK, self.model.noise_dim))

@@ -150,7 +150,8 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
         obs = self.sim.reset([self.np_random])
         self._needs_reset = False
         info = state_info(self.sim, euler_of(self.sim.state), 0)
-        info["scenario_params"] = {k: float(v[0]) for k, v in self.sim.record.items()}
+        info["scenario_params"] = dict(zip(self.sim.record_names,
+                                           self.sim.record_block[:, 0].tolist(), strict=True))
         return obs[0], info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

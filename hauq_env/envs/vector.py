@@ -146,7 +146,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._needs_reset[:] = False
         self._obs = obs.copy()
         all_envs = np.ones(self.num_envs, dtype=bool)
-        return obs, merge_rows([(self._reset_info(), all_envs)], self.num_envs)
+        return obs, self._reset_info([(self._reset_state_info(), all_envs)], all_envs)
 
     def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         """One seed (or ``None``) per env, as :meth:`reset` documents; an int also seeds
@@ -188,7 +188,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
                 self._rngs[i] = np_random(seeds[i])[0]
         obs = self._restart(mask, self._obs.copy())
         self._obs = obs.copy()
-        return obs, merge_rows([(self._reset_info(), mask)], self.num_envs)
+        return obs, self._reset_info([(self._reset_state_info(), mask)], mask)
 
     def step(
         self, actions: np.ndarray
@@ -223,7 +223,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
             # NEXT_STEP: envs done last step ignore this action and start anew.
             obs = self._restart(restart, obs)
             if with_info:
-                parts.append((self._reset_info(), restart))
+                parts.append((self._reset_state_info(), restart))
             reward = np.where(restart, 0.0, reward)
             terminated = terminated & ~restart
             truncated = truncated & ~restart
@@ -241,7 +241,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
                          "_final_info": done.copy()}
             obs = self._restart(done, obs.copy())
             if with_info:
-                parts.append((self._reset_info(), done))
+                parts.append((self._reset_state_info(), done))
             live = ~restart & ~done
         else:
             self._needs_reset = done
@@ -249,7 +249,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._obs = obs.copy()
         if not with_info:
             return obs, reward, terminated, truncated, final
-        info = merge_rows([(stepped, live), *parts], self.num_envs)
+        info = self._reset_info([(stepped, live), *parts], ~live)
         info.update(extra)
         return obs, reward, terminated, truncated, info
 
@@ -261,11 +261,19 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._needs_reset[mask] = False
         return obs
 
-    def _reset_info(self) -> dict[str, Any]:
-        """Batched info of a reset: state and ``scenario_params`` (rows chosen by
+    def _reset_state_info(self) -> dict[str, Any]:
+        """Batched true state of every env, for the rows of the envs just reset (chosen by
         :func:`merge_rows`)."""
-        info: dict[str, Any] = state_info(self.sim, euler_of(self.sim.state))
-        info["scenario_params"] = record_info(self.sim)
+        return state_info(self.sim, euler_of(self.sim.state))
+
+    def _reset_info(self, parts: list[tuple[dict[str, Any], np.ndarray]],
+                    reset: np.ndarray) -> dict[str, Any]:
+        """The info of ``parts`` merged, plus ``scenario_params`` of the envs in ``reset``
+        (those reset by this call; absent if none)."""
+        info = merge_rows(parts, self.num_envs)
+        if reset.any():
+            info["scenario_params"] = record_info(self.sim, reset)
+            info["_scenario_params"] = reset.copy()
         return info
 
     def render(self) -> np.ndarray | None:
