@@ -88,7 +88,8 @@ def no_jit_rate(steps: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=2.0, help="time per measurement [s]")
-    parser.add_argument("--repeats", type=int, default=1, help="median over this many runs")
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="rounds over all cases (medians of rates and of per-round ratios)")
     parser.add_argument("--json", type=str, default=None, help="write results to this file")
     parser.add_argument("--no-jit", action="store_true",
                         help="also time the single env with NUMBA_DISABLE_JIT=1")
@@ -107,27 +108,34 @@ def main() -> None:
         "physical-256": lambda: vector_rate(256, args.seconds, "physical"),
         "sea-state-2-256": lambda: vector_rate(256, args.seconds, "physical-sea-state-2"),
     }
-    rates = {name: float(np.median([fn() for _ in range(args.repeats)]))
-             for name, fn in cases.items()}
+    # Round-robin: every round measures each case once, and each ratio is the median of
+    # its per-round ratios, so a slow spell of a shared machine hits both sides of a ratio.
+    rounds = [{name: fn() for name, fn in cases.items()} for _ in range(args.repeats)]
     if args.no_jit:
-        rates["single-no-jit"] = no_jit_rate(300)
-    ref = rates["Pendulum-v1"]
+        for r in rounds:
+            r["single-no-jit"] = no_jit_rate(300)
+
+    def median(values) -> float:
+        return float(np.median(list(values)))
+
+    rates = {name: median(r[name] for r in rounds) for name in rounds[0]}
+    ratios = {name: median(r[name] / r["Pendulum-v1"] for r in rounds) for name in rates}
+    physical = {k: median(r[k] / r["paper-256"] for r in rounds) for k in PHYSICAL_TARGETS}
     print(f"{'case':<16} {'env-steps/s':>12} {'x Pendulum':>11} {'target':>8}")
     for name, rate in rates.items():
         target = TARGETS.get(name)
         mark = "" if target is None else f">= {target:g}"
-        print(f"{name:<16} {rate:>12,.0f} {rate / ref:>11.2f} {mark:>8}")
+        print(f"{name:<16} {rate:>12,.0f} {ratios[name]:>11.2f} {mark:>8}")
     for name, target in PHYSICAL_TARGETS.items():
-        print(f"{name} / paper-256: {rates[name] / rates['paper-256']:.2f} "
-              f"(target >= {target:g})")
+        print(f"{name} / paper-256: {physical[name]:.2f} (target >= {target:g})")
     if "single-no-jit" in rates:
-        print(f"numba speed-up of the single env: {rates['single'] / rates['single-no-jit']:.0f}x")
+        speedup = median(r["single"] / r["single-no-jit"] for r in rounds)
+        print(f"numba speed-up of the single env: {speedup:.0f}x")
     if args.json:
-        physical = {k: rates[k] / rates["paper-256"] for k in PHYSICAL_TARGETS}
-        atomic_write_json(args.json, {"rates": rates,
-                                      "ratios": {k: v / ref for k, v in rates.items()},
+        atomic_write_json(args.json, {"rates": rates, "ratios": ratios,
                                       "physical_over_paper": physical,
-                                      "targets": {**TARGETS, **PHYSICAL_TARGETS}},
+                                      "targets": {**TARGETS, **PHYSICAL_TARGETS},
+                                      "repeats": args.repeats},
                           indent=2)
 
 
