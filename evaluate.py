@@ -199,6 +199,7 @@ def _check_args(parser: argparse.ArgumentParser,
                                   safe=args.safe_load)
         except ValueError as exc:
             parser.error(f"--policy {name}: {exc}")
+    for name in policies:  # warnings only once every policy is known to load
         files = getattr(policies[name], "files", None)
         for line in getattr(files, "warnings", ()):
             print(f"evaluate.py: warning: --policy {name}: {line}", file=sys.stderr)

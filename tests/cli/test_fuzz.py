@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,6 +46,8 @@ def _outcome(main, argv: list[str], capsys) -> None:
        model=st.sampled_from([None, "models/ppo", "nothing.zip", "evaluate.py", "models"]),
        extra=st.lists(st.sampled_from(["--force", "--no-plots", "--bogus", "--safe-load"]),
                       max_size=2))
+@example(policies=["ppo", "os:getcwd"], scenario="paper", episodes="1", seed="0",
+         gust="none", model=None, extra=[])  # a warning for ppo, then the plug-in's error
 def test_evaluate_command_lines(tmp_path, capsys, policies, scenario, episodes, seed, gust,
                                 model, extra):
     argv = ["--policy", *policies, "--scenario", scenario, "--episodes", episodes,
