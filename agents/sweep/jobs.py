@@ -135,6 +135,7 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
                   argv=["train.py", "--algo", trial["algo"], "--resume", str(folder),
                         "--total-timesteps", str(trial["timesteps"]), "--no-progress"])
     else:
+        _check_hyperparams(trial)
         train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
                         scenario=trial["scenario"], run_dir=str(folder),
                         set=list(trial["overrides"]), scenario_set=dict(trial["scenario_set"]),
@@ -150,6 +151,22 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
               "wall_time_s": round(time.time() - t0, 1), **_provenance()}
     atomic_write_json(record_path, record)
     return record
+
+
+def _check_hyperparams(trial: dict[str, Any]) -> None:
+    """Raise :class:`StaleResultError` unless the hyperparameter file this worker reads
+    (train.py's) still gives the trial's resolved hyperparameters, which its hash covers:
+    a file edited after the suite was resolved, or another version of it on a cluster node,
+    would otherwise train something the hash does not name."""
+    from agents.config import apply_overrides, load_hyperparams
+    from hauq_env import ENV_ID
+
+    here = apply_overrides(load_hyperparams(trial["algo"], ENV_ID), list(trial["overrides"]))
+    if json.loads(json.dumps(here)) != trial["hyperparams"]:
+        raise StaleResultError(
+            f"trial {trial['id']}: agents/hyperparams/{trial['algo']}.yml on "
+            f"{os.uname().nodename} differs from the hyperparameters the suite was resolved "
+            "with; start sweep.py run again (it resolves the suite anew)")
 
 
 def _provenance() -> dict[str, Any]:

@@ -286,7 +286,8 @@ def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
                 line, = ax.plot(x, c["iqm"], label=g)
                 ax.fill_between(x, c["lo"], c["hi"], alpha=0.2, color=line.get_color())
         axes[0].set_xlabel("timesteps")
-        axes[1].set_xlabel("wall-clock time of training [s]")
+        axes[1].set_xscale("log")  # minutes for PPO beside hours for the off-policy learners
+        axes[1].set_xlabel("wall-clock time of training [s] (log scale)")
         axes[0].set_ylabel("held-out success (IQM over seeds)")
         axes[0].legend(fontsize=8)
         paths.append(save_figure(fig, folder / "sample_efficiency.png", dpi=100))

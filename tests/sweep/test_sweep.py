@@ -67,6 +67,20 @@ def test_ray_results_equal_the_same_jobs_in_process(smoke, tmp_path):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
+def test_a_trial_refuses_a_hyperparameter_file_that_changed_after_resolution(tmp_path):
+    """The worker trains from agents/hyperparams/<algo>.yml: if that file no longer gives
+    the hyperparameters the trial's hash covers (edited after the suite was resolved, or
+    another version on a cluster node), the trial refuses before training."""
+    from agents.sweep.jobs import StaleResultError, run_trial
+    from agents.sweep.suite import load_suite, resolve
+
+    trial = next(iter(resolve(load_suite(SMOKE))["trials"].values()))
+    resolved_then = {**trial, "hyperparams": {**trial["hyperparams"], "learning_rate": 0.5}}
+    with pytest.raises(StaleResultError, match="differs from the hyperparameters"):
+        run_trial(resolved_then, tmp_path)
+    assert not (tmp_path / "trials" / trial["id"] / "config.yml").exists()
+
+
 def test_a_changed_suite_is_refused_before_any_work(smoke, tmp_path, capsys):
     import sweep
 
