@@ -244,12 +244,6 @@ class TakeoffSimulation:
         self._noise_pos[idx] = 1
         return obs
 
-    @property
-    def record(self) -> dict[str, np.ndarray]:
-        """The episode record: name -> ``(n_envs,)`` values (views of
-        :attr:`record_block`; a reset overwrites the rows of the envs it resets)."""
-        return dict(zip(self.record_names, self.record_block, strict=True))
-
     def _refill_noise(self, i: int, rng: np.random.Generator) -> None:
         self._noise[i] = rng.standard_normal((NOISE_BLOCK, self.model.noise_dim))
         self._noise_pos[i] = 0

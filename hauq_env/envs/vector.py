@@ -146,7 +146,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._needs_reset[:] = False
         self._obs = obs.copy()
         all_envs = np.ones(self.num_envs, dtype=bool)
-        return obs, self._reset_info([(self._reset_state_info(), all_envs)], all_envs)
+        return obs, self._merged_info([(self._reset_state_info(), all_envs)], all_envs)
 
     def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         """One seed (or ``None``) per env, as :meth:`reset` documents; an int also seeds
@@ -188,7 +188,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
                 self._rngs[i] = np_random(seeds[i])[0]
         obs = self._restart(mask, self._obs.copy())
         self._obs = obs.copy()
-        return obs, self._reset_info([(self._reset_state_info(), mask)], mask)
+        return obs, self._merged_info([(self._reset_state_info(), mask)], mask)
 
     def step(
         self, actions: np.ndarray
@@ -249,7 +249,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self._obs = obs.copy()
         if not with_info:
             return obs, reward, terminated, truncated, final
-        info = self._reset_info([(stepped, live), *parts], ~live)
+        info = self._merged_info([(stepped, live), *parts], ~live)
         info.update(extra)
         return obs, reward, terminated, truncated, info
 
@@ -266,8 +266,8 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         :func:`merge_rows`)."""
         return state_info(self.sim, euler_of(self.sim.state))
 
-    def _reset_info(self, parts: list[tuple[dict[str, Any], np.ndarray]],
-                    reset: np.ndarray) -> dict[str, Any]:
+    def _merged_info(self, parts: list[tuple[dict[str, Any], np.ndarray]],
+                     reset: np.ndarray) -> dict[str, Any]:
         """The info of ``parts`` merged, plus ``scenario_params`` of the envs in ``reset``
         (those reset by this call; absent if none)."""
         info = merge_rows(parts, self.num_envs)
