@@ -50,6 +50,8 @@ def _parser() -> argparse.ArgumentParser:
     st = sub.add_parser("status", help="trials and evaluations done / running / failed")
     st.add_argument("out", type=Path, help="output folder of a run")
     st.add_argument("--json", action="store_true", help="print the states as JSON")
+    st.add_argument("--all", action="store_true",
+                    help="also list the pending tasks (default: counted only)")
     rp = sub.add_parser("report", help="recompute the report from the folder's files")
     rp.add_argument("out", type=Path, help="output folder of a run")
     rp.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
@@ -109,7 +111,7 @@ def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         line = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
         print(f"{kind}: {len(states[kind])} ({line or 'none'})")
         for task_id, state in states[kind].items():
-            if state != "done":
+            if state != "done" and (state != "pending" or args.all):
                 reason = states["reasons"].get(task_id)
                 print(f"  {state:<11} {task_id}" + (f"  ({reason})" if reason else ""))
     return 0

@@ -166,6 +166,27 @@ def test_status_reads_the_folder_alone(tmp_path):
     assert sweep_status(tmp_path)["trials"][t0] == "stale"
 
 
+def test_status_lists_what_needs_attention_and_counts_the_pending(tmp_path, capsys):
+    import json
+
+    import sweep
+
+    resolved = resolve(parse_suite(BASE))
+    (tmp_path / "suite.resolved.json").write_text(json.dumps(resolved))
+    t0, t1 = list(resolved["trials"])
+    (tmp_path / "trials" / t0).mkdir(parents=True)  # started, not finished, no run: interrupted
+    assert sweep.main(["status", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "trials: 2 (1 interrupted, 1 pending)"
+    assert f"  interrupted {t0}" in lines and not any(t1 in line for line in lines)
+    assert lines[-1].startswith(f"evaluations: {len(resolved['evaluations'])} (")
+    assert sweep.main(["status", str(tmp_path), "--all"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert f"  pending     {t1}" in lines
+    assert sum(line.startswith("  pending") for line in lines) == 1 + len(
+        resolved["evaluations"])
+
+
 def test_a_trial_records_the_train_py_command_that_makes_it(tmp_path):
     """command.txt of a sweep trial is a real train.py command: parsed by train.py's own
     parser it gives the trial's settings."""
