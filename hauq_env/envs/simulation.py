@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env.envs import task
+from hauq_env.envs.fused import NOISE_BLOCK, step_kernel
 from hauq_env.params import (
     RewardParams,
     SimParams,
@@ -43,8 +44,6 @@ __all__ = ["TakeoffSimulation", "StepResult", "check_action", "make_simulation",
 PARALLEL_MIN_ENVS = 32
 
 
-#: Control steps of noise drawn at once per env (see :meth:`TakeoffSimulation.step`).
-NOISE_BLOCK = 64
 
 
 def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
@@ -96,25 +95,6 @@ def _any_noise_due(pos: np.ndarray, active: np.ndarray | None) -> bool:
         if pos[i] >= NOISE_BLOCK and (active is None or active[i]):
             return True
     return False
-
-
-@njit(**JIT_OPTIONS)
-def _next_noise(blocks: np.ndarray, pos: np.ndarray) -> np.ndarray:
-    """Each env's next row of noise, ``(n, noise_dim)``; advances ``pos`` in place.
-
-    Args:
-        blocks: ``(n, NOISE_BLOCK, noise_dim)`` the envs' noise blocks.
-        pos: ``(n,)`` int64 the next row of each block; an env past its block's end (one
-            about to be reset, whose step is discarded) gets the block's last row.
-    """
-    n, _, d = blocks.shape
-    out = np.empty((n, d))
-    for i in range(n):
-        row = min(pos[i], NOISE_BLOCK - 1)
-        for j in range(d):
-            out[i, j] = blocks[i, row, j]
-        pos[i] += 1
-    return out
 
 
 _action_to_force = njit(**JIT_OPTIONS)(action_to_force)  # the same arithmetic, compiled
@@ -186,9 +166,7 @@ class TakeoffSimulation:
         self._h = sim.control_dt / self._n_sub
         # Same code either way (bit-for-bit equal); threads pay off for large batches.
         model = self.model
-        self._integrate = (
-            model.integrate_parallel if n_envs >= PARALLEL_MIN_ENVS else model.integrate
-        )
+        self._step = step_kernel(model, parallel=n_envs >= PARALLEL_MIN_ENVS)
         self.state = np.zeros((n_envs, model.state_dim))
         self.state[:, QUAT0] = 1.0
         self.time = np.zeros(n_envs)
@@ -276,30 +254,15 @@ class TakeoffSimulation:
                 due &= active
             for i in np.flatnonzero(due):
                 self._refill_noise(i, rngs[i])
-        noise = _next_noise(self._noise, self._noise_pos)
-        forces = self.forces_from_action(action)
-        model = self.model
-        dist = (model.disturbance(self.time, self.state, forces, self.theta, noise)
-                if disturbance else None)
-        new = self._integrate(self.time, self.state, forces, self.theta, noise, self._h,
-                              self._n_sub)
-        time = self.time + self.sim.control_dt
-        model_code = model.after_step(time, new, self.theta, noise, self.sim.control_dt)
-        repaired = task.repair_non_finite(new, self.state)
-        obs, reward, terms, code, euler = task.evaluate(
-            new, self.target, action, self.prev_action, self._reward_w, self._limits,
-            self._obs_high, repaired, model_code,
-        )
-        if dist is not None and np.count_nonzero(repaired):
-            # The state blew up within this step: what overflowed in the disturbance at its
-            # start is reported as +-1e30 (inf) or 0 (NaN), so no NaN reaches a caller.
-            rows = repaired != 0
-            dist[rows] = np.nan_to_num(dist[rows], nan=0.0, posinf=1e30, neginf=-1e30)
-        model.sense(obs, self.theta, noise, self._obs_high)
+        time, new, obs, reward, terms, code, euler, forces, dist = self._step(
+            self.time, self.state, action, self.theta, self._noise, self._noise_pos, self._h,
+            self._n_sub, self.sim.control_dt, self.vehicle.max_rotor_force, self.target,
+            self.prev_action, self._reward_w, self._limits, self._obs_high, disturbance)
         self.state = new
         self.time = time
         self.prev_action = action
-        return StepResult(obs, reward, code != 0, terms, code, euler, forces, dist)
+        return StepResult(obs, reward, code != 0, terms, code, euler, forces,
+                          dist if disturbance else None)
 
     def water_mass(self) -> np.ndarray:
         """Water aboard now, ``(n_envs,)`` [kg]."""

@@ -44,7 +44,8 @@ __all__ = [
     "TERMINATION_REASONS",
     "reward_vector",
     "limit_vector",
-    "repair_non_finite",
+    "repair_into",
+    "evaluate_into",
     "evaluate",
     "observe",
     "observation_high",
@@ -185,27 +186,44 @@ def _reward_into(x: np.ndarray, target: np.ndarray, action: np.ndarray,
     return s
 
 
-@njit(**JIT_OPTIONS)
-def repair_non_finite(x_new: np.ndarray, x_old: np.ndarray) -> np.ndarray:
-    """Replace, in place, each row of ``x_new`` that is not finite (or beyond 1e30, which
-    would overflow the float32 observation) by its row of ``x_old`` (the last finite
-    state), so no NaN or inf reaches a caller.
+@njit(**INLINE_OPTIONS)
+def repair_into(x_new: np.ndarray, x_old: np.ndarray) -> int:
+    """Replace one env's state ``x_new`` in place by ``x_old`` (its last finite state) if
+    an entry is not finite or beyond 1e30 (which would overflow the float32 observation),
+    so no NaN or inf reaches a caller.
 
     Returns:
-        ``(n,)`` int64 codes: ``non_finite`` for a repaired row, else 0.
+        ``non_finite`` if the state was repaired, else 0.
     """
-    n = x_new.shape[0]
-    code = np.zeros(n, dtype=np.int64)
-    for i in range(n):
-        finite = True
-        for j in range(x_new.shape[1]):
-            if not abs(x_new[i, j]) < _FINITE_LIMIT:  # also catches NaN
-                finite = False
-        if not finite:
-            for j in range(x_new.shape[1]):
-                x_new[i, j] = x_old[i, j]
-            code[i] = NON_FINITE
-    return code
+    finite = True
+    for j in range(x_new.shape[0]):
+        if not abs(x_new[j]) < _FINITE_LIMIT:  # also catches NaN
+            finite = False
+    if finite:
+        return 0
+    for j in range(x_new.shape[0]):
+        x_new[j] = x_old[j]
+    return NON_FINITE
+
+
+@njit(**INLINE_OPTIONS)
+def evaluate_into(xi: np.ndarray, target: np.ndarray, action: np.ndarray,
+                  prev_action: np.ndarray, reward_w: np.ndarray, limits: np.ndarray,
+                  obs_high: np.ndarray, prior_code: int, model_code: int, r: np.ndarray,
+                  obs: np.ndarray, terms: np.ndarray, euler: np.ndarray) -> tuple[float, int]:
+    """:func:`evaluate` of one env: writes ``obs`` (OBS_DIM,) float32, ``terms`` (7,) and
+    ``euler`` (3,); returns ``(reward, code)``; ``r`` (3, 3) scratch."""
+    rotmat_into(xi[_QUAT:_QUAT + 4], r)
+    euler_from_quat_into(xi[_QUAT:_QUAT + 4], euler)
+    tilt = math.acos(min(1.0, max(-1.0, r[2, 2])))
+    code = _termination_code(xi, tilt, limits, prior_code, model_code)
+    _observe_into(xi, target, action, r, obs)
+    if code != 0:
+        for j in range(OBS_DIM):
+            obs[j] = min(obs_high[j], max(-obs_high[j], obs[j]))
+    reward = _reward_into(xi, target, action, prev_action, tilt, code != 0, reward_w, limits,
+                          terms)
+    return reward, code
 
 
 @njit(**JIT_OPTIONS)
@@ -228,8 +246,7 @@ def evaluate(
     crash; every other observation is exact.
 
     Args:
-        x: ``(n, state_dim)`` finite states after the step (see
-            :func:`repair_non_finite`).
+        x: ``(n, state_dim)`` finite states after the step (see :func:`repair_into`).
         target: ``(n, 3)`` targets [m].
         action: ``(n, 4)`` clipped actions of this step.
         prev_action: ``(n, 4)`` clipped actions of the step before.
@@ -253,17 +270,9 @@ def evaluate(
     euler = np.empty((n, 3))
     r = np.empty((3, 3))
     for i in range(n):
-        xi = x[i]
-        rotmat_into(xi[_QUAT:_QUAT + 4], r)
-        euler_from_quat_into(xi[_QUAT:_QUAT + 4], euler[i])
-        tilt = math.acos(min(1.0, max(-1.0, r[2, 2])))
-        code[i] = _termination_code(xi, tilt, limits, prior_code[i], model_code[i])
-        _observe_into(xi, target[i], action[i], r, obs[i])
-        if code[i] != 0:
-            for j in range(OBS_DIM):
-                obs[i, j] = min(obs_high[j], max(-obs_high[j], obs[i, j]))
-        reward[i] = _reward_into(xi, target[i], action[i], prev_action[i], tilt, code[i] != 0,
-                                 reward_w, limits, terms[i])
+        reward[i], code[i] = evaluate_into(x[i], target[i], action[i], prev_action[i],
+                                           reward_w, limits, obs_high, prior_code[i],
+                                           model_code[i], r, obs[i], terms[i], euler[i])
     return obs, reward, terms, code, euler
 
 

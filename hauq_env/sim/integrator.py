@@ -147,12 +147,14 @@ class Integrators:
 
     Attributes:
         rk4_into: one RK4 sub-step of one env in place (inlined into the loops).
+        begin_step_into: the per-env preparation run before a call's sub-steps.
         integrate: ``(t, x, forces, theta, noise, h, n_steps) -> x`` (serial).
         integrate_parallel: the same code on numba's thread pool (bit-for-bit equal).
         state_derivative: ``(t, x, forces, theta, noise) -> dx``, batched.
     """
 
     rk4_into: Callable
+    begin_step_into: Callable
     integrate: Callable
     integrate_parallel: Callable
     state_derivative: Callable
@@ -176,6 +178,7 @@ def compile_integrators(derivative_into: Callable, scratch_dim: int, filename: s
     loop = {"_rk4_into": rk4, "_begin_step_into": begin_step_into, "SCRATCH_DIM": scratch_dim}
     return Integrators(
         rk4_into=rk4,
+        begin_step_into=begin_step_into,
         integrate=njit(**JIT_OPTIONS)(rebind(_integrate, f"{prefix}integrate", filename,
                                              **loop)),
         integrate_parallel=njit(parallel=True, **JIT_OPTIONS)(

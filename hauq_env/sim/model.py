@@ -15,11 +15,41 @@ it on every step, so no Python wrapper stands in between.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
-__all__ = ["PhysicsModel"]
+__all__ = ["PhysicsModel", "StepKernels"]
+
+
+@dataclass(frozen=True)
+class StepKernels:
+    """A model's per-env kernels (numba, inlined), from which the env compiles its whole
+    control step as one kernel (:mod:`hauq_env.envs.fused`). Each is the loop body of
+    the batched member of :class:`PhysicsModel` it names, so both give the same bits.
+
+    Attributes:
+        rk4_into: ``(t, x, forces, th, nz, h, k1, k2, k3, k4, tmp, r, wr, sc)``, one RK4
+            sub-step of one env in place (``k*, tmp``: ``(state_dim,)``, ``r``: (3, 3),
+            ``wr``: (4,), ``sc``: ``(scratch_dim,)`` scratch).
+        begin_step_into: ``(t, x, th, sc)``, once per control step before the sub-steps.
+        disturbance_into: ``(t, x, forces, th, nz, r, wr, sc, dx, out)``, the true lumped
+            disturbance (6,) at ``(t, x)`` into ``out`` (``dx``: (state_dim,) scratch).
+        after_step_into: ``(t, x, th, nz, dt, r) -> int``, the between-step update in place
+            and the termination code it raises (0: none).
+        sense_into: ``(obs, th, nz, high, rm)``, sensor noise on one observation (clipped
+            to ``[-high, high]``) in place (``rm``: (3, 3) scratch).
+        scratch_dim: length of ``sc``.
+    """
+
+    rk4_into: Callable
+    begin_step_into: Callable
+    disturbance_into: Callable
+    after_step_into: Callable
+    sense_into: Callable
+    scratch_dim: int
 
 
 class PhysicsModel(ABC):
@@ -33,6 +63,7 @@ class PhysicsModel(ABC):
         noisy_observation: whether :meth:`sense` adds sensor noise (the reset
             observation then uses the first row of the env's fresh noise block).
         global_name: the instance's name in its module (instances pickle by reference).
+        step_kernels: the per-env kernels of a fused control step.
     """
 
     name: ClassVar[str]
@@ -40,6 +71,7 @@ class PhysicsModel(ABC):
     noise_dim: ClassVar[int]
     noisy_observation: ClassVar[bool]
     global_name: ClassVar[str]
+    step_kernels: ClassVar[StepKernels]
 
     @abstractmethod
     def integrate(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray,

@@ -46,7 +46,7 @@ from hauq_env.sim.integrator import compile_integrators
 from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
 from hauq_env.sim.layout import Layout
 from hauq_env.sim.mixer import wrench_into
-from hauq_env.sim.model import PhysicsModel
+from hauq_env.sim.model import PhysicsModel, StepKernels
 from hauq_env.sim.rotations import quat_derivative_into, rotmat_into
 from hauq_env.sim.state import POS, POS0, QUAT, QUAT0, RATE, RATE0, RIGID_BODY_DIM, VEL, VEL0
 
@@ -247,6 +247,28 @@ def _derivative_into(
     dx[_RATE + 2] = (c20 * t0 + c21 * t1 + c22 * t2) * inv_det
 
 
+@njit(**INLINE_OPTIONS)
+def _lumped_disturbance_into(t: float, x: np.ndarray, forces: np.ndarray, th: np.ndarray,
+                             nz: np.ndarray, r: np.ndarray, wr: np.ndarray, dist: np.ndarray,
+                             dx: np.ndarray, out: np.ndarray) -> None:
+    """:func:`lumped_disturbance` of one env into ``out`` (6,); ``r, wr, dist, dx``
+    scratch."""
+    _derivative_into(t, x, forces, th, nz, r, wr, dist, dx)
+    for k in range(3):
+        out[k] = dist[k]
+    wx, wy, wz = x[_RATE], x[_RATE + 1], x[_RATE + 2]
+    ax, ay, az = dx[_RATE], dx[_RATE + 1], dx[_RATE + 2]
+    for k in range(3):
+        jw = th[_J + 3 * k] * wx + th[_J + 3 * k + 1] * wy + th[_J + 3 * k + 2] * wz
+        ja = th[_J + 3 * k] * ax + th[_J + 3 * k + 1] * ay + th[_J + 3 * k + 2] * az
+        dist[k] = jw  # J w, reused below for the gyroscopic term
+        out[3 + k] = ja
+    hx, hy, hz = dist[0], dist[1], dist[2]
+    out[3] -= wr[1] - (wy * hz - wz * hy)
+    out[4] -= wr[2] - (wz * hx - wx * hz)
+    out[5] -= wr[3] - (wx * hy - wy * hx)
+
+
 @njit(**JIT_OPTIONS)
 def lumped_disturbance(
     t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray, noise: np.ndarray
@@ -268,22 +290,22 @@ def lumped_disturbance(
     wr = np.empty(4)
     dist = np.empty(DIST_DIM)
     for i in range(n):
-        th = theta[i]
-        _derivative_into(t[i], x[i], forces[i], th, noise[i], r, wr, dist, dx)
-        for k in range(3):
-            out[i, k] = dist[k]
-        wx, wy, wz = x[i, _RATE], x[i, _RATE + 1], x[i, _RATE + 2]
-        ax, ay, az = dx[_RATE], dx[_RATE + 1], dx[_RATE + 2]
-        for k in range(3):
-            jw = th[_J + 3 * k] * wx + th[_J + 3 * k + 1] * wy + th[_J + 3 * k + 2] * wz
-            ja = th[_J + 3 * k] * ax + th[_J + 3 * k + 1] * ay + th[_J + 3 * k + 2] * az
-            dist[k] = jw  # J w, reused below for the gyroscopic term
-            out[i, 3 + k] = ja
-        hx, hy, hz = dist[0], dist[1], dist[2]
-        out[i, 3] -= wr[1] - (wy * hz - wz * hy)
-        out[i, 4] -= wr[2] - (wz * hx - wx * hz)
-        out[i, 5] -= wr[3] - (wx * hy - wy * hx)
+        _lumped_disturbance_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, dist, dx,
+                                 out[i])
     return out
+
+
+@njit(**INLINE_OPTIONS)
+def _no_after_step_into(t: float, x: np.ndarray, th: np.ndarray, nz: np.ndarray, dt: float,
+                        r: np.ndarray) -> int:
+    """Nothing changes between steps and nothing terminates."""
+    return 0
+
+
+@njit(**INLINE_OPTIONS)
+def _exact_sense_into(obs: np.ndarray, th: np.ndarray, nz: np.ndarray, high: np.ndarray,
+                      rm: np.ndarray) -> None:
+    """Exact observations: no sensor noise."""
 
 
 _KERNELS = compile_integrators(_derivative_into, DIST_DIM, __file__)
@@ -294,6 +316,9 @@ integrate = _KERNELS.integrate
 integrate_parallel = _KERNELS.integrate_parallel
 #: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
 state_derivative = _KERNELS.state_derivative
+#: The per-env kernels of the env's fused control step.
+STEP_KERNELS = StepKernels(_KERNELS.rk4_into, _KERNELS.begin_step_into, _lumped_disturbance_into,
+                           _no_after_step_into, _exact_sense_into, DIST_DIM)
 
 
 def set_drain_base(theta: np.ndarray, drain_base: np.ndarray | float) -> None:
@@ -315,6 +340,7 @@ class PaperModel(PhysicsModel):
     noise_dim = NOISE_DIM
     noisy_observation = False
     global_name = "PAPER"
+    step_kernels = STEP_KERNELS
     integrate = staticmethod(integrate)
     integrate_parallel = staticmethod(integrate_parallel)
     disturbance = staticmethod(lumped_disturbance)

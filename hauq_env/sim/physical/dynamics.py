@@ -55,7 +55,7 @@ from numba import njit
 from hauq_env.sim.integrator import compile_integrators
 from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS
 from hauq_env.sim.mixer import wrench_into
-from hauq_env.sim.model import PhysicsModel
+from hauq_env.sim.model import PhysicsModel, StepKernels
 from hauq_env.sim.physical.bays import bays_into, mass_into
 from hauq_env.sim.physical.gusts import (
     dryden_coefficient,
@@ -81,9 +81,9 @@ from hauq_env.sim.physical.layout import (
     TURBULENCE,
 )
 from hauq_env.sim.physical.rotors import rotor_under_water, rotors_into
-from hauq_env.sim.physical.sensors import sense
+from hauq_env.sim.physical.sensors import sense, sense_into
 from hauq_env.sim.physical.strips import hull_clear, strips_into
-from hauq_env.sim.physical.wave_cache import begin_step_into
+from hauq_env.sim.physical.wave_cache import begin_step_into, full_evaluation_into
 from hauq_env.sim.physical.waves import MAX_COMPONENTS
 from hauq_env.sim.rotations import cross, quat_derivative_into, rotmat_into
 from hauq_env.sim.state import POS, POS0, QUAT, QUAT0, RATE, RATE0, VEL, VEL0
@@ -360,6 +360,30 @@ integrate_parallel = _KERNELS.integrate_parallel
 state_derivative = _KERNELS.state_derivative
 
 
+@njit(**INLINE_OPTIONS)
+def _lumped_disturbance_into(t: float, x: np.ndarray, forces: np.ndarray, th: np.ndarray,
+                             nz_: np.ndarray, r: np.ndarray, wr: np.ndarray, sc: np.ndarray,
+                             dx: np.ndarray, out: np.ndarray) -> None:
+    """:func:`lumped_disturbance` of one env into ``out`` (6,); ``r, wr, sc, dx`` scratch
+    (the waves are summed in full, whatever ``sc`` held)."""
+    full_evaluation_into(sc[_S_LW:_S_LW_END])
+    _derivative_into(t, x, forces, th, nz_, r, wr, sc, dx)
+    rotmat_into(x[_QUAT:_QUAT + 4], r)
+    wrench_into(forces, th[_ARM], th[_KAPPA_NOM], wr)
+    for k in range(3):
+        out[k] = th[_M] * dx[_VEL + k] - wr[0] * r[k, 2]
+    out[2] += th[_M] * th[_G]
+    wx, wy, wz = x[_RATE], x[_RATE + 1], x[_RATE + 2]
+    jw = np.empty(3)
+    for k in range(3):
+        jw[k] = th[_J + 3 * k] * wx + th[_J + 3 * k + 1] * wy + th[_J + 3 * k + 2] * wz
+        out[3 + k] = (th[_J + 3 * k] * dx[_RATE] + th[_J + 3 * k + 1] * dx[_RATE + 1]
+                      + th[_J + 3 * k + 2] * dx[_RATE + 2])
+    out[3] -= wr[1] - (wy * jw[2] - wz * jw[1])
+    out[4] -= wr[2] - (wz * jw[0] - wx * jw[2])
+    out[5] -= wr[3] - (wx * jw[1] - wy * jw[0])
+
+
 @njit(**JIT_OPTIONS)
 def lumped_disturbance(t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray,
                        noise: np.ndarray) -> np.ndarray:
@@ -376,24 +400,10 @@ def lumped_disturbance(t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: 
     dx = np.empty(x.shape[1])
     r = np.empty((3, 3))
     wr = np.empty(4)
-    sc = np.zeros(SCRATCH_DIM)  # zero: full wave evaluation
+    sc = np.zeros(SCRATCH_DIM)
     for i in range(n):
-        th = theta[i]
-        _derivative_into(t[i], x[i], forces[i], th, noise[i], r, wr, sc, dx)
-        rotmat_into(x[i, _QUAT:_QUAT + 4], r)
-        wrench_into(forces[i], th[_ARM], th[_KAPPA_NOM], wr)
-        for k in range(3):
-            out[i, k] = th[_M] * dx[_VEL + k] - wr[0] * r[k, 2]
-        out[i, 2] += th[_M] * th[_G]
-        wx, wy, wz = x[i, _RATE], x[i, _RATE + 1], x[i, _RATE + 2]
-        jw = np.empty(3)
-        for k in range(3):
-            jw[k] = th[_J + 3 * k] * wx + th[_J + 3 * k + 1] * wy + th[_J + 3 * k + 2] * wz
-            out[i, 3 + k] = (th[_J + 3 * k] * dx[_RATE] + th[_J + 3 * k + 1] * dx[_RATE + 1]
-                             + th[_J + 3 * k + 2] * dx[_RATE + 2])
-        out[i, 3] -= wr[1] - (wy * jw[2] - wz * jw[1])
-        out[i, 4] -= wr[2] - (wz * jw[0] - wx * jw[2])
-        out[i, 5] -= wr[3] - (wx * jw[1] - wy * jw[0])
+        _lumped_disturbance_into(t[i], x[i], forces[i], theta[i], noise[i], r, wr, sc, dx,
+                                 out[i])
     return out
 
 
@@ -512,26 +522,35 @@ def after_step(t: np.ndarray, x: np.ndarray, theta: np.ndarray, noise: np.ndarra
     code = np.zeros(n, dtype=np.int64)
     r = np.empty((3, 3))
     for i in range(n):
-        th = theta[i]
-        xi = x[i]
-        ux = th[_UMEAN] - xi[_VEL]
-        uy = th[_UMEAN + 1] - xi[_VEL + 1]
-        speed = math.sqrt(ux * ux + uy * uy)
-        for k in range(3):
-            if th[_TSIG + k] > 0.0:
-                a = dryden_coefficient(speed, dt, th[_TLEN + k])
-                xi[_TURB + k] = dryden_step(xi[_TURB + k], a, th[_TSIG + k], noise[i, k])
-        rotmat_into(xi[_QUAT:_QUAT + 4], r)
-        under = rotor_under_water(th, t[i], xi, r)
-        xi[_IMM] = xi[_IMM] + dt if under else 0.0
-        if xi[_IMM] > th[_TIMM]:
-            code[i] = ROTOR_IMMERSED_CODE
+        code[i] = _after_step_into(t[i], x[i], theta[i], noise[i], dt, r)
     return code
+
+
+@njit(**INLINE_OPTIONS)
+def _after_step_into(t: float, xi: np.ndarray, th: np.ndarray, nz_: np.ndarray, dt: float,
+                     r: np.ndarray) -> int:
+    """:func:`after_step` of one env (``r``: (3, 3) scratch); returns its code."""
+    ux = th[_UMEAN] - xi[_VEL]
+    uy = th[_UMEAN + 1] - xi[_VEL + 1]
+    speed = math.sqrt(ux * ux + uy * uy)
+    for k in range(3):
+        if th[_TSIG + k] > 0.0:
+            a = dryden_coefficient(speed, dt, th[_TLEN + k])
+            xi[_TURB + k] = dryden_step(xi[_TURB + k], a, th[_TSIG + k], nz_[k])
+    rotmat_into(xi[_QUAT:_QUAT + 4], r)
+    under = rotor_under_water(th, t, xi, r)
+    xi[_IMM] = xi[_IMM] + dt if under else 0.0
+    return ROTOR_IMMERSED_CODE if xi[_IMM] > th[_TIMM] else 0
 
 
 def water_mass(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """Water aboard, ``rho (V_front + V_rear)`` [kg], shape ``(n,)``."""
     return theta[:, _RHO] * x[:, BAYS].sum(axis=1)
+
+
+#: The per-env kernels of the env's fused control step.
+STEP_KERNELS = StepKernels(_KERNELS.rk4_into, _KERNELS.begin_step_into, _lumped_disturbance_into,
+                           _after_step_into, sense_into, SCRATCH_DIM)
 
 
 class PhysicalModel(PhysicsModel):
@@ -542,6 +561,7 @@ class PhysicalModel(PhysicsModel):
     noise_dim = NOISE_DIM
     noisy_observation = True
     global_name = "PHYSICAL"
+    step_kernels = STEP_KERNELS
     integrate = staticmethod(integrate)
     integrate_parallel = staticmethod(integrate_parallel)
     disturbance = staticmethod(lumped_disturbance)

@@ -28,8 +28,8 @@ from hauq_env.sim.physical.waves import (
     wave_elevation_at,
 )
 
-__all__ = ["BAY_POINT", "ROTOR_POINT", "begin_step_into", "linearized", "strips_recorded",
-           "mark_strips_recorded", "strip_record", "point_elevation"]
+__all__ = ["BAY_POINT", "ROTOR_POINT", "begin_step_into", "full_evaluation_into", "linearized",
+           "strips_recorded", "mark_strips_recorded", "strip_record", "point_elevation"]
 
 _NW, _WAVES, _NS, _LIN = (PARAMS.offset(k) for k in ("n_waves", "waves", "n_strips",
                                                       "linearized_waves"))
@@ -50,6 +50,13 @@ def begin_step_into(t: float, x: np.ndarray, th: np.ndarray, lw: np.ndarray) -> 
     lw[_SREC] = 0.0
     for k in range(_N_POINTS):
         lw[_PREC + k] = 0.0
+
+
+@njit(**INLINE_OPTIONS)
+def full_evaluation_into(lw: np.ndarray) -> None:
+    """Make the evaluations that read ``lw`` sum the waves in full (no linearisation), as
+    a zeroed block does."""
+    lw[_MODE] = 0.0
 
 
 @njit(**INLINE_OPTIONS)

@@ -1,0 +1,126 @@
+"""The env's whole control step as one compiled call per model.
+
+Calling compiled code from Python has a fixed cost per call and per returned array (about
+0.3 µs each here), which made the single env's step several times its physics. This
+module compiles one kernel per model that does everything a step does, env by env: the
+next row of noise, rotor forces from actions, the true disturbance (for ``info``), the RK4
+sub-steps, the model's between-step update, the repair of a non-finite state, the
+observation, reward and termination, and the sensor noise. It is built from the per-env
+loop bodies of the batched functions (:class:`~hauq_env.sim.model.StepKernels` and the
+task's ``*_into`` helpers), so it gives the same bits as calling those one by one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit, prange
+
+from hauq_env.envs.task import _N_TERMS, OBS_DIM, evaluate_into, repair_into
+from hauq_env.sim.jit import JIT_OPTIONS, rebind
+from hauq_env.sim.model import PhysicsModel
+
+__all__ = ["step_kernel", "NOISE_BLOCK"]
+
+#: Control steps of noise drawn at once per env (see ``TakeoffSimulation.step``).
+NOISE_BLOCK = 64
+
+# Replaced per model by ``rebind`` (see step_kernel).
+_rk4_into: Callable = None  # type: ignore[assignment]
+_begin_step_into: Callable = None  # type: ignore[assignment]
+_disturbance_into: Callable = None  # type: ignore[assignment]
+_after_step_into: Callable = None  # type: ignore[assignment]
+_sense_into: Callable = None  # type: ignore[assignment]
+SCRATCH_DIM = 0
+
+
+def _step(t, x, action, theta, blocks, pos, h, n_sub, dt, max_force, target, prev_action,
+          reward_w, limits, obs_high, with_disturbance):
+    """One control step of every env.
+
+    Args:
+        t: ``(n,)`` times [s]. x: ``(n, state_dim)`` states (not modified).
+        action: ``(n, 4)`` clipped actions. theta: ``(n, param_dim)``.
+        blocks: ``(n, NOISE_BLOCK, noise_dim)`` noise blocks; pos: ``(n,)`` int64 their
+            next rows (advanced in place; a used-up block gives its last row).
+        h: sub-step [s]. n_sub: sub-steps. dt: control period [s].
+        max_force: rotor force at action 1 [N]. target: ``(n, 3)`` [m].
+        prev_action: ``(n, 4)``. reward_w, limits, obs_high: the task's vectors.
+        with_disturbance: compute the true lumped disturbance.
+
+    Returns:
+        ``(t_end, x_new, obs, reward, terms, code, euler, forces, dist)``; ``dist`` is
+        ``(n, 6)``, or ``(0, 6)`` without the disturbance.
+    """
+    n, d = x.shape
+    noise_dim = blocks.shape[2]
+    t_end = np.empty(n)
+    new = np.empty((n, d))
+    obs = np.empty((n, OBS_DIM), dtype=np.float32)
+    reward = np.empty(n)
+    terms = np.zeros((n, _N_TERMS))
+    code = np.zeros(n, dtype=np.int64)
+    euler = np.empty((n, 3))
+    forces = np.empty((n, 4))
+    noise = np.empty((n, noise_dim))
+    dist = np.empty((n if with_disturbance else 0, 6))
+    # Work arrays allocated once for the batch (per env: the loop may run in parallel).
+    stages = np.empty((n, 5, d))
+    r = np.empty((n, 3, 3))
+    wr = np.empty((n, 4))
+    scratch = np.empty((n, SCRATCH_DIM))
+    for i in prange(n):
+        th = theta[i]
+        nz = noise[i]
+        row = min(pos[i], NOISE_BLOCK - 1)
+        for j in range(noise_dim):
+            nz[j] = blocks[i, row, j]
+        pos[i] += 1
+        f = forces[i]
+        for j in range(4):
+            f[j] = (action[i, j] + 1.0) * (0.5 * max_force)
+        st, ri, wri, sc = stages[i], r[i], wr[i], scratch[i]
+        if with_disturbance:
+            _disturbance_into(t[i], x[i], f, th, nz, ri, wri, sc, st[0], dist[i])
+        xi = new[i]
+        for j in range(d):
+            xi[j] = x[i, j]
+        _begin_step_into(t[i], xi, th, sc)
+        for s in range(n_sub):
+            _rk4_into(t[i] + s * h, xi, f, th, nz, h, st[0], st[1], st[2], st[3], st[4], ri,
+                      wri, sc)
+        t_end[i] = t[i] + dt
+        model_code = _after_step_into(t_end[i], xi, th, nz, dt, ri)
+        prior = repair_into(xi, x[i])
+        if prior != 0 and with_disturbance:
+            # The state blew up within this step: what overflowed in the disturbance at its
+            # start is reported as +-1e30 (inf) or 0 (NaN), so no NaN reaches a caller.
+            for k in range(6):
+                v = dist[i, k]
+                dist[i, k] = 0.0 if v != v else (
+                    1e30 if v == math.inf else (-1e30 if v == -math.inf else v))
+        reward[i], code[i] = evaluate_into(xi, target[i], action[i], prev_action[i], reward_w,
+                                           limits, obs_high, prior, model_code, ri, obs[i],
+                                           terms[i], euler[i])
+        _sense_into(obs[i], th, nz, obs_high, ri)
+    return t_end, new, obs, reward, terms, code, euler, forces, dist
+
+
+_COMPILED: dict[tuple[str, bool], Callable] = {}
+
+
+def step_kernel(model: PhysicsModel, parallel: bool) -> Callable:
+    """The fused step of ``model`` (see :func:`_step`), serial or on numba's thread pool
+    (the same bits either way); compiled once per model and kind."""
+    key = (model.name, parallel)
+    if key not in _COMPILED:
+        k = model.step_kernels
+        name = f"{model.name}_step{'_parallel' if parallel else ''}"
+        code = rebind(_step, name, None, _rk4_into=k.rk4_into,
+                      _begin_step_into=k.begin_step_into, _disturbance_into=k.disturbance_into,
+                      _after_step_into=k.after_step_into, _sense_into=k.sense_into,
+                      SCRATCH_DIM=k.scratch_dim)
+        _COMPILED[key] = njit(parallel=parallel, **JIT_OPTIONS)(code)
+    return _COMPILED[key]
