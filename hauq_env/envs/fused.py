@@ -28,8 +28,7 @@ __all__ = ["step_kernel", "NOISE_BLOCK"]
 NOISE_BLOCK = 64
 
 # Replaced per model by ``rebind`` (see step_kernel).
-_rk4_into: Callable = None  # type: ignore[assignment]
-_begin_step_into: Callable = None  # type: ignore[assignment]
+_advance_into: Callable = None  # type: ignore[assignment]
 _disturbance_into: Callable = None  # type: ignore[assignment]
 _after_step_into: Callable = None  # type: ignore[assignment]
 _sense_into: Callable = None  # type: ignore[assignment]
@@ -87,10 +86,7 @@ def _step(t, x, action, theta, blocks, pos, h, n_sub, dt, max_force, target, pre
         xi = new[i]
         for j in range(d):
             xi[j] = x[i, j]
-        _begin_step_into(t[i], xi, th, sc)
-        for s in range(n_sub):
-            _rk4_into(t[i] + s * h, xi, f, th, nz, h, st[0], st[1], st[2], st[3], st[4], ri,
-                      wri, sc)
+        _advance_into(t[i], xi, f, th, nz, h, n_sub, st, ri, wri, sc)
         t_end[i] = t[i] + dt
         model_code = _after_step_into(t_end[i], xi, th, nz, dt, ri)
         prior = repair_into(xi, x[i])
@@ -118,8 +114,8 @@ def step_kernel(model: PhysicsModel, parallel: bool) -> Callable:
     if key not in _COMPILED:
         k = model.step_kernels
         name = f"{model.name}_step{'_parallel' if parallel else ''}"
-        code = rebind(_step, name, None, _rk4_into=k.rk4_into,
-                      _begin_step_into=k.begin_step_into, _disturbance_into=k.disturbance_into,
+        code = rebind(_step, name, None, _advance_into=k.advance_into,
+                      _disturbance_into=k.disturbance_into,
                       _after_step_into=k.after_step_into, _sense_into=k.sense_into,
                       SCRATCH_DIM=k.scratch_dim)
         _COMPILED[key] = njit(parallel=parallel, **JIT_OPTIONS)(code)

@@ -28,6 +28,7 @@ __all__ = ["Integrators", "compile_integrators"]
 _derivative_into: Callable = None  # type: ignore[assignment]
 _rk4_into: Callable = None  # type: ignore[assignment]
 _begin_step_into: Callable = None  # type: ignore[assignment]
+_advance_into: Callable = None  # type: ignore[assignment]
 SCRATCH_DIM = 0
 
 @njit(**INLINE_OPTIONS)
@@ -106,14 +107,20 @@ def _integrate(
     wr = np.empty((n, 4))
     dist = np.empty((n, SCRATCH_DIM))
     for i in prange(n):
-        st = stages[i]
-        _begin_step_into(t[i], out[i], theta[i], dist[i])
-        for s in range(n_steps):
-            _rk4_into(
-                t[i] + s * h, out[i], forces[i], theta[i], noise[i], h,
-                st[0], st[1], st[2], st[3], st[4], r[i], wr[i], dist[i],
-            )
+        _advance_into(t[i], out[i], forces[i], theta[i], noise[i], h, n_steps, stages[i], r[i],
+                      wr[i], dist[i])
     return out
+
+
+def _advance(t: float, x: np.ndarray, forces: np.ndarray, th: np.ndarray, nz: np.ndarray,
+             h: float, n_steps: int, st: np.ndarray, r: np.ndarray, wr: np.ndarray,
+             sc: np.ndarray) -> None:
+    """One env's ``n_steps`` RK4 sub-steps in place, after its per-call preparation
+    (``st``: (5, state_dim), ``r``: (3, 3), ``wr``: (4,), ``sc``: (SCRATCH_DIM,) scratch)."""
+    _begin_step_into(t, x, th, sc)
+    for s in range(n_steps):
+        _rk4_into(t + s * h, x, forces, th, nz, h, st[0], st[1], st[2], st[3], st[4], r, wr,
+                  sc)
 
 
 def _state_derivative(
@@ -146,15 +153,14 @@ class Integrators:
     """The compiled kernels of one model.
 
     Attributes:
-        rk4_into: one RK4 sub-step of one env in place (inlined into the loops).
-        begin_step_into: the per-env preparation run before a call's sub-steps.
+        advance_into: ``(t, x, forces, th, nz, h, n_steps, st, r, wr, sc)``, one env's
+            preparation and sub-steps of an ``integrate`` call, in place (inlined).
         integrate: ``(t, x, forces, theta, noise, h, n_steps) -> x`` (serial).
         integrate_parallel: the same code on numba's thread pool (bit-for-bit equal).
         state_derivative: ``(t, x, forces, theta, noise) -> dx``, batched.
     """
 
-    rk4_into: Callable
-    begin_step_into: Callable
+    advance_into: Callable
     integrate: Callable
     integrate_parallel: Callable
     state_derivative: Callable
@@ -175,10 +181,11 @@ def compile_integrators(derivative_into: Callable, scratch_dim: int, filename: s
     """
     rk4 = njit(**INLINE_OPTIONS)(rebind(_rk4_step, f"{prefix}rk4_into", filename,
                                         _derivative_into=derivative_into))
-    loop = {"_rk4_into": rk4, "_begin_step_into": begin_step_into, "SCRATCH_DIM": scratch_dim}
+    advance = njit(**INLINE_OPTIONS)(rebind(_advance, f"{prefix}advance_into", filename,
+                                            _rk4_into=rk4, _begin_step_into=begin_step_into))
+    loop = {"_advance_into": advance, "SCRATCH_DIM": scratch_dim}
     return Integrators(
-        rk4_into=rk4,
-        begin_step_into=begin_step_into,
+        advance_into=advance,
         integrate=njit(**JIT_OPTIONS)(rebind(_integrate, f"{prefix}integrate", filename,
                                              **loop)),
         integrate_parallel=njit(parallel=True, **JIT_OPTIONS)(

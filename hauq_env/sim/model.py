@@ -31,10 +31,10 @@ class StepKernels:
     the batched member of :class:`PhysicsModel` it names, so both give the same bits.
 
     Attributes:
-        rk4_into: ``(t, x, forces, th, nz, h, k1, k2, k3, k4, tmp, r, wr, sc)``, one RK4
-            sub-step of one env in place (``k*, tmp``: ``(state_dim,)``, ``r``: (3, 3),
-            ``wr``: (4,), ``sc``: ``(scratch_dim,)`` scratch).
-        begin_step_into: ``(t, x, th, sc)``, once per control step before the sub-steps.
+        advance_into: ``(t, x, forces, th, nz, h, n_steps, st, r, wr, sc)``, the control
+            step's preparation and its ``n_steps`` RK4 sub-steps of one env in place
+            (``st``: (5, state_dim), ``r``: (3, 3), ``wr``: (4,), ``sc``:
+            ``(scratch_dim,)`` scratch).
         disturbance_into: ``(t, x, forces, th, nz, r, wr, sc, dx, out)``, the true lumped
             disturbance (6,) at ``(t, x)`` into ``out`` (``dx``: (state_dim,) scratch).
         after_step_into: ``(t, x, th, nz, dt, r) -> int``, the between-step update in place
@@ -44,8 +44,7 @@ class StepKernels:
         scratch_dim: length of ``sc``.
     """
 
-    rk4_into: Callable
-    begin_step_into: Callable
+    advance_into: Callable
     disturbance_into: Callable
     after_step_into: Callable
     sense_into: Callable

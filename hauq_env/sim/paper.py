@@ -317,7 +317,7 @@ integrate_parallel = _KERNELS.integrate_parallel
 #: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
 state_derivative = _KERNELS.state_derivative
 #: The per-env kernels of the env's fused control step.
-STEP_KERNELS = StepKernels(_KERNELS.rk4_into, _KERNELS.begin_step_into, _lumped_disturbance_into,
+STEP_KERNELS = StepKernels(_KERNELS.advance_into, _lumped_disturbance_into,
                            _no_after_step_into, _exact_sense_into, DIST_DIM)
 
 

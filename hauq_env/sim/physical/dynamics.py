@@ -549,7 +549,7 @@ def water_mass(t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
 
 
 #: The per-env kernels of the env's fused control step.
-STEP_KERNELS = StepKernels(_KERNELS.rk4_into, _KERNELS.begin_step_into, _lumped_disturbance_into,
+STEP_KERNELS = StepKernels(_KERNELS.advance_into, _lumped_disturbance_into,
                            _after_step_into, sense_into, SCRATCH_DIM)
 
 
