@@ -1,7 +1,8 @@
 """The env's whole control step as one compiled call per model.
 
 Calling compiled code from Python has a fixed cost per call and per returned array (about
-0.3 µs each here), which made the single env's step several times its physics. This
+0.3 µs each on a 2-core Xeon VM), which made the single env's step several times its
+physics. This
 module compiles one kernel per model that does everything a step does, env by env: the
 next row of noise, rotor forces from actions, the true disturbance (for ``info``), the RK4
 sub-steps, the model's between-step update, the repair of a non-finite state, the
@@ -35,8 +36,10 @@ _sense_into: Callable = None  # type: ignore[assignment]
 SCRATCH_DIM = 0
 
 
-def _step(t, x, action, theta, blocks, pos, h, n_sub, dt, max_force, target, prev_action,
-          reward_w, limits, obs_high, with_disturbance):
+def _step(t: np.ndarray, x: np.ndarray, action: np.ndarray, theta: np.ndarray,
+          blocks: np.ndarray, pos: np.ndarray, h: float, n_sub: int, dt: float,
+          max_force: float, target: np.ndarray, prev_action: np.ndarray, reward_w: np.ndarray,
+          limits: np.ndarray, obs_high: np.ndarray, with_disturbance: bool) -> tuple:
     """One control step of every env.
 
     Args:

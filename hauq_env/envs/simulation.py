@@ -38,12 +38,10 @@ from hauq_env.sim.state import QUAT0
 __all__ = ["TakeoffSimulation", "StepResult", "check_action", "make_simulation",
            "PARALLEL_MIN_ENVS", "NOISE_BLOCK"]
 
-#: Batches at least this large integrate on numba's thread pool (set its size with
-#: the ``NUMBA_NUM_THREADS`` environment variable). Training alternates env steps
-#: and torch, so the env may use both cores while torch waits.
+#: Batches at least this large step on numba's thread pool (set its size with the
+#: ``NUMBA_NUM_THREADS`` environment variable). Training alternates env steps and torch,
+#: so the env may use both cores while torch waits.
 PARALLEL_MIN_ENVS = 32
-
-
 
 
 def check_action(action: np.ndarray, n_envs: int | None) -> np.ndarray:
