@@ -28,7 +28,13 @@ import sys
 import time
 from pathlib import Path
 
-from agents.sweep.jobs import StaleResultError, read_done, task_records, worker_path
+from agents.sweep.jobs import (
+    StaleResultError,
+    attempts_path,
+    read_done,
+    task_records,
+    worker_path,
+)
 from agents.sweep.status import RESOLVED, STATES, sweep_status
 from agents.sweep.suite import SuiteError, load_suite, resolve
 from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
@@ -276,7 +282,7 @@ def _discard_stale(resolved, out: Path) -> None:
         except StaleResultError:
             shutil.rmtree(folder)
             if kind == "trials":
-                folder.with_name(f".{folder.name}.attempts").unlink(missing_ok=True)
+                attempts_path(out, spec["id"]).unlink(missing_ok=True)
                 worker_path(out, spec["id"]).unlink(missing_ok=True)
 
 

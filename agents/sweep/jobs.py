@@ -37,7 +37,7 @@ from typing import Any
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
 
 __all__ = ["StaleResultError", "RECORDS", "task_dir", "trial_dir", "worker_path",
-           "evaluation_dir",
+           "attempts_path", "evaluation_dir",
            "task_records", "read_done",
            "run_trial", "run_evaluation", "train_command", "set_threads", "EPISODE_KEYS"]
 
@@ -77,6 +77,11 @@ def trial_dir(out: Path, trial_id: str) -> Path:
 def worker_path(out: Path, trial_id: str) -> Path:
     """``trials/.<id>.worker``: host and process id of the trial's latest attempt."""
     return Path(out) / "trials" / f".{trial_id}.worker"
+
+
+def attempts_path(out: Path, trial_id: str) -> Path:
+    """``trials/.<id>.attempts``: how many times the trial was started."""
+    return Path(out) / "trials" / f".{trial_id}.attempts"
 
 
 def evaluation_dir(out: Path, evaluation_id: str) -> Path:
@@ -121,7 +126,7 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     done = read_done(record_path, trial["hash"])
     if done is not None:
         return done
-    attempts = _bump(folder.with_name(f".{folder.name}.attempts"))
+    attempts = _bump(attempts_path(Path(out), trial["id"]))
     atomic_write_text(worker_path(Path(out), trial["id"]),
                       f"{os.uname().nodename} {os.getpid()}\n")
     t0 = time.time()

@@ -16,7 +16,13 @@ import os
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.jobs import StaleResultError, read_done, task_records, worker_path
+from agents.sweep.jobs import (
+    StaleResultError,
+    attempts_path,
+    read_done,
+    task_records,
+    worker_path,
+)
 from agents.sweep.runner import failure_path
 from hauq_env.fileio import TEMP_MARK, _alive
 
@@ -35,9 +41,10 @@ def driver_alive(out: Path) -> bool:
         return False
 
 
-def _started(folder: Path) -> bool:
+def _started(out: Path, kind: str, folder: Path) -> bool:
     """A trial's run folder or attempt count, or an evaluation's staged folder, exists."""
-    return (folder.exists() or folder.with_name(f".{folder.name}.attempts").exists()
+    return (folder.exists()
+            or (kind == "trials" and attempts_path(out, folder.name).exists())
             or any(folder.parent.glob(f".{folder.name}{TEMP_MARK}*")))
 
 
@@ -88,7 +95,7 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
         elif failure.is_file():
             state = "failed"
             result["reasons"][task_id] = failure.read_text().strip()
-        elif _started(folder):
+        elif _started(out, kind, folder):
             running_now = task_id in running if kind == "trials" else live
             state = "running" if running_now else "interrupted"
         else:

@@ -21,12 +21,16 @@ from numba import njit, prange
 
 from hauq_env.envs.task import _N_TERMS, OBS_DIM, evaluate_into, repair_into
 from hauq_env.sim.jit import JIT_OPTIONS, rebind
+from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.model import PhysicsModel
 
-__all__ = ["step_kernel", "NOISE_BLOCK"]
+__all__ = ["step_kernel", "action_to_force_kernel", "NOISE_BLOCK"]
 
 #: Control steps of noise drawn at once per env (see ``TakeoffSimulation.step``).
 NOISE_BLOCK = 64
+
+#: :func:`hauq_env.sim.mixer.action_to_force` compiled (the same arithmetic).
+action_to_force_kernel = njit(**JIT_OPTIONS)(action_to_force)
 
 # Replaced per model by ``rebind`` (see step_kernel).
 _advance_into: Callable = None  # type: ignore[assignment]
@@ -65,7 +69,7 @@ def _step(t: np.ndarray, x: np.ndarray, action: np.ndarray, theta: np.ndarray,
     terms = np.zeros((n, _N_TERMS))
     code = np.zeros(n, dtype=np.int64)
     euler = np.empty((n, 3))
-    forces = np.empty((n, 4))
+    forces = action_to_force_kernel(action, max_force)
     noise = np.empty((n, noise_dim))
     dist = np.empty((n if with_disturbance else 0, 6))
     # Work arrays allocated once for the batch (per env: the loop may run in parallel).
@@ -81,8 +85,6 @@ def _step(t: np.ndarray, x: np.ndarray, action: np.ndarray, theta: np.ndarray,
             nz[j] = blocks[i, row, j]
         pos[i] += 1
         f = forces[i]
-        for j in range(4):
-            f[j] = (action[i, j] + 1.0) * (0.5 * max_force)
         st, ri, wri, sc = stages[i], r[i], wr[i], scratch[i]
         if with_disturbance:
             _disturbance_into(t[i], x[i], f, th, nz, ri, wri, sc, st[0], dist[i])

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from hauq_env.envs import task
-from hauq_env.envs.fused import NOISE_BLOCK, step_kernel
+from hauq_env.envs.fused import NOISE_BLOCK, action_to_force_kernel, step_kernel
 from hauq_env.params import (
     RewardParams,
     SimParams,
@@ -32,7 +32,6 @@ from hauq_env.scenarios import (
     sample_episodes,
 )
 from hauq_env.sim.jit import JIT_OPTIONS
-from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.state import QUAT0
 
 __all__ = ["TakeoffSimulation", "StepResult", "check_action", "make_simulation",
@@ -93,9 +92,6 @@ def _any_noise_due(pos: np.ndarray, active: np.ndarray | None) -> bool:
         if pos[i] >= NOISE_BLOCK and (active is None or active[i]):
             return True
     return False
-
-
-_action_to_force = njit(**JIT_OPTIONS)(action_to_force)  # the same arithmetic, compiled
 
 
 def _check_inside(scenario: DistributionConfig, termination: TerminationParams) -> None:
@@ -226,7 +222,7 @@ class TakeoffSimulation:
 
     def forces_from_action(self, action: np.ndarray) -> np.ndarray:
         """Affine map of clipped actions ``[-1, 1]`` to rotor forces ``[0, F_max]`` [N]."""
-        return _action_to_force(action, self.vehicle.max_rotor_force)
+        return action_to_force_kernel(action, self.vehicle.max_rotor_force)
 
     def step(self, action: np.ndarray, rngs: Sequence[np.random.Generator],
              active: np.ndarray | None = None, disturbance: bool = True) -> StepResult:
