@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.sweep.jobs import StaleResultError, read_done, task_records
 from agents.sweep.statistics import (
     HIGHER_IS_BETTER,
     aggregate,
@@ -64,26 +65,52 @@ def _read_csv(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(fh))
 
 
-def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, list[dict]]]:
+def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, list[dict]],
+                              dict[str, set[str]], dict[str, Any]]:
+    """The resolved suite, the episodes of every finished evaluation, the held-out
+    curves of every finished trial, the finished task ids by kind and the progress: only
+    records made with the suite's hash count (a stale one, which ``run --force`` would
+    discard, is counted apart and not reported)."""
     resolved = json.loads((out / "suite.resolved.json").read_text())
+    done: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
+    stale: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
+    for kind, spec, _, record in task_records(resolved, out):
+        try:
+            if read_done(record, spec["hash"]) is not None:
+                done[kind].add(spec["id"])
+        except StaleResultError:
+            stale[kind].add(spec["id"])
     episodes: list[dict[str, Any]] = []
     for ev_id, ev in resolved["evaluations"].items():
-        path = out / "evaluations" / ev_id / "episodes.csv"
-        if not path.is_file():
+        if ev_id not in done["evaluations"]:
             continue
         group = group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
-        for row in _read_csv(path):
+        for row in _read_csv(out / "evaluations" / ev_id / "episodes.csv"):
             episodes.append({"group": group, **row})
     curves: dict[str, list[dict]] = {}
     for trial_id, trial in resolved["trials"].items():
         path = out / "trials" / trial_id / "evaluations.csv"
-        if not (out / "trials" / trial_id / "trial.json").is_file() or not path.is_file():
+        if trial_id not in done["trials"] or not path.is_file():
             continue
         rows = _read_csv(path)
         curves.setdefault(group_of(trial), []).append({
             k: np.array([float(r[k]) for r in rows])
             for k in ("timesteps", "wall_time_s", "success_rate")})
-    return resolved, episodes, curves
+    progress = {kind: {"done": len(done[kind]), "planned": len(resolved[kind]),
+                       "stale": len(stale[kind])} for kind in done}
+    progress["complete"] = all(v["done"] == v["planned"] for v in progress.values())
+    return resolved, episodes, curves, done, progress
+
+
+def _planned_runs(resolved: dict[str, Any]) -> dict[str, int]:
+    """Runs each group has when the sweep is complete: its trials (a controller: 1)."""
+    planned: dict[str, int] = {}
+    for ev in resolved["evaluations"].values():
+        if ev["trial"] is None:
+            planned[ev["policy"]] = 1
+    for trial in resolved["trials"].values():
+        planned[group_of(trial)] = planned.get(group_of(trial), 0) + 1
+    return planned
 
 
 def _provenance_summary(out: Path, resolved: dict[str, Any]) -> dict[str, Any]:
@@ -129,7 +156,8 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     out = Path(out)
     dest = out if to is None else Path(to)
     summary = dest.resolve() != out.resolve()
-    resolved, episodes, curves = _load(out)
+    resolved, episodes, curves, done, progress = _load(out)
+    planned = _planned_runs(resolved)
     if not episodes:
         raise ValueError(f"{out} holds no finished evaluation to report on")
     metrics = [m for m in REPORT_METRICS if m in episodes[0]]
@@ -137,6 +165,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
         resolved), g))
     scenarios = sorted({r["scenario"] for r in episodes})
     controllers = _controllers(resolved)
+    progress["absent_groups"] = sorted(set(planned) - set(groups))
 
     runs: list[dict[str, Any]] = []
     per_run: dict[tuple[str, str, str], dict[str, float]] = {}  # (group, scen, metric)
@@ -159,8 +188,12 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     aggregates: dict[str, Any] = {}
     for g in groups:
         kind = "episodes" if g in controllers else "runs"
-        aggregates[g] = {"kind": "controller" if g in controllers else "learned",
-                         "runs": len(per_run[g, scenarios[0], metrics[0]]), "scenarios": {}}
+        aggregates[g] = {
+            "kind": "controller" if g in controllers else "learned",
+            "runs": len(_policies(per_run, g, scenarios, metrics[0])),
+            "runs_planned": planned.get(g, 0),
+            "runs_per_scenario": {s: len(per_run[g, s, metrics[0]]) for s in scenarios},
+            "scenarios": {}}
         for s in scenarios:
             aggregates[g]["scenarios"][s] = {
                 m: aggregate(per_episode[g, s, m] if kind == "episodes"
@@ -183,10 +216,14 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
         reps, seed)) for m in pi}
 
     learned = [g for g in groups if g not in controllers]
+    # A profile is over (run, scenario) scores: the runs evaluated on every scenario.
+    complete_rows = {g: [[per_run[g, s, "success"][p] for s in scenarios]
+                         for p in _policies(per_run, g, scenarios, "success")
+                         if all(p in per_run[g, s, "success"] for s in scenarios)]
+                     for g in groups} if "success" in metrics else {}
     profiles = success_profiles(
-        {g: np.array([[per_run[g, s, "success"][p] for s in scenarios]
-                      for p in per_run[g, scenarios[0], "success"]]) for g in groups},
-        _TAUS, reps, seed) if "success" in metrics else {}
+        {g: np.array(rows) for g, rows in complete_rows.items() if rows},
+        _TAUS, reps, seed) if complete_rows else {}
     efficiency = {g: sample_efficiency(curves[g], reps, seed) for g in learned if g in curves}
     efficiency = {g: v for g, v in efficiency.items() if v is not None}
 
@@ -203,6 +240,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
         "sample_efficiency": {g: {k: np.asarray(v).tolist() for k, v in c.items()}
                               for g, c in efficiency.items()},
         "bootstrap": {"reps": reps, "seed": seed, "confidence": 0.95},
+        "progress": progress,
         "provenance": _provenance_summary(out, resolved),
     }
     results = _rounded(results)
@@ -218,7 +256,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     atomic_write_text(dest / "report.md", md + "".join(
         f"\n![{p.stem}](figures/{p.name})\n" for p in figures))
     atomic_write_text(dest / "report.html", _html(results, groups, controllers, resolved,
-                                                  figures, summary))
+                                                  done["trials"], figures, summary))
     return results
 
 
@@ -235,11 +273,18 @@ def _pairwise(groups: list[str], prob) -> dict[str, dict[str, dict[str, Any]]]:
     return {x: {y: table[x][y] for y in groups if y != x} for x in groups}
 
 
+def _policies(per_run: dict, group: str, scenarios: list[str], metric: str) -> list[str]:
+    """The runs (policies) of one group evaluated on any of ``scenarios``, in the order
+    they first appear."""
+    return list(dict.fromkeys(p for s in scenarios for p in per_run[group, s, metric]))
+
+
 def _run_table(per_run: dict, group: str, scenarios: list[str], metric: str) -> np.ndarray:
-    """``(runs, scenarios)`` scores of one group (one row for a controller)."""
-    policies = list(per_run[group, scenarios[0], metric])
+    """``(runs, scenarios)`` scores of one group (one row for a controller; NaN where a
+    run has no evaluation of a scenario)."""
     return np.array([[per_run[group, s, metric].get(p, math.nan) for s in scenarios]
-                     for p in policies])
+                     for p in _policies(per_run, group, scenarios, metric)],
+                    dtype=float).reshape(-1, len(scenarios))
 
 
 #: Significant digits of the numbers in results.json: numpy's sums may differ in the last
@@ -312,13 +357,28 @@ def _cell(stats: dict[str, Any]) -> str:
     return f"{stats['iqm']:.3g} [{lo:.3g}, {hi:.3g}]"
 
 
+def _group_cell(agg: dict[str, Any], scenario: str, metric: str) -> str:
+    """A group's cell on one scenario; ``not evaluated`` if no run of it was flown
+    there (yet)."""
+    if agg["runs_per_scenario"][scenario] == 0:
+        return "not evaluated"
+    return _cell(agg["scenarios"][scenario][metric])
+
+
+def _runs_cell(agg: dict[str, Any]) -> str:
+    """``runs``, or ``runs of planned`` while the group is short of its trials."""
+    if agg["runs"] == agg["runs_planned"]:
+        return str(agg["runs"])
+    return f"{agg['runs']} of {agg['runs_planned']}"
+
+
 def _headline(results: dict, groups: list[str]) -> list[list[str]]:
     """Success rate: a row per group, a column per test scenario."""
     rows = [["policy", "kind", "runs", *results["scenarios"]]]
     for g in groups:
         agg = results["groups"][g]
-        rows.append([g, agg["kind"], str(agg["runs"]), *[
-            _cell(agg["scenarios"][s]["success"]) for s in results["scenarios"]]])
+        rows.append([g, agg["kind"], _runs_cell(agg), *[
+            _group_cell(agg, s, "success") for s in results["scenarios"]]])
     return rows
 
 
@@ -327,8 +387,8 @@ def _metric_rows(results: dict, scenario: str, groups: list[str]) -> list[list[s
     metrics = [m for m in results["metrics"] if m != "success"]
     rows = [["policy", *(f"{m} [{METRIC_UNITS.get(m, '-')}]" for m in metrics)]]
     for g in groups:
-        agg = results["groups"][g]["scenarios"][scenario]
-        rows.append([g, *(_cell(agg[m]) for m in metrics)])
+        agg = results["groups"][g]
+        rows.append([g, *(_group_cell(agg, scenario, m) for m in metrics)])
     return rows
 
 
@@ -408,9 +468,29 @@ def _provenance_note(prov: dict[str, Any]) -> str:
             "and on what else it ran.")
 
 
+def _progress_note(results: dict, groups: list[str]) -> str:
+    """Empty for a complete sweep; else what the report does not hold yet."""
+    prog = results["progress"]
+    if prog["complete"]:
+        return ""
+    t, e = prog["trials"], prog["evaluations"]
+    short = [f"{g} ({_runs_cell(results['groups'][g])} runs)" for g in groups
+             if results["groups"][g]["runs"] != results["groups"][g]["runs_planned"]]
+    stale = t["stale"] + e["stale"]
+    return (f"Partial report: {t['done']} of {t['planned']} trials and {e['done']} of "
+            f"{e['planned']} evaluations are finished"
+            + (f" ({stale} made by another configuration are left out)" if stale else "")
+            + (f"; short of their runs: {', '.join(short)}" if short else "")
+            + (f"; absent (no finished evaluation): {', '.join(prog['absent_groups'])}"
+               if prog["absent_groups"] else "")
+            + ". Every figure covers the finished runs only.")
+
+
 def _markdown(results: dict, groups: list[str], summary: bool) -> str:
-    parts = [f"# Sweep {results['suite']!r}\n", _NOTE + "\n",
-             _provenance_note(results["provenance"]) + "\n"]
+    parts = [f"# Sweep {results['suite']!r}\n"]
+    if note := _progress_note(results, groups):
+        parts.append(f"**{note}**\n")
+    parts += [_NOTE + "\n", _provenance_note(results["provenance"]) + "\n"]
     if summary:
         parts.append(_SUMMARY_NOTE + "\n")
     for level, title, note, rows in _sections(results, groups):
@@ -422,17 +502,20 @@ def _markdown(results: dict, groups: list[str], summary: bool) -> str:
 
 
 def _html(results: dict, groups: list[str], controllers: set[str], resolved: dict,
-          figures: list[Path], summary: bool) -> str:
+          finished: set[str], figures: list[Path], summary: bool) -> str:
     def table(rows: list[list[str]]) -> str:
         head, *body = rows  # cells are HTML already
         th = "".join(f"<th>{c}</th>" for c in head)
         trs = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body)
         return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
 
-    links = {g: [t for t, spec in resolved["trials"].items() if group_of(spec) == g]
+    links = {g: [t for t, spec in resolved["trials"].items() if group_of(spec) == g
+                 and t in finished]
              for g in groups if g not in controllers and not summary}
-    body = [f"<h1>Sweep {html.escape(results['suite'])}</h1>",
-            f"<p>{html.escape(_NOTE)}</p>",
+    body = [f"<h1>Sweep {html.escape(results['suite'])}</h1>"]
+    if note := _progress_note(results, groups):
+        body.append(f"<p><strong>{html.escape(note)}</strong></p>")
+    body += [f"<p>{html.escape(_NOTE)}</p>",
             f"<p>{html.escape(_provenance_note(results['provenance']))}</p>"]
     if summary:
         body.append(f"<p>{html.escape(_SUMMARY_NOTE)}</p>")

@@ -207,6 +207,74 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
     assert (tmp_path / "other" / "notes.txt").read_text() == "mine"
 
 
+def test_a_partial_sweep_reports_the_finished_runs_and_says_what_is_missing(smoke, tmp_path):
+    """A sweep still running (or with failures) is reported on what is finished, and the
+    report says so: runs short of the plan, groups absent, a run missing on one test
+    scenario, another configuration's record left out."""
+    import csv
+    import re
+    import shutil
+
+    from agents.sweep.report import build_report
+
+    out, first = smoke
+    assert first.returncode == 0
+    folder = tmp_path / "partial"
+    shutil.copytree(out, folder)
+    # s0 and pid are also flown on a second test scenario ("nominal", their randomized
+    # episodes relabelled), s1 is not: a run missing on one scenario.
+    resolved = json.loads((folder / "suite.resolved.json").read_text())
+    for source in ("ppo-default-randomized-s0--randomized", "pid--randomized"):
+        target = source.replace("--randomized", "--nominal")
+        resolved["evaluations"][target] = {**resolved["evaluations"][source],
+                                           "id": target, "scenario": "nominal"}
+        shutil.copytree(folder / "evaluations" / source, folder / "evaluations" / target)
+        rows = list(csv.DictReader((folder / "evaluations" / target / "episodes.csv").open()))
+        with (folder / "evaluations" / target / "episodes.csv").open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows({**r, "scenario": "nominal"} for r in rows)
+    (folder / "suite.resolved.json").write_text(json.dumps(resolved))
+    results = build_report(folder, reps=200)
+    ppo = results["groups"]["ppo-default-randomized"]
+    assert (ppo["runs"], ppo["runs_planned"]) == (2, 2)
+    assert ppo["runs_per_scenario"] == {"nominal": 1, "randomized": 2}
+    assert results["progress"]["complete"] is True
+    # the profile is over the runs flown on every scenario: s0 alone, a step function
+    assert all(v in (0.0, 0.5, 1.0) for v in results["success_profiles"][
+        "ppo-default-randomized"]["profile"])
+
+    # s1's training unfinished, pid's records made by another configuration
+    shutil.rmtree(folder / "evaluations" / "ppo-default-randomized-s1--randomized")
+    (folder / "trials" / "ppo-default-randomized-s1" / "trial.json").unlink()
+    for ev_id in ("pid--randomized", "pid--nominal"):
+        path = folder / "evaluations" / ev_id / "result.json"
+        path.write_text(json.dumps({**json.loads(path.read_text()), "hash": "0" * 64}))
+    results = build_report(folder, reps=200)
+    assert results["progress"] == {
+        "trials": {"done": 1, "planned": 2, "stale": 0},
+        "evaluations": {"done": 2, "planned": 5, "stale": 2},
+        "complete": False, "absent_groups": ["pid"]}
+    assert sorted(results["groups"]) == ["ppo-default-randomized"]
+    ppo = results["groups"]["ppo-default-randomized"]
+    assert (ppo["runs"], ppo["runs_planned"]) == (1, 2)
+    with (out / "evaluations" / "ppo-default-randomized-s0--randomized" / "episodes.csv"
+          ).open() as fh:
+        s0 = [float(r["rms_position_error_m"]) for r in csv.DictReader(fh)]
+    stats = ppo["scenarios"]["randomized"]["rms_position_error_m"]
+    assert stats["n"] == 1 and stats["mean"] == pytest.approx(sum(s0) / len(s0))
+    md = (folder / "report.md").read_text()
+    assert ("Partial report: 1 of 2 trials and 2 of 5 evaluations are finished (2 made by "
+            "another configuration are left out); short of their runs: "
+            "ppo-default-randomized (1 of 2 runs); absent (no finished evaluation): pid.") in md
+    assert "| ppo-default-randomized | learned | 1 of 2 |" in md
+    links = re.findall(r'href="(trials/[^"]+)"', (folder / "report.html").read_text())
+    assert links == ["trials/ppo-default-randomized-s0/"]
+    complete = (out / "report.md").read_text()
+    assert "Partial report" not in complete
+    assert "| ppo-default-randomized | learned | 2 |" in complete
+
+
 def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
     """Headless Chromium (Debian's chromium + chromium-driver): no console errors, every
     figure loads, every link to a run folder points at one."""
