@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from hauq_env.envs.task import _N_TERMS, OBS_DIM, evaluate_into, repair_into
-from hauq_env.sim.jit import JIT_OPTIONS, rebind
+from hauq_env.sim.jit import JIT_OPTIONS, borrowed, rebind
 from hauq_env.sim.mixer import action_to_force
 from hauq_env.sim.model import PhysicsModel
 
@@ -78,17 +78,20 @@ def _step(t: np.ndarray, x: np.ndarray, action: np.ndarray, theta: np.ndarray,
     wr = np.empty((n, 4))
     scratch = np.empty((n, SCRATCH_DIM))
     for i in prange(n):
-        th = theta[i]
-        nz = noise[i]
+        # borrowed rows: the kernels' views of them are not reference counted (an atomic
+        # counter shared by the threads otherwise; see hauq_env.sim.jit.borrowed)
+        th = borrowed(theta[i])
+        nz = borrowed(noise[i])
         row = min(pos[i], NOISE_BLOCK - 1)
         for j in range(noise_dim):
             nz[j] = blocks[i, row, j]
         pos[i] += 1
-        f = forces[i]
-        st, ri, wri, sc = stages[i], r[i], wr[i], scratch[i]
+        f = borrowed(forces[i])
+        st, ri = borrowed(stages[i]), borrowed(r[i])
+        wri, sc = borrowed(wr[i]), borrowed(scratch[i])
         if with_disturbance:
             _disturbance_into(t[i], x[i], f, th, nz, ri, wri, sc, st[0], dist[i])
-        xi = new[i]
+        xi = borrowed(new[i])
         for j in range(d):
             xi[j] = x[i, j]
         _advance_into(t[i], xi, f, th, nz, h, n_sub, st, ri, wri, sc)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS, rebind
+from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS, borrowed, rebind
 from hauq_env.sim.state import QUAT0
 
 __all__ = ["Integrators", "compile_integrators"]
@@ -116,7 +116,13 @@ def _advance(t: float, x: np.ndarray, forces: np.ndarray, th: np.ndarray, nz: np
              h: float, n_steps: int, st: np.ndarray, r: np.ndarray, wr: np.ndarray,
              sc: np.ndarray) -> None:
     """One env's ``n_steps`` RK4 sub-steps in place, after its per-call preparation
-    (``st``: (5, state_dim), ``r``: (3, 3), ``wr``: (4,), ``sc``: (SCRATCH_DIM,) scratch)."""
+    (``st``: (5, state_dim), ``r``: (3, 3), ``wr``: (4,), ``sc``: (SCRATCH_DIM,) scratch).
+
+    The sub-steps work on borrowed views of the rows (no reference counting: the
+    derivative's many views of them cost half its time otherwise, see
+    :func:`~hauq_env.sim.jit.borrowed`)."""
+    x, forces, th, nz = borrowed(x), borrowed(forces), borrowed(th), borrowed(nz)
+    st, r, wr, sc = borrowed(st), borrowed(r), borrowed(wr), borrowed(sc)
     _begin_step_into(t, x, th, sc)
     for s in range(n_steps):
         _rk4_into(t + s * h, x, forces, th, nz, h, st[0], st[1], st[2], st[3], st[4], r, wr,

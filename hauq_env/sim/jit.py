@@ -29,10 +29,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from numba.core import caching, config
+from numba.core import types as nb_types
+from numba.extending import intrinsic, overload
+from numba.np.arrayobj import populate_array
 
 __all__ = ["JIT_OPTIONS", "INLINE_OPTIONS", "rebind", "kernel_sources", "SOURCE_HASH",
-           "cache_dir"]
+           "cache_dir", "borrowed"]
 
 JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
 #: For the small per-env helpers called inside the hot loops: inlining them at
@@ -201,3 +205,42 @@ def rebind(func: Callable, name: str, filename: str | None = None,
     f.__doc__ = func.__doc__
     f.__module__ = func.__module__
     return f
+
+
+
+def borrowed(arr: np.ndarray) -> np.ndarray:
+    """Inside compiled code: a view of the array ``arr`` that is not reference counted.
+
+    Every view numba makes of an array (a row ``x[i]``, a slice ``sc[a:b]``) adds and
+    later removes a reference to the array's memory, each an atomic operation on one
+    counter that every thread of a parallel loop shares; in the physical derivative
+    (dozens of views per evaluation) these took half the time. Views of a borrowed
+    array carry no counter. It must not outlive ``arr``: borrow the rows of a kernel's
+    arrays inside the kernel, while the caller holds the arrays. Borrow inside the body
+    of a ``prange`` loop, not the arrays it reads: numba's parallel lowering needs their
+    memory information (a borrowed batch array read by a ``prange`` body crashed).
+    """
+    return arr  # plain Python (NUMBA_DISABLE_JIT=1): the array itself
+
+
+@intrinsic
+def _borrowed_view(typingctx: Any, arr: nb_types.Array) -> tuple:
+    """The compiled :func:`borrowed`: the same array struct with no memory info."""
+    if not isinstance(arr, nb_types.Array):
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        src = context.make_array(arr)(context, builder, value=args[0])
+        dst = context.make_array(arr)(context, builder)
+        populate_array(dst, data=src.data, shape=src.shape, strides=src.strides,
+                       itemsize=src.itemsize, meminfo=None)
+        return dst._getvalue()
+
+    return arr(arr), codegen
+
+
+@overload(borrowed, inline="always")
+def _borrowed_compiled(arr):  # unannotated: numba compares its signature with the lambda
+    if isinstance(arr, nb_types.Array):
+        return lambda arr: _borrowed_view(arr)
+    return None

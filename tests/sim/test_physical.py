@@ -60,6 +60,19 @@ def test_segment_area_is_c1_across_the_surface():
         assert hull.level_from_area(area, r) == pytest.approx(yy, abs=2e-4 * r)
 
 
+def test_the_level_table_lookup_is_numpys_interp_bit_for_bit():
+    """The compiled lookup replaces numba's np.interp (slow for one value): same values."""
+    rng = np.random.default_rng(0)
+    tables = hull._A_TABLE
+    values = np.concatenate([
+        rng.uniform(-0.5, math.pi + 0.5, 20000), tables, tables[1:] - 1e-17,
+        np.nextafter(tables, -np.inf), np.nextafter(tables, np.inf),
+        [0.0, math.pi, -1e-300, math.pi + 1e-12, -np.inf, np.inf]])
+    got = np.array([hull._table_level(v) for v in values])
+    assert np.array_equal(got, np.interp(values, tables, hull._U_TABLE))
+    assert math.isnan(hull._table_level(math.nan))
+
+
 def test_strip_bays_cover_exactly_the_bay_volume():
     frac = HULL.strip_bay_fractions()
     dx = HULL.length / HULL.n_strips

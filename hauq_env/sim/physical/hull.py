@@ -70,7 +70,40 @@ def level_from_area(area: float, r: float) -> float:
 
     Table inversion of :func:`segment_area_into` (clipped to ``[-r, r]``).
     """
-    return r * np.interp(area / (r * r), _A_TABLE, _U_TABLE)
+    return r * _table_level(area / (r * r))
+
+
+@njit(**INLINE_OPTIONS)
+def _table_level(a: float) -> float:
+    """``np.interp(a, _A_TABLE, _U_TABLE)`` for one value: the same search and the same
+    arithmetic, bit for bit (tested), without the per-call allocation and the copies
+    of both tables that numba's ``np.interp`` makes for a scalar (~120 ns a call,
+    a third of the physical derivative in the air)."""
+    xp, fp = _A_TABLE, _U_TABLE
+    n = xp.shape[0]
+    if math.isnan(a):
+        return a
+    if a < xp[0]:
+        return fp[0]
+    if a > xp[n - 1]:
+        return fp[n - 1]
+    lo, hi = 0, n  # bisection for the last j with xp[j] <= a
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if a >= xp[mid]:
+            lo = mid + 1
+        else:
+            hi = mid
+    j = lo - 1
+    if j == n - 1 or xp[j] == a:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    out = slope * (a - xp[j]) + fp[j]
+    if math.isnan(out):  # numpy's fallback, kept for equality
+        out = slope * (a - xp[j + 1]) + fp[j + 1]
+        if math.isnan(out) and fp[j] == fp[j + 1]:
+            out = fp[j]
+    return out
 
 
 def segment_area(y: np.ndarray | float, r: float) -> np.ndarray:
