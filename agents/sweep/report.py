@@ -113,15 +113,12 @@ def _planned_runs(resolved: dict[str, Any]) -> dict[str, int]:
     return planned
 
 
-def _provenance_summary(out: Path, resolved: dict[str, Any]) -> dict[str, Any]:
-    """Where, when and with which code the finished tasks ran (from their records; a
-    record without a field counts as ``"unrecorded"``)."""
-    records = []
-    for kind, name in (("trials", "trial.json"), ("evaluations", "result.json")):
-        for task_id in resolved[kind]:
-            path = out / kind / task_id / name
-            if path.is_file():
-                records.append(json.loads(path.read_text()))
+def _provenance_summary(out: Path, resolved: dict[str, Any], done: dict[str, set[str]]
+                        ) -> dict[str, Any]:
+    """Where, when and with which code the finished tasks (``done``) ran (from their
+    records; a record without a field counts as ``"unrecorded"``)."""
+    records = [json.loads(record.read_text()) for kind, spec, _, record
+               in task_records(resolved, out) if spec["id"] in done[kind]]
 
     def count(key: str) -> dict[str, int]:
         counts: dict[str, int] = {}
@@ -241,7 +238,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
                               for g, c in efficiency.items()},
         "bootstrap": {"reps": reps, "seed": seed, "confidence": 0.95},
         "progress": progress,
-        "provenance": _provenance_summary(out, resolved),
+        "provenance": _provenance_summary(out, resolved, done),
     }
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)

@@ -255,6 +255,7 @@ def test_a_partial_sweep_reports_the_finished_runs_and_says_what_is_missing(smok
         "trials": {"done": 1, "planned": 2, "stale": 0},
         "evaluations": {"done": 2, "planned": 5, "stale": 2},
         "complete": False, "absent_groups": ["pid"]}
+    assert results["provenance"]["tasks"] == 3  # s0's trial and two evaluations
     assert sorted(results["groups"]) == ["ppo-default-randomized"]
     ppo = results["groups"]["ppo-default-randomized"]
     assert (ppo["runs"], ppo["runs_planned"]) == (1, 2)
