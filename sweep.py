@@ -3,7 +3,7 @@ controller on the same held-out test episodes) on Ray, and show where it stands.
 
     python sweep.py run suites/smoke.yml --out results/smoke
     python sweep.py run suites/standard.yml --out results/standard --address auto
-    python sweep.py status results/standard
+    python sweep.py status results/standard   # done / running / failed, and the time left
     python sweep.py report results/standard   # recompute report.md / report.html / results.json
     python sweep.py report results/standard --to docs/results/standard   # a summary copy
 
@@ -58,6 +58,9 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--json", action="store_true", help="print the states as JSON")
     st.add_argument("--all", action="store_true",
                     help="also list the pending tasks (default: counted only)")
+    st.add_argument("--cpus", type=int, default=None,
+                    help="CPUs to estimate the time left for (default: those of the Ray "
+                         "instance the newest finished task ran on)")
     rp = sub.add_parser("report", help="recompute the report from the folder's files")
     rp.add_argument("out", type=Path, help="output folder of a run")
     rp.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
@@ -105,12 +108,19 @@ def _terminated(signum: int, frame: object) -> None:
 
 
 def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from agents.sweep.cost import measure, newest_cpus, time_left
+
+    if args.cpus is not None and args.cpus < 1:
+        parser.error(f"--cpus={args.cpus} must be >= 1")
     try:
         states = sweep_status(args.out)
     except ValueError as exc:
         parser.error(str(exc))
+    cost = measure(args.out)
+    cpus = args.cpus or newest_cpus(cost) or os.cpu_count() or 1
+    left = {**time_left(args.out, cost, cpus), "cpus": cpus}
     if args.json:
-        print(json.dumps(states, indent=2))
+        print(json.dumps({**states, "time_left": left}, indent=2))
         return 0
     for kind in ("trials", "evaluations"):
         counts = {s: sum(1 for v in states[kind].values() if v == s) for s in STATES}
@@ -120,7 +130,22 @@ def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             if state != "done" and (state != "pending" or args.all):
                 reason = states["reasons"].get(task_id)
                 print(f"  {state:<11} {task_id}" + (f"  ({reason})" if reason else ""))
+    if left["unknown"] and left["cpu_seconds"] == 0:
+        print("time left: unknown until a task of each kind has finished "
+              f"({', '.join(left['unknown'])})")
+    elif left["cpu_seconds"] > 0 or left["unknown"]:
+        bound = "at least" if left["unknown"] else "about"
+        print(f"time left: {bound} {_hours(left['wall_seconds'])} on {cpus} CPUs "
+              f"({_hours(left['cpu_seconds'])} of CPU time, from the finished tasks' "
+              "durations" + (f"; without {', '.join(left['unknown'])}: nothing of theirs "
+                             "finished to estimate by" if left["unknown"] else "") + ")")
     return 0
+
+
+def _hours(seconds: float) -> str:
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
 
 
 def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:

@@ -16,106 +16,21 @@ The projection replays the runner's order on N one-CPU workers with those durati
 trial's evaluations queued when it ends; each task goes to the first free worker). It
 assumes a task takes as long on any of N CPUs as it took where it was measured, which
 holds only while the tasks do not compete for memory bandwidth or a shared file system:
-figures beyond the CPUs it was measured on are estimates on paper.
+figures beyond the CPUs it was measured on are estimates on paper. The model is
+``agents/sweep/cost.py``, which also gives ``sweep.py status`` its time left.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-import heapq
-import json
 import statistics
 import sys
-from collections import deque
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.statistics import group_of
+from agents.sweep.cost import makespan, measure
 from hauq_env.fileio import atomic_write_json
 from hauq_env.provenance import manifest
-
-
-def _training_time(folder: Path) -> tuple[float, float] | None:
-    """(wall seconds of training, timesteps) of a finished trial, from its curve (whose
-    wall time goes on across resumes), or ``None`` if it is not finished."""
-    if not (folder / "trial.json").is_file() or not (folder / "evaluations.csv").is_file():
-        return None
-    with (folder / "evaluations.csv").open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    if not rows:
-        return None
-    return float(rows[-1]["wall_time_s"]), float(rows[-1]["timesteps"])
-
-
-def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]:
-    """Per-task durations of a sweep folder: measured where done, estimated otherwise
-    (``None`` where nothing to estimate from)."""
-    assume = assume or {}
-    resolved = json.loads((out / "suite.resolved.json").read_text())
-    trials: dict[str, dict[str, Any]] = {}
-    for tid, spec in resolved["trials"].items():
-        measured = _training_time(out / "trials" / tid)
-        record = (json.loads((out / "trials" / tid / "trial.json").read_text())
-                  if measured else {})
-        trials[tid] = {"group": group_of(spec), "algo": spec["algo"],
-                       "seconds": measured and measured[0],
-                       "timesteps": measured and measured[1],
-                       "cluster_cpus": record.get("cluster_cpus")}
-    evaluations: dict[str, dict[str, Any]] = {}
-    for eid, spec in resolved["evaluations"].items():
-        path = out / "evaluations" / eid / "result.json"
-        record = json.loads(path.read_text()) if path.is_file() else {}
-        evaluations[eid] = {"trial": spec["trial"], "seconds": record.get("wall_time_s"),
-                            "kind": "controller" if spec["trial"] is None else "model",
-                            "cluster_cpus": record.get("cluster_cpus")}
-    groups: dict[str, list[float]] = {}
-    for t in trials.values():
-        if t["seconds"] is not None:
-            groups.setdefault(t["group"], []).append(t["seconds"])
-            groups.setdefault(t["algo"], []).append(t["seconds"])
-    groups.update({f"assumed {a}": [s] for a, s in assume.items()})
-    kinds: dict[str, list[float]] = {}
-    for e in evaluations.values():
-        if e["seconds"] is not None:
-            kinds.setdefault(e["kind"], []).append(e["seconds"])
-    for t in trials.values():
-        t["estimated"] = None
-        if t["seconds"] is None:
-            t["estimated"] = next((k for k in (t["group"], t["algo"], f"assumed {t['algo']}")
-                                   if k in groups), None)
-            t["seconds"] = t["estimated"] and statistics.fmean(groups[t["estimated"]])
-    for e in evaluations.values():
-        e["estimated"] = e["seconds"] is None
-        if e["estimated"]:
-            e["seconds"] = statistics.fmean(kinds[e["kind"]]) if e["kind"] in kinds else None
-    return {"suite": resolved["name"], "trials": trials, "evaluations": evaluations}
-
-
-def makespan(cost: dict[str, Any], cpus: int) -> float:
-    """Wall seconds of the whole sweep on ``cpus`` one-CPU workers, replaying the runner's
-    order with the tasks' durations (see the module docstring)."""
-    evals_of: dict[str | None, list[float]] = {}
-    for e in cost["evaluations"].values():
-        evals_of.setdefault(e["trial"], []).append(e["seconds"])
-    queue: deque[tuple[str | None, float]] = deque(
-        [(None, s) for s in evals_of.get(None, [])]
-        + [(tid, t["seconds"]) for tid, t in cost["trials"].items()])
-    free = [0.0] * cpus  # when each worker is next free
-    running: list[tuple[float, str]] = []  # (end, trial id) of trials not yet ended
-    now = end = 0.0
-    while queue or running:
-        while queue:
-            tid, seconds = queue.popleft()
-            start = max(heapq.heappop(free), now)
-            heapq.heappush(free, start + seconds)
-            end = max(end, start + seconds)
-            if tid is not None:
-                heapq.heappush(running, (start + seconds, tid))
-        if running:  # the next trial to end queues its evaluations
-            now, tid = heapq.heappop(running)
-            queue.extend((None, s) for s in evals_of.get(tid, []))
-    return end
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,5 +1,7 @@
-"""benchmarks/sweep_cost.py: the projection replays the runner's order on N workers, and
-the totals are the measured durations of a real sweep folder."""
+"""The cost model of a sweep (agents/sweep/cost.py, benchmarks/sweep_cost.py, the time
+left in ``sweep.py status``): the projection replays the runner's order on N workers, the
+totals are the measured durations of a real sweep folder, and what is left counts what a
+started trial has still to train."""
 
 from __future__ import annotations
 
@@ -22,16 +24,17 @@ def _cost_module():
 
 
 def test_makespan_replays_the_runner_order():
+    from agents.sweep.cost import makespan
+
     cost = {"trials": {"a": {"seconds": 10.0}, "b": {"seconds": 10.0}},
             "evaluations": {"pid": {"trial": None, "seconds": 1.0},
                             "a-e": {"trial": "a", "seconds": 1.0},
                             "b-e": {"trial": "b", "seconds": 1.0}}}
-    m = _cost_module()
-    assert m.makespan(cost, 1) == 23.0  # everything one after another
+    assert makespan(cost, 1) == 23.0  # everything one after another
     # 2 workers: pid 0-1 and b 1-11 on one, a 0-10 and its evaluation 10-11 on the other,
     # b's evaluation when b ends: 11-12
-    assert m.makespan(cost, 2) == 12.0
-    assert m.makespan(cost, 8) == 11.0  # a trial and its evaluation, one after the other
+    assert makespan(cost, 2) == 12.0
+    assert makespan(cost, 8) == 11.0  # a trial and its evaluation, one after the other
 
 
 def test_cost_of_a_real_sweep_folder(smoke, tmp_path):
@@ -55,3 +58,64 @@ def test_cost_of_a_real_sweep_folder(smoke, tmp_path):
     total = cost["trial_cpu_seconds"] + cost["evaluation_cpu_seconds"]
     assert cost["makespan_s"]["1"] == pytest.approx(total)
     assert cost["longest_trial_s"] <= cost["makespan_s"]["2"] < total
+
+
+def test_time_left_counts_the_unfinished_part_of_a_started_trial(smoke, tmp_path):
+    import csv
+    import shutil
+
+    from agents.sweep.cost import measure, time_left
+
+    out, run = smoke
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert time_left(out, measure(out), 2) == {"cpu_seconds": 0.0, "wall_seconds": 0.0,
+                                               "unknown": []}
+    folder = tmp_path / "started"
+    shutil.copytree(out, folder)
+    s1 = folder / "trials" / "ppo-default-randomized-s1"
+    (s1 / "trial.json").unlink()  # s1 interrupted after its first evaluation (2048 of 4096)
+    rows = list(csv.DictReader((s1 / "evaluations.csv").open()))
+    assert [float(r["timesteps"]) for r in rows] == [2048.0, 4096.0]
+    with (s1 / "evaluations.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerow(rows[0])
+    shutil.rmtree(folder / "evaluations" / "ppo-default-randomized-s1--randomized")
+    cost = measure(folder)
+    t0 = cost["trials"]["ppo-default-randomized-s0"]["seconds"]  # s1 is estimated by s0
+    e0 = cost["evaluations"]["ppo-default-randomized-s0--randomized"]["seconds"]
+    left = time_left(folder, cost, 2)
+    assert left["cpu_seconds"] == pytest.approx(0.5 * t0 + e0)
+    assert left["wall_seconds"] == pytest.approx(0.5 * t0 + e0)  # the evaluation waits
+    assert left["unknown"] == []
+    (folder / "trials" / "ppo-default-randomized-s0" / "trial.json").unlink()
+    left = time_left(folder, measure(folder), 2)  # no finished PPO trial: a lower bound,
+    assert left["unknown"] == ["ppo"]  # the trials counted 0, s1's evaluation still e0
+    assert left["cpu_seconds"] == pytest.approx(e0)
+
+
+def test_status_gives_the_time_left(smoke, tmp_path):
+    import json
+    import shutil
+
+    from tests.sweep.conftest import sweep_cli
+
+    out, run = smoke
+    assert run.returncode == 0, run.stderr[-2000:]
+    done = sweep_cli("status", str(out))
+    assert done.returncode == 0 and "time left" not in done.stdout
+    folder = tmp_path / "started"
+    shutil.copytree(out, folder)
+    shutil.rmtree(folder / "evaluations" / "ppo-default-randomized-s1--randomized")
+    result = sweep_cli("status", str(folder), "--cpus", "4")
+    assert result.returncode == 0, result.stderr
+    line = result.stdout.strip().splitlines()[-1]
+    assert line.startswith("time left: about ") and "on 4 CPUs" in line, line
+    data = json.loads(sweep_cli("status", str(folder), "--json").stdout)
+    s0 = out / "evaluations" / "ppo-default-randomized-s0--randomized" / "result.json"
+    assert data["time_left"]["cpu_seconds"] == pytest.approx(  # estimated by s0's
+        json.loads(s0.read_text())["wall_time_s"])
+    cpus = json.loads(s0.read_text())["cluster_cpus"]
+    assert data["time_left"]["cpus"] == cpus  # default: the CPUs the finished tasks ran on
+    bad = sweep_cli("status", str(folder), "--cpus", "0")
+    assert bad.returncode == 2 and "--cpus=0 must be >= 1" in bad.stderr.strip().splitlines()[-1]

@@ -179,7 +179,9 @@ def test_status_lists_what_needs_attention_and_counts_the_pending(tmp_path, caps
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "trials: 2 (1 interrupted, 1 pending)"
     assert f"  interrupted {t0}" in lines and not any(t1 in line for line in lines)
-    assert lines[-1].startswith(f"evaluations: {len(resolved['evaluations'])} (")
+    assert lines[-2].startswith(f"evaluations: {len(resolved['evaluations'])} (")
+    assert lines[-1] == ("time left: unknown until a task of each kind has finished "
+                         "(evaluations of controllers, evaluations of models, ppo)")
     assert sweep.main(["status", str(tmp_path), "--all"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert f"  pending     {t1}" in lines
