@@ -89,15 +89,16 @@ def _step(t: np.ndarray, x: np.ndarray, action: np.ndarray, theta: np.ndarray,
         f = borrowed(forces[i])
         st, ri = borrowed(stages[i]), borrowed(r[i])
         wri, sc = borrowed(wr[i]), borrowed(scratch[i])
+        x0 = borrowed(x[i])
         if with_disturbance:
-            _disturbance_into(t[i], x[i], f, th, nz, ri, wri, sc, st[0], dist[i])
+            _disturbance_into(t[i], x0, f, th, nz, ri, wri, sc, st[0], borrowed(dist[i]))
         xi = borrowed(new[i])
         for j in range(d):
-            xi[j] = x[i, j]
+            xi[j] = x0[j]
         _advance_into(t[i], xi, f, th, nz, h, n_sub, st, ri, wri, sc)
         t_end[i] = t[i] + dt
         model_code = _after_step_into(t_end[i], xi, th, nz, dt, ri)
-        prior = repair_into(xi, x[i])
+        prior = repair_into(xi, x0)
         if prior != 0 and with_disturbance:
             # The state blew up within this step: what overflowed in the disturbance at its
             # start is reported as +-1e30 (inf) or 0 (NaN), so no NaN reaches a caller.
@@ -105,10 +106,12 @@ def _step(t: np.ndarray, x: np.ndarray, action: np.ndarray, theta: np.ndarray,
                 v = dist[i, k]
                 dist[i, k] = 0.0 if v != v else (
                     1e30 if v == math.inf else (-1e30 if v == -math.inf else v))
-        reward[i], code[i] = evaluate_into(xi, target[i], action[i], prev_action[i], reward_w,
-                                           limits, obs_high, prior, model_code, ri, obs[i],
-                                           terms[i], euler[i])
-        _sense_into(obs[i], th, nz, obs_high, ri)
+        oi = borrowed(obs[i])
+        reward[i], code[i] = evaluate_into(
+            xi, borrowed(target[i]), borrowed(action[i]), borrowed(prev_action[i]), reward_w,
+            limits, obs_high, prior, model_code, ri, oi, borrowed(terms[i]),
+            borrowed(euler[i]))
+        _sense_into(oi, th, nz, obs_high, ri)
     return t_end, new, obs, reward, terms, code, euler, forces, dist
 
 

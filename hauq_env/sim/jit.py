@@ -207,7 +207,6 @@ def rebind(func: Callable, name: str, filename: str | None = None,
     return f
 
 
-
 def borrowed(arr: np.ndarray) -> np.ndarray:
     """Inside compiled code: a view of the array ``arr`` that is not reference counted.
 
