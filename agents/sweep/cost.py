@@ -27,16 +27,23 @@ from agents.sweep.statistics import group_of
 __all__ = ["training_time", "measure", "makespan", "time_left", "newest_cpus"]
 
 
+def _newest_evaluation(folder: Path) -> dict[str, str] | None:
+    """The last row of a trial's ``evaluations.csv`` (``None``: no file or no row)."""
+    try:
+        with (folder / "evaluations.csv").open(newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except OSError:
+        return None
+    return rows[-1] if rows else None
+
+
 def training_time(folder: Path) -> tuple[float, float] | None:
     """(wall seconds of training, timesteps) of a finished trial, from its curve (whose
     wall time goes on across resumes), or ``None`` if it is not finished."""
-    if not (folder / "trial.json").is_file() or not (folder / "evaluations.csv").is_file():
+    row = _newest_evaluation(folder) if (folder / "trial.json").is_file() else None
+    if row is None:
         return None
-    with (folder / "evaluations.csv").open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    if not rows:
-        return None
-    return float(rows[-1]["wall_time_s"]), float(rows[-1]["timesteps"])
+    return float(row["wall_time_s"]), float(row["timesteps"])
 
 
 def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]:
@@ -114,11 +121,10 @@ def makespan(cost: dict[str, Any], cpus: int) -> float:
 def _trained_share(folder: Path, timesteps: int) -> float:
     """Share of its timesteps an unfinished trial has trained (its newest held-out
     evaluation; 0 when it has none yet)."""
+    row = _newest_evaluation(folder)
     try:
-        with (folder / "evaluations.csv").open(newline="") as fh:
-            rows = list(csv.DictReader(fh))
-        return min(float(rows[-1]["timesteps"]) / timesteps, 1.0) if rows else 0.0
-    except (OSError, KeyError, ValueError):
+        return min(float(row["timesteps"]) / timesteps, 1.0) if row else 0.0
+    except (KeyError, ValueError):
         return 0.0
 
 
