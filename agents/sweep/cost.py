@@ -1,7 +1,8 @@
 """What a sweep costs, and how long what is left of it takes.
 
-Per-task durations come from a sweep folder: measured where a task is done (a trial's
-training wall time from its ``evaluations.csv``, an evaluation's ``wall_time_s``), else
+Per-task durations come from a sweep folder: measured where a task is done (its record
+carries the suite's hash, as ``sweep.py status`` counts it: a trial's training wall time
+from its ``evaluations.csv``, an evaluation's ``wall_time_s``), else
 estimated as the mean of the finished tasks of their kind: trials of their group, else of
 their algorithm (any variant or scenario), else an assumed figure; evaluations of trained
 models or of controllers. :func:`makespan` replays the runner's order on N one-CPU
@@ -22,6 +23,7 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
+from agents.sweep.jobs import StaleResultError, read_done
 from agents.sweep.statistics import group_of
 
 __all__ = ["training_time", "measure", "makespan", "time_left", "newest_cpus"]
@@ -37,10 +39,20 @@ def _newest_evaluation(folder: Path) -> dict[str, str] | None:
     return rows[-1] if rows else None
 
 
-def training_time(folder: Path) -> tuple[float, float] | None:
+def _done(path: Path, expected_hash: str) -> dict[str, Any]:
+    """The record ``path`` of a task done with the suite's hash, else ``{}`` (a stale
+    record is redone, so it counts as not done)."""
+    try:
+        return read_done(path, expected_hash) or {}
+    except StaleResultError:
+        return {}
+
+
+def training_time(folder: Path, expected_hash: str) -> tuple[float, float] | None:
     """(wall seconds of training, timesteps) of a finished trial, from its curve (whose
-    wall time goes on across resumes), or ``None`` if it is not finished."""
-    row = _newest_evaluation(folder) if (folder / "trial.json").is_file() else None
+    wall time goes on across resumes), or ``None`` if it is not finished with the suite's
+    hash ``expected_hash``."""
+    row = _newest_evaluation(folder) if _done(folder / "trial.json", expected_hash) else None
     if row is None:
         return None
     return float(row["wall_time_s"]), float(row["timesteps"])
@@ -53,9 +65,8 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
     resolved = json.loads((out / "suite.resolved.json").read_text())
     trials: dict[str, dict[str, Any]] = {}
     for tid, spec in resolved["trials"].items():
-        measured = training_time(out / "trials" / tid)
-        record = (json.loads((out / "trials" / tid / "trial.json").read_text())
-                  if measured else {})
+        measured = training_time(out / "trials" / tid, spec["hash"])
+        record = _done(out / "trials" / tid / "trial.json", spec["hash"]) if measured else {}
         trials[tid] = {"group": group_of(spec), "algo": spec["algo"], "done": bool(measured),
                        "seconds": measured and measured[0],
                        "timesteps": measured and measured[1],
@@ -63,8 +74,7 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
                        "finished_utc": record.get("finished_utc")}
     evaluations: dict[str, dict[str, Any]] = {}
     for eid, spec in resolved["evaluations"].items():
-        path = out / "evaluations" / eid / "result.json"
-        record = json.loads(path.read_text()) if path.is_file() else {}
+        record = _done(out / "evaluations" / eid / "result.json", spec["hash"])
         evaluations[eid] = {"trial": spec["trial"], "seconds": record.get("wall_time_s"),
                             "kind": "controller" if spec["trial"] is None else "model",
                             "cluster_cpus": record.get("cluster_cpus"),

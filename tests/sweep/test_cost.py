@@ -94,6 +94,29 @@ def test_time_left_counts_the_unfinished_part_of_a_started_trial(smoke, tmp_path
     assert left["cpu_seconds"] == pytest.approx(e0)
 
 
+def test_a_record_of_another_configuration_counts_as_not_done(smoke, tmp_path):
+    """As ``status`` and ``report`` count them: a stale record is redone, so it is left."""
+    import shutil
+
+    from agents.sweep.cost import measure, time_left
+
+    out, run = smoke
+    assert run.returncode == 0, run.stderr[-2000:]
+    folder = tmp_path / "stale"
+    shutil.copytree(out, folder)
+    for path in (folder / "trials" / "ppo-default-randomized-s1" / "trial.json",
+                 folder / "evaluations" / "ppo-default-randomized-s1--randomized"
+                 / "result.json"):
+        record = json.loads(path.read_text())
+        path.write_text(json.dumps({**record, "hash": "0" * 64}))
+    cost = measure(folder)
+    trial = cost["trials"]["ppo-default-randomized-s1"]
+    assert not trial["done"] and trial["estimated"] == "ppo-default-randomized"
+    assert cost["evaluations"]["ppo-default-randomized-s1--randomized"]["estimated"]
+    assert cost["trials"]["ppo-default-randomized-s0"]["done"]
+    assert time_left(folder, cost, 2)["cpu_seconds"] > 0
+
+
 def test_status_gives_the_time_left(smoke, tmp_path):
     import json
     import shutil
