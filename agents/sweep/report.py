@@ -242,7 +242,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     }
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)
-    figures = _figures(dest / "figures", profiles, efficiency)
+    figures = _figures(dest / "figures", profiles, efficiency, controllers)
     _write_table(dest / "runs.csv", runs)
     if summary:
         atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
@@ -314,33 +314,51 @@ def _write_table(path: Path, rows: list[dict[str, Any]]) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
-def _figures(folder: Path, profiles: dict, efficiency: dict) -> list[Path]:
+def _styles(groups: list[str], controllers: set[str]) -> dict[str, dict[str, Any]]:
+    """One colour per learned group across both figures (tab10, tab20 beyond ten);
+    controllers in black, each with its own dash pattern."""
+    import matplotlib
+
+    learned = [g for g in groups if g not in controllers]
+    cmap = matplotlib.colormaps["tab10" if len(learned) <= 10 else "tab20"]
+    style = {g: {"color": cmap(i % cmap.N), "linestyle": "-"} for i, g in enumerate(learned)}
+    dashes = ["--", ":", "-.", (0, (5, 1, 1, 1, 1, 1))]
+    style.update({g: {"color": "black", "linestyle": dashes[i % len(dashes)]}
+                  for i, g in enumerate(g for g in groups if g in controllers)})
+    return style
+
+
+def _figures(folder: Path, profiles: dict, efficiency: dict, controllers: set[str]
+             ) -> list[Path]:
     import matplotlib.pyplot as plt
 
     from hauq_env.evaluation.plots import save_figure  # (selects the Agg backend)
 
     folder.mkdir(parents=True, exist_ok=True)
+    style = _styles(list(dict.fromkeys([*efficiency, *profiles])), controllers)
+    legend = {"loc": "center left", "bbox_to_anchor": (1.02, 0.5), "fontsize": 8,
+              "frameon": False}  # beside the axes: no line hidden under it
     paths = []
     if efficiency:
-        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+        fig, axes = plt.subplots(1, 2, figsize=(12, 3.8), sharey=True)
         for g, c in efficiency.items():
             for ax, x in zip(axes, (c["timesteps"], c["wall_time_s"]), strict=True):
-                line, = ax.plot(x, c["iqm"], label=g)
-                ax.fill_between(x, c["lo"], c["hi"], alpha=0.2, color=line.get_color())
+                ax.plot(x, c["iqm"], label=g, **style[g])
+                ax.fill_between(x, c["lo"], c["hi"], alpha=0.2, color=style[g]["color"])
         axes[0].set_xlabel("timesteps")
         axes[1].set_xscale("log")  # minutes for PPO beside hours for the off-policy learners
         axes[1].set_xlabel("wall-clock time of training [s] (log scale)")
         axes[0].set_ylabel("held-out success (IQM over seeds)")
-        axes[0].legend(fontsize=8)
+        axes[1].legend(**legend)
         paths.append(save_figure(fig, folder / "sample_efficiency.png", dpi=100))
     if profiles:
-        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        fig, ax = plt.subplots(figsize=(8, 3.8))
         for g, p in profiles.items():
-            line, = ax.plot(_TAUS, p["profile"], label=g)
-            ax.fill_between(_TAUS, p["lo"], p["hi"], alpha=0.2, color=line.get_color())
+            ax.plot(_TAUS, p["profile"], label=g, **style[g])
+            ax.fill_between(_TAUS, p["lo"], p["hi"], alpha=0.2, color=style[g]["color"])
         ax.set_xlabel("success rate tau")
         ax.set_ylabel("fraction of runs x scenarios > tau")
-        ax.legend(fontsize=8)
+        ax.legend(**legend)
         paths.append(save_figure(fig, folder / "success_profile.png", dpi=100))
     return paths
 
