@@ -307,8 +307,11 @@ def _controllers(resolved: dict[str, Any]) -> set[str]:
 
 
 def _write_table(path: Path, rows: list[dict[str, Any]]) -> None:
+    """Every column any row has, in order of first appearance; a row without one leaves
+    it empty (only the DOB policies have observer columns)."""
+    columns = list(dict.fromkeys(k for row in rows for k in row))
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=columns, restval="", lineterminator="\n")
     w.writeheader()
     w.writerows(rows)
     atomic_write_text(path, buf.getvalue())

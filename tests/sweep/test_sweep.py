@@ -207,6 +207,32 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
     assert (tmp_path / "other" / "notes.txt").read_text() == "mine"
 
 
+def test_the_episode_table_holds_every_column_any_evaluation_has(smoke, tmp_path):
+    """A DOB's evaluation has observer columns the others lack: the report's table has
+    them all, empty where a policy has none."""
+    import csv
+    import shutil
+
+    from agents.sweep.report import build_report
+
+    out, first = smoke
+    assert first.returncode == 0
+    folder = tmp_path / "columns"
+    shutil.copytree(out, folder)
+    path = folder / "evaluations" / "pid--randomized" / "episodes.csv"
+    rows = list(csv.DictReader(path.open(newline="")))
+    with path.open("w", newline="") as fh:  # as a DOB's evaluation writes it
+        w = csv.DictWriter(fh, fieldnames=[*rows[0], "observer_error_rms_x"])
+        w.writeheader()
+        w.writerows({**r, "observer_error_rms_x": "0.25"} for r in rows)
+    build_report(folder)
+    table = list(csv.DictReader((folder / "episodes.csv").open(newline="")))
+    assert {r["observer_error_rms_x"] for r in table if r["group"] == "pid"} == {"0.25"}
+    assert {r["observer_error_rms_x"] for r in table if r["group"] != "pid"} == {""}
+    assert len(table) == sum(1 for p in out.glob("evaluations/*/episodes.csv")
+                             for _ in csv.DictReader(p.open(newline="")))
+
+
 def test_a_partial_sweep_reports_the_finished_runs_and_says_what_is_missing(smoke, tmp_path):
     """A sweep still running (or with failures) is reported on what is finished, and the
     report says so: runs short of the plan, groups absent, a run missing on one test
