@@ -366,21 +366,24 @@ def _figures(folder: Path, profiles: dict, efficiency: dict, controllers: set[st
     return paths
 
 
-def _cell(stats: dict[str, Any]) -> str:
-    if stats["n"] == 0 or stats["iqm"] is None:
+def _cell(stats: dict[str, Any], stat: str = "iqm") -> str:
+    """``stat [lo, hi]`` of one aggregate (``iqm``, ``median`` or ``mean``)."""
+    if stats["n"] == 0 or stats[stat] is None:
         return "n/a"
-    if stats["interval"] == "none" or None in stats["iqm_ci"]:
-        return f"{stats['iqm']:.3g} (one value, no interval)"
-    lo, hi = stats["iqm_ci"]
-    return f"{stats['iqm']:.3g} [{lo:.3g}, {hi:.3g}]"
+    if stats["interval"] == "none" or None in stats[f"{stat}_ci"]:
+        return f"{stats[stat]:.3g} (one value, no interval)"
+    lo, hi = stats[f"{stat}_ci"]
+    return f"{stats[stat]:.3g} [{lo:.3g}, {hi:.3g}]"
 
 
 def _group_cell(agg: dict[str, Any], scenario: str, metric: str) -> str:
-    """A group's cell on one scenario; ``not evaluated`` if no run of it was flown
-    there (yet)."""
+    """A group's cell on one scenario: a learned group's IQM over runs, a controller's
+    mean over test episodes (its one run's score: the IQM of episodes would trim a binary
+    outcome's failures away); ``not evaluated`` if no run of it was flown there (yet)."""
     if agg["runs_per_scenario"][scenario] == 0:
         return "not evaluated"
-    return _cell(agg["scenarios"][scenario][metric])
+    return _cell(agg["scenarios"][scenario][metric],
+                 "mean" if agg["kind"] == "controller" else "iqm")
 
 
 def _runs_cell(agg: dict[str, Any]) -> str:
@@ -432,11 +435,12 @@ def _pi_rows(table: dict, metric: str, groups: list[str], n_tasks: int = 1
 
 
 _NOTE = ("IQM over training seeds with 95 % stratified bootstrap intervals (rliable) for "
-         "learned policies; controllers have no training seeds: their figures are over test "
-         "episodes with an episode bootstrap (kind 'controller'). The two kinds of interval "
-         "are not comparable one to one. A learned group is <algorithm>-<variant>-<training "
-         "scenario>; n/a: no episode had a value (a take-off that never settles has no "
-         "settle time).")
+         "learned policies (a run's score: its mean over the test episodes); controllers "
+         "have no training seeds: a controller is one run, its figure the mean over the "
+         "test episodes with an episode bootstrap (kind 'controller'). The two kinds of "
+         "interval are not comparable one to one. A learned group is "
+         "<algorithm>-<variant>-<training scenario>; n/a: no episode had a value (a "
+         "take-off that never settles has no settle time).")
 _SUMMARY_NOTE = ("This is a summary copy: the per-episode table (episodes.csv) and the run "
                  "folders stay in the sweep folder it was computed from.")
 _PI_NOTE = ("P(row > column): the probability that a run of the row group beats a run of "

@@ -10,8 +10,9 @@ scenario form a *group* (``ppo-default-randomized``); their seeds are the runs.
   interval kind ``"runs"``).
 - **Controllers** have no training seeds: one deterministic controller is one run. Their
   IQM, median and mean are taken over test episodes, with a bootstrap over episodes
-  (interval kind ``"episodes"``). The two kinds are reported side by side with their kind
-  named, never pooled.
+  (interval kind ``"episodes"``); the report's tables show the mean (the one run's score:
+  the IQM of a binary outcome over episodes would trim its failures away). The two kinds
+  are reported side by side with their kind named, never pooled.
 - **Probability of improvement** ``P(X > Y)`` (``rliable.metrics.probability_of_improvement``,
   Mann-Whitney with ties counted 1/2) on run scores, oriented so that larger means better
   (every metric but ``success`` is better when smaller). A controller enters as one run
