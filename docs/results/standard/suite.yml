@@ -1,0 +1,34 @@
+# The benchmark's headline sweep: five training seeds each of PPO, SAC and CrossQ on the
+# paper-mode randomized scenario and the physical mode, a PPO variant trained with the
+# rejection protocol's force pulses drawn into its scenario (random amplitude, direction and
+# start), then every model and the reference controllers on every registered scenario,
+# 100 test episodes each.
+#   python sweep.py run suites/standard.yml --out results/standard
+name: standard
+training:
+  algorithms: [ppo, sac, crossq]
+  seeds: [0, 1, 2, 3, 4]
+  scenarios: [randomized, physical]
+  # Budgets: PPO reaches 90 % held-out success after 1.6-2.0 M timesteps; SAC's shipped
+  # model after 0.9 M (a 600 k budget left seed 0 at 0 %).
+  timesteps: {ppo: 2000000, sac: 1200000, crossq: 300000}
+  eval_freq: 100000
+  eval_episodes: 20
+  checkpoint_freq: 100000
+  variants:
+    default: {}
+    pulses:
+      algorithms: [ppo]
+      scenario:
+        gust_pulse_amplitude: [0, 40]
+        gust_pulse_start: [0.5, 4.0]
+        gust_pulse_direction: {unit_vector: 0.5}
+test:
+  scenarios: [paper, randomized, nominal, uneven-drainage, physical, physical-calm,
+              physical-sea-state-1, physical-sea-state-2, physical-gusty,
+              physical-asymmetric-drainage]
+  episodes: 100
+  seed: 2000000
+  gust: standard
+controllers: [dob, dob-physical, pid]
+retries: 2
