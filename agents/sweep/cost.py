@@ -48,11 +48,11 @@ def _done(path: Path, expected_hash: str) -> dict[str, Any]:
         return {}
 
 
-def training_time(folder: Path, expected_hash: str) -> tuple[float, float] | None:
+def training_time(folder: Path, record: dict[str, Any]) -> tuple[float, float] | None:
     """(wall seconds of training, timesteps) of a finished trial, from its curve (whose
-    wall time goes on across resumes), or ``None`` if it is not finished with the suite's
-    hash ``expected_hash``."""
-    row = _newest_evaluation(folder) if _done(folder / "trial.json", expected_hash) else None
+    wall time goes on across resumes), or ``None`` if it is not finished (``record``, its
+    :func:`_done` trial record, is empty) or has no curve."""
+    row = _newest_evaluation(folder) if record else None
     if row is None:
         return None
     return float(row["wall_time_s"]), float(row["timesteps"])
@@ -65,8 +65,9 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
     resolved = json.loads((out / "suite.resolved.json").read_text())
     trials: dict[str, dict[str, Any]] = {}
     for tid, spec in resolved["trials"].items():
-        measured = training_time(out / "trials" / tid, spec["hash"])
-        record = _done(out / "trials" / tid / "trial.json", spec["hash"]) if measured else {}
+        record = _done(out / "trials" / tid / "trial.json", spec["hash"])
+        measured = training_time(out / "trials" / tid, record)
+        record = record if measured else {}
         trials[tid] = {"group": group_of(spec), "algo": spec["algo"], "done": bool(measured),
                        "seconds": measured and measured[0],
                        "timesteps": measured and measured[1],

@@ -2,9 +2,9 @@
 
 Calling compiled code from Python has a fixed cost per call and per returned array (about
 0.3 µs each on a 2-core Xeon VM), which made the single env's step several times its
-physics. This module compiles one kernel per model that does everything a step does, env by env: the
-next row of noise, rotor forces from actions, the true disturbance (for ``info``), the RK4
-sub-steps, the model's between-step update, the repair of a non-finite state, the
+physics. This module compiles one kernel per model that does everything a step does, env by
+env: the next row of noise, rotor forces from actions, the true disturbance (for ``info``),
+the RK4 sub-steps, the model's between-step update, the repair of a non-finite state, the
 observation, reward and termination, and the sensor noise. It is built from the per-env
 loop bodies of the batched functions (:class:`~hauq_env.sim.model.StepKernels` and the
 task's ``*_into`` helpers), so it gives the same bits as calling those one by one.
