@@ -10,12 +10,21 @@ to alter behaviour, and say so in the commit)::
 
     python -m tests.golden
     python -m tests.golden --write
+
+The hashes are kept per processor kind (:func:`platform_key`): the same code and seeds
+give other bits of floating-point results on an AMD EPYC than on an Intel Xeon (measured
+with the same code: 29 of the 34 hashes differ; the deterministic cases agree), so each
+kind has its own set. ``--write`` writes the set of the processor it runs on; on a
+processor kind without a set, the golden tests are skipped, saying so, until a set is
+written there from code whose behaviour is known to be unchanged (a checkout of the
+commit that wrote the others).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import platform
 import struct
 import sys
 import tempfile
@@ -37,6 +46,26 @@ EVALUATIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("physical", ("--policy", "dob-physical", "pid", "ppo", "--model", "models/ppo-physical",
                   "--scenario", "physical", "--episodes", "2", "--seed", "7")),
 )
+
+
+def platform_key() -> str:
+    """``<machine>-<processor vendor>``, e.g. ``x86_64-AuthenticAMD``: which stored set
+    of hashes applies here."""
+    vendor = platform.processor() or "unknown"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("vendor_id"):
+                    vendor = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{platform.machine()}-{vendor}"
+
+
+def stored() -> dict[str, dict[str, str]] | None:
+    """The stored hashes of this processor kind (``None``: none stored)."""
+    return json.loads(GOLDEN_FILE.read_text()).get(platform_key())
 
 
 def _feed(h: Any, value: Any) -> None:
@@ -144,14 +173,20 @@ def compute_all() -> dict[str, dict[str, str]]:
 
 def main(argv: list[str]) -> int:
     hashes = compute_all()
+    key = platform_key()
     if "--write" in argv:
+        everything = json.loads(GOLDEN_FILE.read_text()) if GOLDEN_FILE.is_file() else {}
+        everything[key] = hashes
         GOLDEN_FILE.parent.mkdir(parents=True, exist_ok=True)
         tmp = GOLDEN_FILE.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(hashes, indent=2, sort_keys=True) + "\n")
+        tmp.write_text(json.dumps(everything, indent=2, sort_keys=True) + "\n")
         tmp.replace(GOLDEN_FILE)
-        print(f"wrote {GOLDEN_FILE}")
+        print(f"wrote the {key} hashes of {GOLDEN_FILE}")
         return 0
-    golden = json.loads(GOLDEN_FILE.read_text())
+    golden = stored()
+    if golden is None:
+        print(f"golden hashes: none stored for {key}")
+        return 1
     changed = [f"{kind}/{case}" for kind, cases in hashes.items() for case, digest in
                cases.items() if golden.get(kind, {}).get(case) != digest]
     print("golden hashes: " + ("all equal" if not changed else "changed: " + ", ".join(changed)))

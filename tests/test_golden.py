@@ -1,15 +1,18 @@
 """Behaviour is pinned: seeded rollouts of every scenario and evaluate.py summaries hash
-to the values stored in ``tests/data/golden.json`` (see :mod:`tests.golden`)."""
+to the values stored in ``tests/data/golden.json`` for this processor kind (see
+:mod:`tests.golden`)."""
 
 from __future__ import annotations
-
-import json
 
 import pytest
 
 from tests import golden
 
-GOLDEN = json.loads(golden.GOLDEN_FILE.read_text())
+GOLDEN = golden.stored()
+if GOLDEN is None:
+    pytest.skip(f"no golden hashes are stored for processor kind {golden.platform_key()} "
+                "(python -m tests.golden --write on unchanged code adds them)",
+                allow_module_level=True)
 
 
 @pytest.mark.parametrize("scenario", sorted(GOLDEN["single"]))
