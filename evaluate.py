@@ -23,8 +23,6 @@ with the gust), drawn from the recorded trajectories that were scored.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import math
 import os
 import sys
@@ -37,27 +35,24 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+import agents  # noqa: F401  (registers the learned policies; imports no torch)
 import hauq_env
 from baselines import POLICIES, NominalModel, policy_spec
-from hauq_env.evaluation import (
-    ENGINES,
-    GUST_GRID,
-    GUST_PROTOCOLS,
-    evaluate_gust_grid,
-    evaluate_policy,
-    summarize,
-)
+from hauq_env.evaluation import ENGINES, GUST_GRID, GUST_PROTOCOLS, summarize
 from hauq_env.evaluation.metrics import METRIC_UNITS
-from hauq_env.fileio import (
-    FolderLock,
-    LockedError,
-    atomic_write_json,
-    remove_partials,
-    sha256_file,
-    staged_folder,
+from hauq_env.evaluation.results import (
+    MANIFEST,
+    SUMMARY,
+    PolicyResults,
+    finite_mean,
+    fly_episodes,
+    format_stat,
+    write_results_folder,
 )
+from hauq_env.extras import MissingExtraError, require
+from hauq_env.fileio import FolderLock, LockedError, remove_partials, sha256_file
 from hauq_env.provenance import manifest
-from hauq_env.scenarios import SCENARIOS, make_scenario
+from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -122,7 +117,7 @@ def _check_out(parser: argparse.ArgumentParser, out: Path, force: bool) -> None:
     if out.is_dir() and any(out.iterdir()):
         if not force:
             parser.error(f"--out {out} exists and is not empty; pass --force to replace it")
-        if not ((out / "manifest.json").is_file() or (out / "summary.json").is_file()):
+        if not ((out / MANIFEST).is_file() or (out / SUMMARY).is_file()):
             parser.error(f"--out {out} is not a results folder of evaluate.py (no "
                          "manifest.json or summary.json); --force replaces only results "
                          "folders")
@@ -146,10 +141,10 @@ def _models(policies: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _check_args(parser: argparse.ArgumentParser,
-                args: argparse.Namespace) -> tuple[Path, dict[str, Any]]:
-    """Validate the arguments and build every policy; returns the output folder and the
-    policies by name."""
+def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace
+                ) -> tuple[Path, DistributionConfig, dict[str, Any]]:
+    """Validate the arguments and build every policy; returns the output folder, the
+    scenario and the policies by name."""
     if not 1 <= args.episodes <= MAX_EPISODES:
         parser.error(f"--episodes={args.episodes} is outside the allowed range "
                      f"[1, {MAX_EPISODES}]")
@@ -159,17 +154,22 @@ def _check_args(parser: argparse.ArgumentParser,
         parser.error(f"--seed={args.seed} is outside the allowed range [0, inf)")
     out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
     _check_out(parser, out, args.force)
+    scenario = make_scenario(args.scenario)
+    if args.video:
+        try:
+            require("video", "--video")
+        except MissingExtraError as exc:
+            parser.error(str(exc))
     gust = GUST_PROTOCOLS[args.gust]
     if gust is not None:
-        fields = make_scenario(args.scenario).field_names()
+        fields = scenario.field_names()
         missing = [k for k in gust.overrides() if k not in fields]
         if missing:
             parser.error(f"--gust {args.gust} needs scenario fields {', '.join(missing)}, which "
                          f"scenario {args.scenario!r} does not have (wind gusts are for the "
                          "physical-* scenarios)")
     if args.gust_grid:
-        fields = make_scenario(args.scenario).field_names()
-        if "wind_gust_step" not in fields:
+        if "wind_gust_step" not in scenario.field_names():
             parser.error(f"--gust-grid is for the physical-* scenarios (wind acts through the "
                          f"air drag); scenario {args.scenario!r} has no wind")
     if len(set(args.policy)) != len(args.policy):
@@ -190,15 +190,19 @@ def _check_args(parser: argparse.ArgumentParser,
             parser.error(f"--model is for one learned policy; {', '.join(learned)} selected")
         if not args.model.exists():
             parser.error(f"--model {args.model} does not exist")
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
+    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario))
     policies: dict[str, Any] = {}
     for name, spec in specs.items():
         try:
             policies[name] = spec(model, seed=args.seed,
                                   path=args.model if spec.learned else None,
                                   safe=args.safe_load)
+        except MissingExtraError as exc:
+            parser.error(str(exc))
         except ValueError as exc:
-            parser.error(f"--policy {name}: {exc}")
+            hint = (f" (train one with: python train.py --algo {spec.kwargs['algo']})"
+                    if spec.learned and args.model is None else "")
+            parser.error(f"--policy {name}: {exc}{hint}")
     for name in policies:  # warnings only once every policy is known to load
         files = getattr(policies[name], "files", None)
         for line in getattr(files, "warnings", ()):
@@ -207,28 +211,7 @@ def _check_args(parser: argparse.ArgumentParser,
         if trained is not None and trained != args.scenario:
             print(f"evaluate.py: warning: --policy {name} was trained on scenario {trained!r} "
                   f"and is flown on {args.scenario!r}", file=sys.stderr)
-    return out, policies
-
-
-def _fmt(stats: dict, sep: str = "\n") -> str:
-    """``mean ± std`` and the 95 % CI (and the NaN count) of one metric."""
-    if stats["n"] == 0:
-        return f"nan ({stats['n_nan']} NaN)"
-    lo, hi = stats["ci95"]
-    txt = f"{stats['mean']:.3g} ± {stats['std']:.2g}{sep}[{lo:.3g}, {hi:.3g}]"
-    return txt + (f" ({stats['n_nan']} NaN)" if stats["n_nan"] else "")
-
-
-def _markdown(summary: dict[str, dict], title: str) -> str:
-    """The summary as a Markdown table (metrics x policies)."""
-    policies = list(summary)
-    metrics = [m for m in METRIC_UNITS if any(m in summary[p] for p in policies)]
-    lines = [f"{title}\n", "| metric | unit | " + " | ".join(policies) + " |",
-             "|---|---|" + "---|" * len(policies)]
-    for m in metrics:
-        cells = [_fmt(summary[p][m], " ") if m in summary[p] else "—" for p in policies]
-        lines.append(f"| {m} | {METRIC_UNITS[m]} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    return out, scenario, policies
 
 
 def _title(scenario: str, episodes: int) -> str:
@@ -245,21 +228,9 @@ def _table(summary: dict[str, dict], scenario: str, episodes: int) -> Table:
         table.add_column(p, justify="right")
     metrics = [m for m in METRIC_UNITS if any(m in summary[p] for p in policies)]
     for m in metrics:
-        table.add_row(m, METRIC_UNITS[m], *(_fmt(summary[p][m]) if m in summary[p] else "—"
-                                           for p in policies))
+        table.add_row(m, METRIC_UNITS[m], *(format_stat(summary[p][m]) if m in summary[p]
+                                           else "—" for p in policies))
     return table
-
-
-def _write_csv(path: Path, rows: dict[str, list[dict]], params: dict[str, list[dict]]) -> None:
-    metric_cols = [m for m in METRIC_UNITS if any(m in r for rs in rows.values() for r in rs)]
-    param_cols = sorted({k for ps in params.values() for p in ps for k in p})
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["policy", "episode", "seed", *metric_cols, *param_cols])
-        for policy, rs in rows.items():
-            for i, (r, p) in enumerate(zip(rs, params[policy], strict=True)):
-                w.writerow([policy, i, int(r["seed"]), *(r.get(m, math.nan) for m in metric_cols),
-                            *(p.get(k, math.nan) for k in param_cols)])
 
 
 def _grid_table(grid: dict[str, list[dict]]) -> Table:
@@ -272,59 +243,26 @@ def _grid_table(grid: dict[str, list[dict]]) -> Table:
         for axis in dict.fromkeys(r["axis"] for r in rows):
             cells = [r for r in rows if r["axis"] == axis]
             peak = max((r["gust_peak_deviation_m"] for r in cells), default=math.nan)
-            rec = [r["gust_recovery_time_s"] for r in cells if not math.isnan(
-                r["gust_recovery_time_s"])]
-            table.add_row(name, axis, f"{1000 * peak:.1f}",
-                          f"{sum(rec) / len(rec):.2f}" if rec else "nan",
+            rec = finite_mean([r["gust_recovery_time_s"] for r in cells])
+            table.add_row(name, axis, f"{1000 * peak:.1f}", f"{rec:.2f}",
                           f"{sum(r['gust_crashed'] for r in cells) / len(cells):.0%}")
     return table
-
-
-def _keep_episode0(videos: dict[str, dict[str, Any]], name: str):
-    """An ``on_run`` callback keeping episode 0 of the base and gust runs of ``name``."""
-    def keep(run: str, trajectories: list) -> None:
-        if run in videos:
-            videos[run][name] = trajectories[0]
-    return keep
-
-
-def _write_videos(folder: Path, videos: dict[str, dict[str, Any]], scenario: str,
-                  console: Console) -> None:
-    """``episode0.mp4`` and ``episode0_gust.mp4``: every policy side by side."""
-    from hauq_env.evaluation.video import side_by_side, trajectory_frames, write_mp4
-
-    vehicle = make_scenario(scenario).default_vehicle()
-    for run, file in (("base", "episode0.mp4"), ("gust", "episode0_gust.mp4")):
-        episodes = videos[run]
-        if not episodes:
-            continue  # --gust none: no gust run
-        dt = next(iter(episodes.values())).dt
-        frames = {name: trajectory_frames(t, vehicle.arm_length, vehicle.max_water_mass)
-                  for name, t in episodes.items()}
-        n = write_mp4(folder / file, side_by_side(frames), fps=1.0 / dt)
-        console.print(f"video: videos/{file}, {len(frames)} policies, {n} frames at "
-                      f"{1.0 / dt:g} fps")
-
-
-def _write_grid_csv(path: Path, grid: dict[str, list[dict]]) -> None:
-    cols = list(next(iter(grid.values()))[0])
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["policy", *cols])
-        for name, rows in grid.items():
-            for r in rows:
-                w.writerow([name, *(r[c] for c in cols)])
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     argv = list(sys.argv[1:] if argv is None else argv)
-    if any(policy_spec(n).learned for n in args.policy if n in POLICIES):
+    learned = [n for n in args.policy if n in POLICIES and POLICIES[n].learned]
+    if learned:
+        try:
+            require("train", f"--policy {learned[0]}")
+        except MissingExtraError as exc:
+            parser.error(str(exc))
         import torch
 
-        torch.set_num_threads(1)  # one thread: faster and steadier on a 2-core machine
-    out, policies = _check_args(parser, args)
+        torch.set_num_threads(1)  # one thread: small networks run faster on one
+    out, scenario, policies = _check_args(parser, args)
     lock = FolderLock(out.parent, name=f".{out.name}.lock")
     try:
         lock.acquire()
@@ -332,46 +270,32 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--out {out}: {exc}")
     try:
         remove_partials(out)  # left by an interrupted run into the same folder
-        return _run(parser, args, argv, out, policies)
+        return _run(parser, args, argv, out, scenario, policies)
     finally:
         lock.release()
 
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str],
-         out: Path, policies: dict[str, Any]) -> int:
+         out: Path, scenario: DistributionConfig, policies: dict[str, Any]) -> int:
     """Fly every policy, print the tables, write the results folder as a whole."""
     console = Console()
     gust = GUST_PROTOCOLS[args.gust]
     runs = 2 + (gust is not None)
     grid_runs = 1 + len(GUST_GRID.cells()) if args.gust_grid else 0
-    rows: dict[str, list[dict]] = {}
-    grid: dict[str, list[dict]] = {}
-    params: dict[str, list[dict]] = {}
-    trajs = {}
-    videos: dict[str, dict[str, Any]] = {"base": {}, "gust": {}}  # run -> policy -> episode 0
+    results: dict[str, PolicyResults] = {}
     t0 = time.perf_counter()
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
         for name in args.policy:
             task = progress.add_task(f"{name:>18}", total=args.episodes * (runs + grid_runs))
-            policy = policies[name]
-            rows[name], params[name] = [], []
-            for start in range(0, args.episodes, args.batch_size):  # memory: one batch
-                n = min(args.batch_size, args.episodes - start)
-                keep = _keep_episode0(videos, name) if args.video and start == 0 else None
-                r, base = evaluate_policy(policy, args.scenario, n, args.seed + start, gust,
-                                          on_episode_end=lambda t=task: progress.advance(t),
-                                          on_run=keep, engine=args.engine)
-                rows[name] += r
-                params[name] += [b.scenario_params for b in base]
-                trajs.setdefault(name, base[0])  # episode 0, for the figures
-            if args.gust_grid:
-                grid[name] = evaluate_gust_grid(
-                    policy, args.scenario, args.episodes, args.seed,
-                    on_episode_end=lambda t=task: progress.advance(t), engine=args.engine)
+            results[name] = fly_episodes(
+                policies[name], scenario, args.episodes, args.seed, gust,
+                batch_size=args.batch_size, engine=args.engine, gust_grid=args.gust_grid,
+                keep_runs=args.video, on_episode_end=lambda t=task: progress.advance(t))
     wall = time.perf_counter() - t0
-    summary = {name: summarize(r) for name, r in rows.items()}
+    summary = {name: summarize(res.rows) for name, res in results.items()}
     console.print(_table(summary, args.scenario, args.episodes))
+    grid = {name: res.grid for name, res in results.items() if res.grid is not None}
     if grid:
         console.print(_grid_table(grid))
     meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
@@ -381,31 +305,15 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     if not args.force and out.is_dir() and any(out.iterdir()):
         parser.error(f"--out {out} was filled by another program while this one ran; "
                      "pass --force to replace it")
-    with staged_folder(out, replace=True) as stage:
-        if grid:
-            _write_grid_csv(stage / "gust_grid.csv", grid)
-        (stage / "summary.json").write_text(json.dumps({"meta": meta, "policies": summary},
-                                                       indent=2, allow_nan=True))
-        _write_csv(stage / "episodes.csv", rows, params)
-        (stage / "summary.md").write_text(_markdown(summary, _title(args.scenario,
-                                                                    args.episodes)))
-        if not args.no_plots:
-            from hauq_env.evaluation.plots import episode_figures, metric_boxplots
-
-            for name, first in trajs.items():
-                episode_figures(first, name, stage / "figures")
-            metric_boxplots(rows, stage / "figures" / "metrics_boxplot.png")
-            if grid:
-                from hauq_env.evaluation.plots import gust_grid_heatmaps
-                gust_grid_heatmaps(grid, stage / "figures" / "gust_grid.png")
-        if args.video:
-            _write_videos(stage / "videos", videos, args.scenario, console)
-        files = sorted(str(p.relative_to(stage)) for p in stage.rglob("*") if p.is_file())
-        seeds = list(range(args.seed, args.seed + args.episodes))
-        atomic_write_json(stage / "manifest.json", manifest(
-            ["evaluate.py", *argv], scenario=args.scenario, seeds=seeds, gust=args.gust,
-            policies=args.policy, wall_time_s=wall,
-            files={f: sha256_file(stage / f) for f in files}))
+    seeds = list(range(args.seed, args.seed + args.episodes))
+    lines = write_results_folder(
+        out, results, scenario, meta, _title(args.scenario, args.episodes),
+        lambda files: manifest(["evaluate.py", *argv], scenario=args.scenario, seeds=seeds,
+                               gust=args.gust, policies=args.policy, wall_time_s=wall,
+                               files=files),
+        plots=not args.no_plots, videos=args.video)
+    for line in lines:
+        console.print(line)
     console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "
                   f"{runs + grid_runs} runs in {wall:.1f} s; results in {out}/")
     return 0

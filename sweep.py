@@ -11,8 +11,8 @@ controller on the same held-out test episodes) on Ray, and show where it stands.
 every trial and evaluation already done, resumes interrupted trials from their newest
 checkpoint, retries tasks whose worker died, and records failures without stopping the
 others. A suite that changed what a finished result means is refused (``--force``
-discards such results). Suite files: ``agents/sweep/suite.py``; output layout:
-``agents/sweep/jobs.py`` and ``docs/scaling.md``. Bad input exits with status 2 and one
+discards such results). Suite files: ``sweeps/suite.py``; output layout:
+``sweeps/jobs.py`` and ``docs/scaling.md``. Bad input exits with status 2 and one
 line; Ctrl-C (status 130) or SIGTERM (143) stops the run with one line, finished results
 kept, and the same command resumes.
 """
@@ -28,16 +28,19 @@ import sys
 import time
 from pathlib import Path
 
-from agents.sweep.jobs import (
+from hauq_env.extras import MissingExtraError, require
+from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
+from sweeps.layout import (
+    MANIFEST,
+    RESOLVED,
+    SUITE,
     StaleResultError,
     attempts_path,
     read_done,
     task_records,
     worker_path,
 )
-from agents.sweep.status import RESOLVED, STATES, sweep_status
-from agents.sweep.suite import SuiteError, load_suite, resolve
-from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
+from sweeps.status import STATES, sweep_status
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -108,7 +111,7 @@ def _terminated(signum: int, frame: object) -> None:
 
 
 def _status(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
-    from agents.sweep.cost import measure, newest_cpus, time_left
+    from sweeps.cost import measure, newest_cpus, time_left
 
     if args.cpus is not None and args.cpus < 1:
         parser.error(f"--cpus={args.cpus} must be >= 1")
@@ -148,8 +151,18 @@ def _hours(seconds: float) -> str:
     return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
 
 
+def _require(parser: argparse.ArgumentParser, command: str, *extras: str) -> None:
+    """Exit 2 with the one-line hint if an extra ``command`` needs is not installed."""
+    for extra in extras:
+        try:
+            require(extra, f"sweep.py {command}")
+        except MissingExtraError as exc:
+            parser.error(str(exc))
+
+
 def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
-    from agents.sweep.report import build_report
+    _require(parser, "report", "sweep")
+    from sweeps.report import build_report
 
     if args.reps < 100:
         parser.error(f"--reps={args.reps} must be >= 100")
@@ -180,7 +193,7 @@ def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 def _check_summary_folder(parser: argparse.ArgumentParser, dest: Path, out: Path) -> None:
     """``--to`` must be a new or empty folder, or a summary of the same suite (which a
     new summary replaces file by file): nothing else is overwritten."""
-    from agents.sweep.report import SCHEMA
+    from sweeps.report import SCHEMA
 
     if dest.exists() and not dest.is_dir():
         parser.error(f"--to={dest} is a file; give a folder")
@@ -202,6 +215,9 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         parser.error(f"--num-cpus={args.num_cpus} must be >= 1")
     if args.address is not None and args.num_cpus is not None:
         parser.error("--num-cpus applies to the local instance; a cluster has its own CPUs")
+    _require(parser, "run", "sweep", "train")
+    from sweeps.suite import SuiteError, load_suite, resolve
+
     try:
         suite = load_suite(args.suite)
     except SuiteError as exc:
@@ -223,8 +239,8 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
 def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
     from rich.console import Console
 
-    from agents.sweep.runner import check_fresh, run_suite, start_ray, stop_ray, warm_kernels
     from hauq_env.provenance import manifest
+    from sweeps.runner import check_fresh, run_suite, start_ray, stop_ray, warm_kernels
 
     console = Console()
     previous = out / RESOLVED
@@ -239,7 +255,7 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
         if not args.force:
             parser.error(str(exc))
         _discard_stale(resolved, out)
-    atomic_write_text(out / "suite.yml", args.suite.read_text())
+    atomic_write_text(out / SUITE, args.suite.read_text())
     atomic_write_json(out / RESOLVED, resolved)
     total = len(resolved["trials"]) + len(resolved["evaluations"])
     console.print(f"sweep {suite.name!r}: {len(resolved['trials'])} trials, "
@@ -273,14 +289,14 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
                 "address": args.address or "local", "cpus": cpus,
                 "wall_time_s": round(wall, 1), "ran": counts["done"],
                 "failed": len(failed)}
-    atomic_write_json(out / "manifest.json", manifest(
+    atomic_write_json(out / MANIFEST, manifest(
         ["sweep.py", *argv], suite=suite.name, cpus=cpus, wall_time_s=round(wall, 1),
         done=sum(v == "done" for v in status.values()), failed=failed,
         runs=[*_earlier_runs(out), this_run]))
     console.print(f"{counts['done']} run, {counts['skip']} already done, {len(failed)} failed "
                   f"in {wall:.1f} s on {cpus} CPUs")
     if any(v == "done" for k, v in status.items() if k in resolved["evaluations"]):
-        from agents.sweep.report import build_report
+        from sweeps.report import build_report
 
         build_report(out)
         console.print(f"report: {out / 'report.html'}")
@@ -293,7 +309,7 @@ def _earlier_runs(out: Path) -> list[dict]:
     """The ``runs`` of the folder's manifest: one entry per ``run`` that finished (an
     interrupted one leaves no entry; its tasks' records keep their times)."""
     try:
-        return list(json.loads((out / "manifest.json").read_text()).get("runs", []))
+        return list(json.loads((out / MANIFEST).read_text()).get("runs", []))
     except (OSError, ValueError):
         return []
 

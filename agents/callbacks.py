@@ -11,32 +11,31 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.bundle import Normalization, bundle_name, prune_slot, save_bundle
 from agents.policy import LearnedPolicy
-from hauq_env.evaluation import metrics, run_episodes_vector
+from agents.run_folder import BEST, EVALUATIONS
+from hauq_env.evaluation.results import finite_mean, fly_episodes
+from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET
 from hauq_env.fileio import atomic_write_text
+from hauq_env.scenarios import DistributionConfig, make_scenario
 
 __all__ = ["SuccessEvalCallback", "BundleCheckpointCallback", "StopFlagCallback",
-           "EVAL_SEED_OFFSET", "evaluate_success", "score", "normalization_of"]
-
-#: Evaluation seeds start here: far from the training seeds (run seed + env index).
-EVAL_SEED_OFFSET = 1_000_000
+           "evaluate_success", "score", "normalization_of"]
 
 
-def evaluate_success(policy: LearnedPolicy, scenario: str, seeds: list[int],
-                     env_kwargs: dict | None = None) -> dict[str, float]:
-    """Success rate and the main metrics of ``policy`` on seeded episodes (base runs),
-    all flown at once on one native vector env."""
-    trajs = run_episodes_vector(policy, seeds, scenario, env_kwargs)
-    ms = [metrics.episode_metrics(t) for t in trajs]
+def evaluate_success(policy: LearnedPolicy, scenario: DistributionConfig, episodes: int
+                     ) -> dict[str, float]:
+    """Success rate and the main metrics of ``policy`` on the held-out episodes
+    ``EVAL_SEED_OFFSET + i`` (base runs only), all flown at once on one native vector
+    env."""
+    rows = fly_episodes(policy, scenario, episodes, EVAL_SEED_OFFSET, None,
+                        batch_size=max(1, episodes), quiet=False).rows
 
     def mean(key: str) -> float:
-        v = np.array([m[key] for m in ms], dtype=float)
-        return float(np.nanmean(v)) if np.isfinite(v).any() else math.nan
+        return finite_mean([r[key] for r in rows])
 
     return {"success_rate": mean("success"), "crash_rate": mean("crashed"),
             "settle_time_s": mean("settle_time_s"),
@@ -73,13 +72,13 @@ class SuccessEvalCallback(BaseCallback):
                  stop_at_success: float | None = None,
                  env_kwargs: dict[str, Any] | None = None) -> None:
         super().__init__(verbose)
-        self.env_kwargs = dict(env_kwargs or {})
+        self.config = make_scenario(scenario, **dict(env_kwargs or {}))
         self.run_dir = Path(run_dir)
         self.scenario = scenario
         self.algo = algo
         self.bundle_info = dict(bundle_info or {})
         self.eval_freq = int(eval_freq)
-        self.seeds = [EVAL_SEED_OFFSET + i for i in range(n_episodes)]
+        self.n_episodes = int(n_episodes)
         self.start_time = start_time if start_time is not None else time.time()
         self.best = (-1.0, math.inf)
         self._last = 0
@@ -88,7 +87,7 @@ class SuccessEvalCallback(BaseCallback):
         self.reached = False  # stop_at_success was reached
 
     def _init_callback(self) -> None:
-        path = self.run_dir / "evaluations.csv"
+        path = self.run_dir / EVALUATIONS
         if path.exists():  # resumed run: keep the curve and the best so far
             with path.open() as fh:
                 rows = list(csv.DictReader(fh))
@@ -109,8 +108,8 @@ class SuccessEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         normalization = normalization_of(self.model)
-        result = evaluate_success(LearnedPolicy(self.model, normalization), self.scenario,
-                                  self.seeds, self.env_kwargs)
+        result = evaluate_success(LearnedPolicy(self.model, normalization), self.config,
+                                  self.n_episodes)
         row = {"timesteps": float(self.num_timesteps),
                "wall_time_s": time.time() - self.start_time, **result}
         self.history.append(row)
@@ -120,11 +119,11 @@ class SuccessEvalCallback(BaseCallback):
         w = csv.DictWriter(buf, fieldnames=list(row))
         w.writeheader()
         w.writerows(self.history)
-        atomic_write_text(self.run_dir / "evaluations.csv", buf.getvalue())
+        atomic_write_text(self.run_dir / EVALUATIONS, buf.getvalue())
         current = score(result)
         if current > self.best:
             self.best = current
-            slot = self.run_dir / "best"
+            slot = self.run_dir / BEST
             folder = slot / bundle_name(self.num_timesteps)
             if not folder.exists():
                 save_bundle(folder, self.model, normalization, algo=self.algo,

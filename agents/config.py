@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from agents.algorithms import ALGORITHM_NAMES
+from agents.options import OptionError
 from agents.zoo_syntax import activation_class, parse_kwargs
 
 __all__ = ["ALGOS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
@@ -62,12 +63,14 @@ def apply_overrides(params: dict[str, Any], overrides: list[str]) -> dict[str, A
     out = copy.deepcopy(params)
     for item in overrides:
         if "=" not in item:
-            raise ValueError(f"--set {item!r} must look like key=value (e.g. learning_rate=1e-4)")
+            raise OptionError("set", "must look like key=value (e.g. learning_rate=1e-4)",
+                              value=repr(item))
         key, raw = item.split("=", 1)
         try:
             value = yaml.safe_load(raw)
         except yaml.YAMLError as exc:
-            raise ValueError(f"--set {item!r}: value is not valid YAML ({exc})") from None
+            raise OptionError("set", f"value is not valid YAML ({exc})",
+                              value=repr(item)) from None
         if isinstance(value, str):  # YAML 1.1 reads "1e-4" as a string
             try:
                 value = float(value)
@@ -80,7 +83,7 @@ def apply_overrides(params: dict[str, Any], overrides: list[str]) -> dict[str, A
                 node[part] = parse_kwargs(node[part], part)  # zoo string -> mapping
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
-                raise ValueError(f"--set {item!r}: {part!r} is not a mapping")
+                raise OptionError("set", f"{part!r} is not a mapping", value=repr(item))
         node[parts[-1]] = value
     return out
 

@@ -28,7 +28,7 @@ import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from agents.algorithms import ALGORITHM_NAMES, algorithm_class
-from agents.bundle import MODEL, STATS, Normalization, newest_bundle, verify_bundle
+from agents.bundle import MANIFEST, MODEL, STATS, Normalization, newest_bundle, verify_bundle
 from hauq_env.envs import task
 
 __all__ = ["LearnedPolicy", "ModelFiles", "resolve_model", "SHIPPED_MODELS", "load_learned",
@@ -85,7 +85,7 @@ def resolve_model(path: Path | str, which: str = "best") -> ModelFiles:
             f"{path} is a bare model: flown without normalisation statistics (give its "
             "model folder to use them)",))
     if (path / MODEL).is_file():  # a model folder
-        if not (path / "manifest.json").is_file():
+        if not (path / MANIFEST).is_file():
             raise ValueError(f"{path} holds {MODEL} without its manifest.json: not a "
                              "complete model folder (give the .zip itself to fly it without "
                              "statistics)")
@@ -263,14 +263,11 @@ def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None
         safe: load without unpickling the zip's entries (see :meth:`LearnedPolicy.load`).
 
     Raises:
-        ValueError: as :meth:`LearnedPolicy.load`; a missing shipped model names the
-            ``train.py`` command that makes one.
+        ValueError: as :meth:`LearnedPolicy.load`, or a shipped model that is missing,
+            damaged or not listed in ``models/SHA256SUMS``.
     """
     if path is not None:
         return LearnedPolicy.load(path, algo=algo, safe=safe)
     folder = SHIPPED_MODELS / (name or algo)
-    try:
-        check_shipped(folder)
-        return LearnedPolicy.load(folder, algo=algo, safe=safe)
-    except ValueError as exc:
-        raise ValueError(f"{exc} (train one with: python train.py --algo {algo})") from None
+    check_shipped(folder)
+    return LearnedPolicy.load(folder, algo=algo, safe=safe)

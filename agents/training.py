@@ -1,20 +1,12 @@
 """Training runs: env construction, run folders, resume, clean interruption (``train.py``).
 
-A run folder ``runs/<algo>/<env>__<algo>__<seed>__<time>/`` holds::
-
-    config.yml        algorithm, env id, scenario, resolved hyperparameters
-    args.yml          the run's settings (restored by --resume)
-    command.txt       the command that started it
-    manifest.json     command, versions, git commit, machine, time
-    evaluations.csv   held-out success rate and metrics at every evaluation
-    checkpoints/step-<timesteps>/   model + statistics (+ replay buffer) bundles
-    best/step-<timesteps>/          the best model so far (held-out success)
-    final/step-<timesteps>/         the model at the end of training
-    tb/               TensorBoard logs
+A run folder (its layout: :mod:`agents.run_folder`) holds the run's settings, its
+held-out evaluations and its checkpoint, best and final model bundles.
 
 Every file is written atomically and every bundle (:mod:`agents.bundle`) as a whole, so a
 kill at any moment leaves the last complete checkpoint, best and final model usable.
-``--resume`` continues from the newest complete checkpoint and says which. SIGINT or
+A resumed run (``TrainArgs.resume``) continues from the newest complete checkpoint and
+says which. SIGINT or
 SIGTERM saves a checkpoint and ends the run (:class:`TrainingInterrupted`); a second
 signal ends it at once.
 """
@@ -28,7 +20,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
@@ -59,52 +51,16 @@ from agents.config import (
     load_hyperparams,
     split_hyperparams,
 )
-from agents.vec_env import HAUQVecEnv
+from agents.options import DEFAULTS, RESUME_FIXED, OptionError, TrainArgs
+from agents.run_folder import ARGS, CHECKPOINTS, COMMAND, CONFIG, FINAL, MANIFEST, WALL_TIME
+from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 from hauq_env.provenance import manifest
 from hauq_env.scenarios import make_scenario, overrides_from_data
 
 __all__ = ["TrainArgs", "TrainingInterrupted", "make_vec_env", "new_run_dir", "train",
-           "latest_checkpoint", "is_run_folder", "RESUME_FIXED"]
-
-
-@dataclass
-class TrainArgs:
-    """Arguments of one training run (``train.py``'s options).
-
-    ``None`` means "not given": a new run takes the default below, a resumed run the
-    value it was started with.
-    """
-
-    algo: str
-    total_timesteps: int | None = None  # None: the hyperparameter file's n_timesteps
-    n_envs: int | None = None  # None: the file's n_envs
-    seed: int | None = None
-    scenario: str | None = None
-    #: scenario field overrides as plain data (overrides_from_data), e.g. random force
-    #: pulses drawn into the training scenario; None: none (or the run's own on a resume)
-    scenario_set: dict[str, Any] | None = None
-    run_dir: str | None = None
-    resume: str | None = None
-    device: str = "cpu"
-    hyperparams: str | None = None
-    set: list[str] = field(default_factory=list)
-    progress: bool = True
-    force: bool = False
-    threads: int = 1
-    eval_freq: int | None = None
-    eval_episodes: int | None = None
-    checkpoint_freq: int | None = None
-    stop_at_success: float | None = None  # end at the first evaluation at or above it
-
-
-#: Defaults of the settings a new run may leave unset.
-DEFAULTS = {"seed": 0, "scenario": "randomized", "eval_freq": 100_000, "eval_episodes": 20,
-            "checkpoint_freq": 200_000, "scenario_set": {}}
-#: Settings a resumed run keeps from its folder; giving another value is an error.
-RESUME_FIXED = ("seed", "scenario", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq",
-                "hyperparams", "scenario_set")
+           "latest_checkpoint", "is_run_folder"]
 
 
 class TrainingInterrupted(RuntimeError):
@@ -119,8 +75,7 @@ class TrainingInterrupted(RuntimeError):
         self.run_dir, self.checkpoint, self.signum = run_dir, checkpoint, signum
         name = signal.Signals(signum).name
         super().__init__(f"{name}: stopped at {checkpoint.name}; checkpoint saved in "
-                         f"{checkpoint.parent}; continue with: python train.py --algo "
-                         f"<algo> --resume {run_dir}")
+                         f"{checkpoint.parent} (resume={run_dir} continues it)")
 
 
 def make_vec_env(n_envs: int, scenario: str, seed: int | None,
@@ -128,7 +83,7 @@ def make_vec_env(n_envs: int, scenario: str, seed: int | None,
                  scenario_set: dict[str, Any] | None = None) -> VecEnv:
     """The native batched env as an SB3 ``VecEnv``, with ``VecMonitor`` and, if asked,
     ``VecNormalize`` (``scenario_set``: field overrides as plain data)."""
-    venv: VecEnv = VecMonitor(HAUQVecEnv(n_envs, scenario=scenario,
+    venv: VecEnv = VecMonitor(SB3VecEnvAdapter(n_envs, scenario=scenario,
                                          **overrides_from_data(scenario_set or {})))
     venv.seed(seed)
     if normalize:
@@ -137,7 +92,7 @@ def make_vec_env(n_envs: int, scenario: str, seed: int | None,
 
 
 def new_run_dir(args: TrainArgs, root: Path = Path("runs")) -> Path:
-    """``runs/<algo>/<env>__<algo>__<seed>__<time>`` (or ``--run-dir``)."""
+    """``runs/<algo>/<env>__<algo>__<seed>__<time>`` (or ``args.run_dir``)."""
     if args.run_dir:
         return Path(args.run_dir)
     seed = DEFAULTS["seed"] if args.seed is None else args.seed
@@ -152,14 +107,14 @@ def latest_checkpoint(run_dir: Path) -> tuple[Path, list[Path]]:
         ValueError: the run has no complete checkpoint.
     """
     try:
-        return newest_bundle(Path(run_dir) / "checkpoints")
+        return newest_bundle(Path(run_dir) / CHECKPOINTS)
     except ValueError as exc:
-        raise ValueError(f"--resume {run_dir}: {exc}") from None
+        raise OptionError("resume", str(exc), value=run_dir) from None
 
 
 def is_run_folder(path: Path) -> bool:
     """Whether ``path`` holds a train.py run (its ``config.yml`` and ``args.yml``)."""
-    return (path / "config.yml").is_file() and (path / "args.yml").is_file()
+    return (path / CONFIG).is_file() and (path / ARGS).is_file()
 
 
 def _write_yaml(path: Path, data: dict[str, Any]) -> None:
@@ -188,7 +143,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     try:
         make_scenario(args.scenario, **overrides_from_data(args.scenario_set))
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"--scenario-set: {exc}") from None
+        raise OptionError("scenario_set", str(exc)) from None
+    _check_device(args.device)
     torch.set_num_threads(args.threads)
     check_hyperparams(args.algo, params)
     zoo, kwargs = split_hyperparams(params)
@@ -205,15 +161,15 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         log(f"resuming from {checkpoint}")
         model = _resumed_model(algo_cls, args, checkpoint, n_envs)
         remaining = total - model.num_timesteps
-        finished = (run_dir / "final" / bundle_name(model.num_timesteps)).exists()
+        finished = (run_dir / FINAL / bundle_name(model.num_timesteps)).exists()
         if remaining < 0 or (remaining == 0 and finished):
-            raise ValueError(f"--resume {run_dir}: already at {model.num_timesteps} of "
-                             f"{total} timesteps; raise --total-timesteps")
+            raise OptionError("resume", f"already at {model.num_timesteps} of {total} "
+                              "timesteps; raise {total_timesteps}", value=run_dir)
         if remaining == 0:  # stopped after its checkpoint at the budget, before the final
             log(f"the budget is reached; writing the final model of {checkpoint.name}")
     else:
         if run_dir.exists() and args.force:
-            shutil.rmtree(run_dir)  # --force starts from an empty folder
+            shutil.rmtree(run_dir)  # force starts from an empty folder
         run_dir.mkdir(parents=True, exist_ok=True)
         norm = dict(zoo["normalize"])
         if norm and "gamma" in kwargs:  # as the zoo does: returns discounted like the agent
@@ -226,7 +182,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     start = time.time()
     info = {"hyperparams": params}  # plain YAML types: what safe loading rebuilds from
     checkpoints = BundleCheckpointCallback(
-        run_dir / "checkpoints", max(1, args.checkpoint_freq // n_envs), args.algo,
+        run_dir / CHECKPOINTS, max(1, args.checkpoint_freq // n_envs), args.algo,
         args.scenario, replay_buffer=hasattr(model, "replay_buffer"), bundle_info=info)
     evaluation = SuccessEvalCallback(run_dir, args.scenario, args.algo, args.eval_freq,
                                      args.eval_episodes, start, bundle_info=info,
@@ -240,14 +196,14 @@ def train(args: TrainArgs, argv: list[str] | None = None,
                     tb_log_name=args.algo)
     if flag.get("stop"):
         raise TrainingInterrupted(run_dir, checkpoints.save(), flag["signum"])
-    final = run_dir / "final" / bundle_name(model.num_timesteps)
+    final = run_dir / FINAL / bundle_name(model.num_timesteps)
     if not final.exists():
         save_bundle(final, model, normalization_of(model), algo=args.algo,
                     scenario=args.scenario, extra=info)
-    prune_slot(run_dir / "final", keep=final)
+    prune_slot(run_dir / FINAL, keep=final)
     if not evaluation.history or evaluation.history[-1]["timesteps"] != model.num_timesteps:
         evaluation.evaluate()  # the final model's figures; the best model if it is the best
-    atomic_write_text(run_dir / "wall_time_s.txt", f"{time.time() - start:.1f}\n")
+    atomic_write_text(run_dir / WALL_TIME, f"{time.time() - start:.1f}\n")
     return run_dir
 
 
@@ -287,39 +243,40 @@ def _run_folder_and_params(args: TrainArgs
         if args.total_timesteps is not None:
             params["n_timesteps"] = args.total_timesteps
         if args.run_dir is not None and not str(args.run_dir).strip():
-            raise ValueError(f"--run-dir {args.run_dir!r} is empty; give a folder")
+            raise OptionError("run_dir", "is empty; give a folder", value=repr(args.run_dir))
         run_dir = new_run_dir(args)
         if run_dir.exists() and not run_dir.is_dir():
-            raise ValueError(f"--run-dir {run_dir} is a file, not a folder")
+            raise OptionError("run_dir", "is a file, not a folder", value=run_dir)
         if run_dir.exists() and any(run_dir.iterdir()):
             if not args.force:
-                raise ValueError(f"run folder {run_dir} exists; pass --force to start it anew "
-                                 "(its contents are deleted)")
+                raise OptionError("run_dir", "exists; pass {force} to start it anew (its "
+                                  "contents are deleted)", value=run_dir)
             if not is_run_folder(run_dir):
-                raise ValueError(f"--run-dir {run_dir} is not a run folder of train.py (no "
-                                 "config.yml and args.yml); --force deletes only run folders")
+                raise OptionError("run_dir", "is not a run folder (no config.yml and "
+                                  "args.yml); {force} deletes only run folders", value=run_dir)
         return run_dir, params, None
     resume = Path(args.resume)
     try:
-        saved_cfg = yaml.safe_load((resume / "config.yml").read_text())
-        saved_args = yaml.safe_load((resume / "args.yml").read_text())
+        saved_cfg = yaml.safe_load((resume / CONFIG).read_text())
+        saved_args = yaml.safe_load((resume / ARGS).read_text())
     except FileNotFoundError as exc:
-        raise ValueError(f"--resume {resume}: not a run folder (no {Path(exc.filename).name})"
-                         ) from None
+        raise OptionError("resume", f"not a run folder (no {Path(exc.filename).name})",
+                          value=resume) from None
     except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f"--resume {resume}: its configuration cannot be read: {exc}"
-                         ) from None
+        raise OptionError("resume", f"its configuration cannot be read: {exc}",
+                          value=resume) from None
     if not isinstance(saved_cfg, dict) or not isinstance(saved_args, dict):
-        raise ValueError(f"--resume {resume}: config.yml or args.yml is not a mapping")
+        raise OptionError("resume", "config.yml or args.yml is not a mapping", value=resume)
     if saved_cfg.get("algo") != args.algo:
-        raise ValueError(f"--resume {resume} is a {saved_cfg.get('algo')} run, not {args.algo}")
+        raise OptionError("resume", f"is a {saved_cfg.get('algo')} run, not {args.algo}",
+                          value=resume)
     for name in RESUME_FIXED:
         given = getattr(args, name)
         if given is not None and given != saved_args.get(name):
-            raise ValueError(f"--resume {resume}: the run has {name}={saved_args.get(name)!r}; "
-                             f"--{name.replace('_', '-')} {given!r} contradicts it (omit it)")
+            raise OptionError("resume", f"the run has {name}={saved_args.get(name)!r}; "
+                              f"{{{name}}} {given!r} contradicts it (omit it)", value=resume)
     if args.set:
-        raise ValueError(f"--resume {resume} keeps the run's hyperparameters; --set cannot "
+        raise OptionError("resume", "keeps the run's hyperparameters; {set} cannot "
                          "change them")
     return resume, saved_cfg["hyperparams"], saved_args
 
@@ -352,19 +309,32 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     if REPLAY_BUFFER in info["files"]:
         model.load_replay_buffer(checkpoint / REPLAY_BUFFER)
     elif hasattr(model, "replay_buffer"):
-        raise ValueError(f"--resume: {checkpoint} holds no {REPLAY_BUFFER} for this "
-                         f"{args.algo} run")
+        raise OptionError("resume", f"{checkpoint} holds no {REPLAY_BUFFER} for this "
+                          f"{args.algo} run")
     return model
 
 
 def _write_run_files(args: TrainArgs, run_dir: Path, params: dict[str, Any],
                      argv: list[str] | None) -> None:
     """``config.yml``, ``args.yml``, ``command.txt`` and ``manifest.json`` of a new run."""
-    _write_yaml(run_dir / "config.yml", {"algo": args.algo, "env_id": ENV_ID,
+    _write_yaml(run_dir / CONFIG, {"algo": args.algo, "env_id": ENV_ID,
                                          "scenario": args.scenario, "hyperparams": params})
-    _write_yaml(run_dir / "args.yml", asdict(args))
+    _write_yaml(run_dir / ARGS, asdict(args))
     cmd = list(argv if argv is not None else sys.argv)
-    atomic_write_text(run_dir / "command.txt", "python " + shlex.join(cmd) + "\n")
-    atomic_write_json(run_dir / "manifest.json", manifest(cmd, algo=args.algo,
+    atomic_write_text(run_dir / COMMAND, "python " + shlex.join(cmd) + "\n")
+    atomic_write_json(run_dir / MANIFEST, manifest(cmd, algo=args.algo,
                                                           scenario=args.scenario,
                                                           seed=args.seed))
+
+
+def _check_device(device: str) -> None:
+    """Raise :class:`OptionError` unless ``device`` is a usable torch device."""
+    try:
+        dev = torch.device(device)
+    except (RuntimeError, TypeError) as exc:
+        raise OptionError("device", f"is not a torch device ({exc})", value=repr(device)
+                          ) from None
+    if dev.type == "cuda" and not torch.cuda.is_available():
+        raise OptionError("device", "CUDA is not available here; use cpu", value=repr(device))
+    if dev.type not in ("cpu", "cuda"):
+        raise OptionError("device", "only cpu and cuda are supported", value=repr(device))

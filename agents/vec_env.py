@@ -22,15 +22,15 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 from hauq_env import MAX_EPISODE_STEPS
 from hauq_env.envs.vector import HAUQTakeoffVectorEnv
 
-__all__ = ["HAUQVecEnv"]
+__all__ = ["SB3VecEnvAdapter"]
 
 
-class HAUQVecEnv(VecEnv):
+class SB3VecEnvAdapter(VecEnv):
     """SB3 ``VecEnv`` of ``num_envs`` take-offs.
 
     Args:
         num_envs: number of envs.
-        max_episode_steps: time limit (steps); the registered 500 by default.
+        max_episode_steps: time limit (steps); the registered MAX_EPISODE_STEPS by default.
         **env_kwargs: arguments of ``HAUQTakeoffVectorEnv`` (scenario, overrides, ...).
     """
 

@@ -48,9 +48,9 @@ def next_exp_id(algo_dir: Path, env_id: str = ENV_ID) -> int:
 
 
 def _vecnormalize_pickle(stats: Normalization, scenario: str, path: Path) -> None:
-    from agents.vec_env import HAUQVecEnv
+    from agents.vec_env import SB3VecEnvAdapter
 
-    venv = HAUQVecEnv(1, scenario=scenario)
+    venv = SB3VecEnvAdapter(1, scenario=scenario)
     try:
         stats.to_vecnormalize(venv).save(str(path))  # pickles without the venv
     finally:

@@ -16,16 +16,21 @@ YAML; :func:`activation_class` turns one into the class when the policy is built
 from __future__ import annotations
 
 import ast
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from torch import nn
-from torch.nn.modules import activation as _activation
+if TYPE_CHECKING:
+    from torch import nn
 
 __all__ = ["ACTIVATION_NAMES", "LEGACY_ACTIVATIONS", "parse_kwargs", "activation_class"]
 
-#: The ``torch.nn`` activation modules a hyperparameter file may name.
-ACTIVATION_NAMES: tuple[str, ...] = tuple(n for n in _activation.__all__
-                                          if n != "MultiheadAttention")
+#: The ``torch.nn`` activation modules a hyperparameter file may name (those of
+#: ``torch.nn.modules.activation.__all__`` but ``MultiheadAttention``; listed here so that
+#: reading a file needs no torch, checked against torch by the tests).
+ACTIVATION_NAMES: tuple[str, ...] = (
+    "Threshold", "ReLU", "RReLU", "Hardtanh", "ReLU6", "Sigmoid", "Hardsigmoid", "Tanh",
+    "SiLU", "Mish", "Hardswish", "ELU", "CELU", "SELU", "GLU", "GELU", "Hardshrink",
+    "LeakyReLU", "LogSigmoid", "Softplus", "Softshrink", "PReLU", "Softsign", "Tanhshrink",
+    "Softmin", "Softmax", "Softmax2d", "LogSoftmax")
 #: Short lower-case names accepted for ``activation_fn`` in plain YAML mappings.
 LEGACY_ACTIVATIONS: dict[str, str] = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU",
                                       "leaky_relu": "LeakyReLU"}
@@ -105,6 +110,8 @@ def activation_class(name: Any) -> type[nn.Module]:
     Raises:
         ValueError: an unknown name.
     """
+    from torch import nn
+
     if isinstance(name, type) and issubclass(name, nn.Module):
         return name
     text = str(name)

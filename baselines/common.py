@@ -81,7 +81,7 @@ class NominalModel:
         ``control_dt``), never its state or the episode's draw.
         """
         sim = env.unwrapped.sim
-        return cls.from_vehicle(sim.vehicle, sim.sim.control_dt)
+        return cls.from_vehicle(sim.vehicle, sim.timing.control_dt)
 
     @property
     def full_mass(self) -> float:

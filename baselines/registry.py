@@ -8,9 +8,9 @@ takes the :class:`~baselines.common.NominalModel` and returns an object with
 
     python evaluate.py --policy pid my_package.my_module:make_policy
 
-Learned policies (one per algorithm of :data:`agents.algorithms.ALGORITHM_NAMES`) load
-a trained model: the one shipped in ``models/<name>/`` unless a path is given. Their
-module (stable-baselines3, torch) is imported only when one is built.
+A policy registered with ``learned=True`` loads a trained model (``path``, default the
+one shipped for its name). The learners register theirs themselves (importing
+:mod:`agents` registers one per algorithm); this module knows nothing of them.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from agents.algorithms import ALGORITHM_NAMES
 from baselines.common import NominalModel
 
 __all__ = ["PolicySpec", "POLICIES", "register_policy", "policy_spec", "make_policy",
@@ -176,6 +175,3 @@ register_policy("dob-physical", _DOB, physical=True,
 register_policy("pid", "baselines.pid:PIDController", description="cascaded PID")
 register_policy("zero", "baselines.floors:ZeroPolicy", description="all rotors off")
 register_policy("random", "baselines.floors:RandomPolicy", description="uniform actions")
-for _algo in ALGORITHM_NAMES:
-    register_policy(_algo, "agents.policy:load_learned", learned=True, algo=_algo,
-                    description=f"a trained {_algo.upper()} model (default models/{_algo}/)")

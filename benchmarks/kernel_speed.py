@@ -24,9 +24,12 @@ import numpy as np
 import hauq_env  # noqa: F401
 from hauq_env.envs.fused import step_kernel
 from hauq_env.fileio import atomic_write_json
+from hauq_env.sim import paper, physical
 
 SCENARIOS = ("randomized", "physical", "physical-sea-state-2")
 N = 256
+#: Each model's batched integrator (the kernel its fused step's loop body comes from).
+INTEGRATORS = {"paper": paper.integrate, "physical": physical.integrate}
 
 
 def _best(fn, repeats: int) -> float:
@@ -52,8 +55,8 @@ def measure(scenario: str, repeats: int) -> dict[str, float]:
     for case, lift in (("integrate, in the water", 0.0), ("integrate, in the air", 5.0)):
         x = sim.state.copy()
         x[:, 2] += lift
-        out[case] = _best(lambda x=x: m.integrate(sim.time, x, forces, sim.theta, noise,
-                                                  sim._h, sim._n_sub), repeats)
+        out[case] = _best(lambda x=x: INTEGRATORS[m.name](sim.time, x, forces, sim.theta,
+                                                          noise, sim._h, sim._n_sub), repeats)
     action = np.zeros((N, 4), dtype=np.float32)
     for _ in range(20):
         envs.step(action)
@@ -62,7 +65,7 @@ def measure(scenario: str, repeats: int) -> dict[str, float]:
 
         def step(kernel=kernel) -> None:
             kernel(sim.time, sim.state, action.astype(np.float64), sim.theta, sim._noise,
-                   sim._noise_pos.copy(), sim._h, sim._n_sub, sim.sim.control_dt,
+                   sim._noise_pos.copy(), sim._h, sim._n_sub, sim.timing.control_dt,
                    sim.vehicle.max_rotor_force, sim.target, sim.prev_action, sim._reward_w,
                    sim._limits, sim._obs_high, True)
 

@@ -17,7 +17,7 @@ trial's evaluations queued when it ends; each task goes to the first free worker
 assumes a task takes as long on any of N CPUs as it took where it was measured, which
 holds only while the tasks do not compete for memory bandwidth or a shared file system:
 figures beyond the CPUs it was measured on are estimates on paper. The model is
-``agents/sweep/cost.py``, which also gives ``sweep.py status`` its time left.
+``sweeps/cost.py``, which also gives ``sweep.py status`` its time left.
 """
 
 from __future__ import annotations
@@ -28,9 +28,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.cost import makespan, measure
 from hauq_env.fileio import atomic_write_json
 from hauq_env.provenance import manifest
+from sweeps.cost import makespan, measure
+from sweeps.layout import RESOLVED
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -51,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"--assume {item!r}: give ALGO=SECONDS, e.g. crossq=2100")
         if not assume[algo] > 0:
             p.error(f"--assume {item!r}: the seconds must be > 0")
-    if not (args.out / "suite.resolved.json").is_file():
+    if not (args.out / RESOLVED).is_file():
         p.error(f"{args.out} holds no sweep (suite.resolved.json missing)")
     if any(n < 1 for n in args.cpus):
         p.error(f"--cpus={args.cpus} must all be >= 1")

@@ -35,7 +35,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMoni
 import hauq_env
 from agents.algorithms import algorithm_class
 from agents.config import load_hyperparams, split_hyperparams
-from agents.vec_env import HAUQVecEnv
+from agents.run_folder import EVALUATIONS
+from agents.vec_env import SB3VecEnvAdapter
 from hauq_env.fileio import atomic_save
 
 
@@ -61,7 +62,7 @@ class TimedVecEnv(VecEnvWrapper):
 
 def _vec(kind: str, n: int):
     if kind == "native":
-        return HAUQVecEnv(n, scenario="randomized")
+        return SB3VecEnvAdapter(n, scenario="randomized")
     return DummyVecEnv([lambda: gym.make(hauq_env.ENV_ID, scenario="randomized")] * n)
 
 
@@ -89,7 +90,7 @@ def curve(runs: list[Path], out: Path) -> None:
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for run in runs:
-        with (run / "evaluations.csv").open() as fh:
+        with (run / EVALUATIONS).open() as fh:
             rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(fh)]
         steps = np.array([r["timesteps"] for r in rows])
         wall = np.array([r["wall_time_s"] for r in rows])
@@ -117,7 +118,7 @@ def curve(runs: list[Path], out: Path) -> None:
 
 def first_success(run: Path, threshold: float = 0.9) -> tuple[float, float] | None:
     """(timesteps, wall seconds) of a run's first evaluation at or above ``threshold``."""
-    with (run / "evaluations.csv").open() as fh:
+    with (run / EVALUATIONS).open() as fh:
         for r in csv.DictReader(fh):
             if float(r["success_rate"]) >= threshold:
                 return float(r["timesteps"]), float(r["wall_time_s"])
@@ -190,7 +191,7 @@ def main() -> None:
         raise SystemExit(time_to_success(args))
     if args.curve:
         for run in args.curve:
-            if not (run / "evaluations.csv").is_file():
+            if not (run / EVALUATIONS).is_file():
                 p.error(f"--curve {run}: no evaluations.csv (not a train.py run folder)")
         curve(args.curve, args.out)
         return

@@ -43,7 +43,7 @@ def record(policy_name: str, scenario: str, seed: int, seconds: float) -> dict[s
     log: dict[str, list] = {k: [] for k in ("t", "axis_z", "eta", "bays", "com", "thrust",
                                             "command", "z")}
     start = np.ones(1, dtype=bool)
-    for _ in range(round(seconds / sim.sim.control_dt)):
+    for _ in range(round(seconds / sim.timing.control_dt)):
         action, _ = policy.predict(obs[None], episode_start=start)
         start[:] = False
         obs, _, term, trunc, info = env.step(action[0])

@@ -14,8 +14,14 @@ env)::
 
 from gymnasium.envs.registration import register, registry
 
-from hauq_env.params import RewardParams, SimParams, TerminationParams, VehicleParams
-from hauq_env.scenarios import SCENARIOS, PhysicalScenarioConfig, ScenarioConfig, make_scenario
+from hauq_env.params import (
+    MAX_EPISODE_STEPS,
+    RewardParams,
+    SimParams,
+    TerminationParams,
+    VehicleParams,
+)
+from hauq_env.scenarios import SCENARIOS, PaperScenarioConfig, PhysicalScenarioConfig, make_scenario
 from hauq_env.sim.physical.params import HullParams
 from hauq_env.sim.termination import TERMINATION_REASONS
 
@@ -26,7 +32,7 @@ __all__ = [
     "SimParams",
     "TerminationParams",
     "VehicleParams",
-    "ScenarioConfig",
+    "PaperScenarioConfig",
     "PhysicalScenarioConfig",
     "HullParams",
     "SCENARIOS",
@@ -37,8 +43,6 @@ __all__ = [
 __version__ = "0.1.0"
 
 ENV_ID = "HAUQTakeoff-v0"
-#: 5 s at the default 100 Hz control rate.
-MAX_EPISODE_STEPS = 500
 
 if ENV_ID not in registry:
     register(

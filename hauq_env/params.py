@@ -23,7 +23,11 @@ __all__ = [
     "RewardParams",
     "check_range",
     "check_finite",
+    "MAX_EPISODE_STEPS",
 ]
+
+#: The registered time limit: 5 s at the default 100 Hz control rate.
+MAX_EPISODE_STEPS = 500
 
 
 #: Most RK4 sub-steps per control step (a smaller physics_dt only costs time: at the 2 ms

@@ -1,7 +1,7 @@
 """The env's whole control step as one compiled call per model.
 
 Calling compiled code from Python has a fixed cost per call and per returned array (about
-0.3 µs each on a 2-core Xeon VM), which made the single env's step several times its
+0.3 µs each; docs/performance.md), which made the single env's step several times its
 physics. This module compiles one kernel per model that does everything a step does, env by
 env: the next row of noise, rotor forces from actions, the true disturbance (for ``info``),
 the RK4 sub-steps, the model's between-step update, the repair of a non-finite state, the

@@ -130,7 +130,7 @@ class TakeoffSimulation:
         n_envs: Batch size.
         scenario: The per-episode distribution.
         vehicle: Nominal vehicle parameters.
-        sim: Time stepping.
+        timing: Time stepping (control and physics steps).
         reward: Reward weights.
         termination: Crash limits.
     """
@@ -140,7 +140,7 @@ class TakeoffSimulation:
         n_envs: int,
         scenario: DistributionConfig,
         vehicle: VehicleParams,
-        sim: SimParams,
+        timing: SimParams,
         reward: RewardParams,
         termination: TerminationParams,
     ) -> None:
@@ -149,15 +149,15 @@ class TakeoffSimulation:
         self.n_envs = n_envs
         self.scenario = scenario
         self.vehicle = vehicle
-        self.sim = sim
+        self.timing = timing
         self.reward_params = reward
         self.termination = termination
         self._reward_w = task.reward_vector(reward)
         self._limits = task.limit_vector(termination)
         self._obs_high = task.observation_high(termination)
         _check_inside(scenario, termination)
-        self._n_sub = sim.n_substeps
-        self._h = sim.control_dt / self._n_sub
+        self._n_sub = timing.n_substeps
+        self._h = timing.control_dt / self._n_sub
         # Same code either way (bit-for-bit equal); threads pay off for large batches.
         model = self.model
         self._step = step_kernel(model, parallel=n_envs >= PARALLEL_MIN_ENVS)
@@ -250,7 +250,7 @@ class TakeoffSimulation:
                 self._refill_noise(i, rngs[i])
         time, new, obs, reward, terms, code, euler, forces, dist = self._step(
             self.time, self.state, action, self.theta, self._noise, self._noise_pos, self._h,
-            self._n_sub, self.sim.control_dt, self.vehicle.max_rotor_force, self.target,
+            self._n_sub, self.timing.control_dt, self.vehicle.max_rotor_force, self.target,
             self.prev_action, self._reward_w, self._limits, self._obs_high, disturbance)
         self.state = new
         self.time = time

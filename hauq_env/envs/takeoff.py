@@ -103,14 +103,14 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
 
     | Parameter   | Type                          | Default      | Description              |
     |-------------|-------------------------------|--------------|--------------------------|
-    | scenario    | str or ScenarioConfig         | "randomized" | see `hauq_env.SCENARIOS` |
+    | scenario    | str or PaperScenarioConfig         | "randomized" | see `hauq_env.SCENARIOS` |
     | vehicle     | VehicleParams or dict         | paper values | nominal vehicle          |
     | control_dt  | float                         | 0.01         | control period [s]       |
     | physics_dt  | float                         | 0.002        | RK4 sub-step [s]         |
     | reward      | RewardParams or dict          | defaults     | reward weights           |
     | termination | TerminationParams or dict     | defaults     | crash limits             |
     | render_mode | str or None                   | None         | "rgb_array"              |
-    | **overrides | float, (low, high), ...       |              | any ScenarioConfig field |
+    | **overrides | float, (low, high), ...       |              | any PaperScenarioConfig field |
 
     ```python
     import gymnasium as gym, hauq_env

@@ -17,6 +17,7 @@ from hauq_env.envs.rendering import render_env
 from hauq_env.envs.simulation import check_action, make_simulation
 from hauq_env.envs.spaces import env_spaces
 from hauq_env.envs.takeoff import RENDER_FPS
+from hauq_env.params import MAX_EPISODE_STEPS
 from hauq_env.scenarios import DistributionConfig
 
 __all__ = ["HAUQTakeoffVectorEnv"]
@@ -70,7 +71,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         num_envs: int = 1,
         scenario: str | DistributionConfig = "randomized",
         *,
-        max_episode_steps: int = 500,
+        max_episode_steps: int = MAX_EPISODE_STEPS,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
         **kwargs: Any,

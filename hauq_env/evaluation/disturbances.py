@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hauq_env.params import check_range
-from hauq_env.scenarios import ScenarioConfig
+from hauq_env.scenarios import PaperScenarioConfig
 
 __all__ = ["GustProtocol", "WindGustProtocol", "GUST_PROTOCOLS", "GustGrid", "GUST_GRID",
            "DISTURBANCES_OFF"]
@@ -115,6 +115,6 @@ GUST_GRID = GustGrid()
 
 
 #: Overrides that switch the paper scenarios' disturbances off (water and drainage
-#: stay); each scenario class has its own (``ScenarioConfig.DISTURBANCES_OFF``,
+#: stay); each scenario class has its own (``PaperScenarioConfig.DISTURBANCES_OFF``,
 #: ``PhysicalScenarioConfig.DISTURBANCES_OFF``).
-DISTURBANCES_OFF = ScenarioConfig.DISTURBANCES_OFF
+DISTURBANCES_OFF = PaperScenarioConfig.DISTURBANCES_OFF

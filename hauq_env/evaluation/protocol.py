@@ -27,14 +27,13 @@ each cell against the same episodes without the gust, on 8 s episodes.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from hauq_env import ENV_ID
+from hauq_env import ENV_ID, MAX_EPISODE_STEPS
 from hauq_env.evaluation import metrics
 from hauq_env.evaluation.disturbances import (
     GUST_GRID,
@@ -45,8 +44,8 @@ from hauq_env.evaluation.disturbances import (
 )
 from hauq_env.evaluation.metrics import Trajectory
 from hauq_env.evaluation.rollout import Policy, run_episodes, run_episodes_vector
-from hauq_env.evaluation.summary import bootstrap_ci
-from hauq_env.scenarios import make_scenario
+from hauq_env.evaluation.summary import bootstrap_ci, finite_mean
+from hauq_env.scenarios import DistributionConfig, make_scenario
 
 __all__ = ["evaluate_policy", "evaluate_gust_grid", "ENGINES"]
 
@@ -54,16 +53,16 @@ __all__ = ["evaluate_policy", "evaluate_gust_grid", "ENGINES"]
 ENGINES = ("vector", "single")
 
 
-def _runner(policy: Policy, scenario: str, seeds: list[int], kw: dict[str, Any],
-            engine: str, on_episode_end: Callable[[], None] | None
+def _runner(policy: Policy, scenario: DistributionConfig, seeds: list[int],
+            kw: dict[str, Any], engine: str, on_episode_end: Callable[[], None] | None
             ) -> Callable[..., list[Trajectory]]:
     """``fly(extra, replay)``: the seeded episodes with the env overrides ``extra`` added
     to ``kw``, and with episode ``i`` given exactly the draw ``replay[i]`` (a record)."""
     if engine not in ENGINES:
         raise ValueError(f"engine={engine!r} is unknown; valid: {', '.join(ENGINES)}")
-    steps = kw.get("max_episode_steps", 500)
+    steps = kw.get("max_episode_steps", MAX_EPISODE_STEPS)
     base = {k: v for k, v in kw.items() if k != "max_episode_steps"}
-    config_cls = type(make_scenario(scenario))
+    config_cls = type(scenario)
 
     def fly(extra: dict[str, Any] | None = None,
             replay: list[dict[str, float]] | None = None) -> list[Trajectory]:
@@ -84,7 +83,7 @@ def _runner(policy: Policy, scenario: str, seeds: list[int], kw: dict[str, Any],
 
 def evaluate_policy(
     policy: Policy,
-    scenario: str,
+    scenario: str | DistributionConfig,
     n_episodes: int,
     seed: int = 0,
     gust: GustProtocol | WindGustProtocol | None = GUST_PROTOCOLS["standard"],
@@ -92,21 +91,26 @@ def evaluate_policy(
     on_episode_end: Callable[[], None] | None = None,
     on_run: Callable[[str, list[Trajectory]], None] | None = None,
     engine: str = "vector",
+    quiet: bool = True,
 ) -> tuple[list[dict[str, float]], list[Trajectory]]:
     """The full protocol (module docstring) for ``n_episodes`` seeded episodes.
 
     Args:
+        scenario: a registered name or a config object (resolved once, here).
+        gust: the gust run's protocol (``None``: no gust run).
         on_run: called with each run's name (``"base"``, ``"gust"``, ``"quiet"``) and its
             trajectories as soon as the run is flown (videos, custom figures).
         engine: ``"vector"`` (all episodes on one native vector env) or ``"single"``
             (one ``gym.make`` env per episode); the same results.
+        quiet: fly the quiet run (``disturbance_rejection_ratio``).
 
     Returns:
         Per-episode metric dicts (with the episode's ``seed``) and the base
         trajectories.
     """
+    config = make_scenario(scenario)
     seeds = [seed + i for i in range(n_episodes)]
-    fly = _runner(policy, scenario, seeds, dict(env_kwargs or {}), engine, on_episode_end)
+    fly = _runner(policy, config, seeds, dict(env_kwargs or {}), engine, on_episode_end)
     report = on_run or (lambda name, trajectories: None)
     base = fly()
     report("base", base)
@@ -117,18 +121,17 @@ def evaluate_policy(
         report("gust", gusty)
         for row, g, b in zip(rows, gusty, base, strict=True):
             row.update(metrics.gust_metrics(g, b, gust.start))
-    # the quiet run: each episode's own draw, with the scenario's disturbances off
-    quiet = fly(type(make_scenario(scenario)).DISTURBANCES_OFF,
-                replay=[t.scenario_params for t in base])
-    report("quiet", quiet)
-    for row, b, q in zip(rows, base, quiet, strict=True):
-        row["disturbance_rejection_ratio"] = metrics.rejection_ratio(b, q)
+    if quiet:  # each episode's own draw, with the scenario's disturbances off
+        calm = fly(config.DISTURBANCES_OFF, replay=[t.scenario_params for t in base])
+        report("quiet", calm)
+        for row, b, q in zip(rows, base, calm, strict=True):
+            row["disturbance_rejection_ratio"] = metrics.rejection_ratio(b, q)
     return rows, base
 
 
 def evaluate_gust_grid(
     policy: Policy,
-    scenario: str,
+    scenario: str | DistributionConfig,
     n_episodes: int,
     seed: int = 0,
     grid: GustGrid = GUST_GRID,
@@ -148,7 +151,7 @@ def evaluate_gust_grid(
     """
     kw = {**(env_kwargs or {}), "max_episode_steps": grid.episode_steps}
     seeds = [seed + i for i in range(n_episodes)]
-    fly = _runner(policy, scenario, seeds, kw, engine, on_episode_end)
+    fly = _runner(policy, make_scenario(scenario), seeds, kw, engine, on_episode_end)
     base = fly()
     base_crashed = float(np.mean([t.terminated for t in base]))
     rows = []
@@ -162,11 +165,9 @@ def evaluate_gust_grid(
         rows.append({
             "axis": axis, "speed_m_s": protocol.speed, "duration_s": protocol.duration,
             "episodes": n_episodes,
-            "gust_peak_deviation_m": float(np.nanmean(peak)) if np.isfinite(peak).any()
-            else math.nan,
+            "gust_peak_deviation_m": finite_mean(peak),
             "gust_peak_deviation_m_lo": lo, "gust_peak_deviation_m_hi": hi,
-            "gust_recovery_time_s": float(np.nanmean(rec)) if np.isfinite(rec).any()
-            else math.nan,
+            "gust_recovery_time_s": finite_mean(rec),
             "recovered": float(np.mean(np.isfinite(rec))),
             "gust_crashed": float(np.mean([m["gust_crashed"] for m in per])),
             "base_crashed": base_crashed,

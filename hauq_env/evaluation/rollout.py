@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 from hauq_env.evaluation.metrics import Trajectory
+from hauq_env.params import MAX_EPISODE_STEPS
 
 __all__ = ["Policy", "run_episodes", "run_episodes_vector"]
 
@@ -120,7 +121,7 @@ def run_episodes_vector(
     seeds: Sequence[int],
     scenario: Any = "randomized",
     env_kwargs: dict[str, Any] | None = None,
-    max_episode_steps: int = 500,
+    max_episode_steps: int = MAX_EPISODE_STEPS,
     on_episode_end: Callable[[], None] | None = None,
 ) -> list[Trajectory]:
     """Run one episode per seed on one native vector env, the policy batched.
@@ -132,7 +133,7 @@ def run_episodes_vector(
         scenario: the env's scenario (a name or a config object).
         env_kwargs: the env's other keyword arguments, the same for every episode; a
             :class:`~hauq_env.scenarios.PerEnv` value gives each episode its own.
-        max_episode_steps: the time limit (the registered 500 by default).
+        max_episode_steps: the time limit (the registered MAX_EPISODE_STEPS by default).
         on_episode_end: called once per finished episode (progress bars).
 
     Returns:
@@ -181,7 +182,7 @@ def run_episodes_vector(
         r = {k: v[: length[i], i] for k, v in stacked.items()}
         record = {k: float(v[i]) for k, v in params.items() if not k.startswith("_")}
         out.append(_make_trajectory(r, np.asarray(info0["position"][i], dtype=float), record,
-                                    flags[i], sim.sim.control_dt, sim.vehicle.max_rotor_force))
+                                    flags[i], sim.timing.control_dt, sim.vehicle.max_rotor_force))
     return out
 
 
@@ -191,7 +192,7 @@ def _trajectory(env: gym.Env, r: dict[str, list], info0: dict[str, Any],
     rec = {k: np.asarray(v) for k, v in r.items() if v}
     return _make_trajectory(rec, np.asarray(info0["position"], dtype=float),
                             info0["scenario_params"], flags,
-                            env.unwrapped.sim.sim.control_dt,
+                            env.unwrapped.sim.timing.control_dt,
                             env.unwrapped.sim.vehicle.max_rotor_force)
 
 

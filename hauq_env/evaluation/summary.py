@@ -7,7 +7,13 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["bootstrap_ci", "summarize"]
+__all__ = ["bootstrap_ci", "summarize", "finite_mean"]
+
+
+def finite_mean(values: Any) -> float:
+    """The mean of the values that are not NaN (NaN if there are none)."""
+    v = np.asarray(values, dtype=float)
+    return float(np.nanmean(v)) if np.isfinite(v).any() else math.nan
 
 
 def bootstrap_ci(values: np.ndarray, n_resamples: int = 2000, seed: int = 0,

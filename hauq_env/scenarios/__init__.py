@@ -2,7 +2,7 @@
 
 - :mod:`~hauq_env.scenarios.distributions`: fixed values and distributions, validation,
   overrides, per-env draws, replay records (shared by every model's configs);
-- :mod:`~hauq_env.scenarios.paper`: :class:`ScenarioConfig` (the paper model) and the
+- :mod:`~hauq_env.scenarios.paper`: :class:`PaperScenarioConfig` (the paper model) and the
   ``paper``, ``randomized``, ``nominal`` and ``uneven-drainage`` scenarios;
 - :mod:`~hauq_env.scenarios.physical`: :class:`PhysicalScenarioConfig` and the
   ``physical-*`` scenarios;
@@ -20,7 +20,7 @@ from hauq_env.scenarios.distributions import (
     overrides_from_data,
     vector_suffixes,
 )
-from hauq_env.scenarios.paper import PAPER_VELOCITY_COUPLING, ScenarioConfig
+from hauq_env.scenarios.paper import PAPER_VELOCITY_COUPLING, PaperScenarioConfig
 from hauq_env.scenarios.physical import PHYSICAL_VEHICLE, PhysicalScenarioConfig
 from hauq_env.scenarios.registry import (
     SCENARIOS,
@@ -37,7 +37,7 @@ __all__ = [
     "PerEnv",
     "DistributionConfig",
     "EpisodeDraw",
-    "ScenarioConfig",
+    "PaperScenarioConfig",
     "PhysicalScenarioConfig",
     "PHYSICAL_VEHICLE",
     "PAPER_VELOCITY_COUPLING",

@@ -1,4 +1,4 @@
-"""The paper model's scenarios: :class:`ScenarioConfig` and its registered instances.
+"""The paper model's scenarios: :class:`PaperScenarioConfig` and its registered instances.
 
 Registered here (:data:`PAPER_SCENARIOS`):
 
@@ -52,7 +52,7 @@ from hauq_env.sim.paper import (
 )
 from hauq_env.sim.rotations import quat_from_euler
 
-__all__ = ["ScenarioConfig", "PAPER_SCENARIOS", "PAPER_VELOCITY_COUPLING"]
+__all__ = ["PaperScenarioConfig", "PAPER_SCENARIOS", "PAPER_VELOCITY_COUPLING"]
 
 #: The paper's velocity-coupling matrix of A_P, eq. (70), row-major [N s/m].
 PAPER_VELOCITY_COUPLING = (0.25, 1.0, 3.0, 1.0, 5.0, 1.0, 1.0, 1.0, 0.1)
@@ -101,7 +101,7 @@ _PAPER_DIRECTION_FIELDS = ("gust_force_direction", "gust_torque_direction", "gus
 
 
 @dataclass(frozen=True)
-class ScenarioConfig(DistributionConfig):
+class PaperScenarioConfig(DistributionConfig):
     """Per-episode scenario: each field is a fixed value or a distribution.
 
     Units are SI. Vector fields have three components (x, y, z or roll, pitch,
@@ -206,12 +206,12 @@ class ScenarioConfig(DistributionConfig):
         return VehicleParams()
 
 
-def _paper() -> ScenarioConfig:
-    return ScenarioConfig(name="paper")
+def _paper() -> PaperScenarioConfig:
+    return PaperScenarioConfig(name="paper")
 
 
-def _randomized() -> ScenarioConfig:
-    return ScenarioConfig(
+def _randomized() -> PaperScenarioConfig:
+    return PaperScenarioConfig(
         name="randomized",
         water_mass0=Uniform(1.0, 2.0),
         drain_base=LogUniform(1e-4, 0.3),
@@ -231,8 +231,8 @@ def _randomized() -> ScenarioConfig:
     )
 
 
-def _nominal() -> ScenarioConfig:
-    return ScenarioConfig(
+def _nominal() -> PaperScenarioConfig:
+    return PaperScenarioConfig(
         name="nominal",
         water_mass0=0.0,
         inertia_delta_per_kg=0.0,
@@ -247,7 +247,7 @@ def _nominal() -> ScenarioConfig:
     )
 
 
-def _uneven_drainage() -> ScenarioConfig:
+def _uneven_drainage() -> PaperScenarioConfig:
     return dataclasses.replace(
         _randomized(),
         name="uneven-drainage",
@@ -257,7 +257,7 @@ def _uneven_drainage() -> ScenarioConfig:
 
 
 def _sample_paper(
-    config: ScenarioConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
+    config: PaperScenarioConfig, vehicle: VehicleParams, rngs: Sequence[np.random.Generator]
 ) -> EpisodeDraw:
     """The paper model's :func:`sample_episodes`."""
     n = len(rngs)

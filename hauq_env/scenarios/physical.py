@@ -1,6 +1,6 @@
 """Scenarios of the physical mode (``docs/physical-mode.md``): what is drawn per episode.
 
-:class:`PhysicalScenarioConfig` works like :class:`~hauq_env.scenarios.ScenarioConfig`
+:class:`PhysicalScenarioConfig` works like :class:`~hauq_env.scenarios.PaperScenarioConfig`
 (fixed values or distributions, overrides, records) and runs on
 :data:`hauq_env.sim.physical.PHYSICAL`. Registered scenarios:
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from hauq_env.params import VehicleParams
 from hauq_env.scenarios.distributions import DistributionConfig, EpisodeDraw
-from hauq_env.scenarios.paper import PAPER_SCENARIOS, ScenarioConfig
+from hauq_env.scenarios.paper import PAPER_SCENARIOS, PaperScenarioConfig
 from hauq_env.scenarios.physical import PHYSICAL_SCENARIOS
 
 __all__ = ["SCENARIOS", "make_scenario", "sample_episodes", "overrides_from_record"]
@@ -33,7 +33,7 @@ def make_scenario(name: str | DistributionConfig, **overrides: Any) -> Distribut
     else:
         raise ValueError(
             f"unknown scenario {name!r}; valid scenarios: {', '.join(sorted(SCENARIOS))} "
-            "or a scenario config object (ScenarioConfig, PhysicalScenarioConfig)"
+            "or a scenario config object (PaperScenarioConfig, PhysicalScenarioConfig)"
         )
     return base.with_overrides(**overrides) if overrides else base
 
@@ -52,6 +52,6 @@ def sample_episodes(
 def overrides_from_record(record: dict[str, float],
                           config_cls: type[DistributionConfig] | None = None) -> dict[str, Any]:
     """Keyword overrides that fix every field of ``config_cls`` (default
-    :class:`ScenarioConfig`) to one episode's record; see
+    :class:`PaperScenarioConfig`) to one episode's record; see
     :meth:`DistributionConfig.overrides_from_record`."""
-    return (config_cls or ScenarioConfig).overrides_from_record(record)
+    return (config_cls or PaperScenarioConfig).overrides_from_record(record)

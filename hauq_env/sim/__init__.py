@@ -8,6 +8,5 @@
 - :mod:`~hauq_env.sim.integrator`: the one RK4 integrator, compiled per model;
 - :mod:`~hauq_env.sim.model`: the interface both models implement;
 - :mod:`~hauq_env.sim.paper`: the paper's lumped model;
-- :mod:`~hauq_env.sim.physical`: the first-principles physical mode;
-- :mod:`~hauq_env.sim.registry`: every model by name.
+- :mod:`~hauq_env.sim.physical`: the first-principles physical mode.
 """

@@ -2,14 +2,14 @@
 
 :class:`~hauq_env.envs.simulation.TakeoffSimulation` (and with it the single env, the
 vector env and the SB3 adapter) runs any :class:`PhysicsModel` without a branch on
-which one it is. A scenario config names its model (its ``model`` property). A new
-model is one kernel module that defines a subclass and its instance, plus one line in
-:data:`hauq_env.sim.registry.MODELS`, and a scenario config class that draws its
-parameters (:mod:`hauq_env.scenarios`).
+which one it is. A scenario config names its model (its ``model`` property). The
+interface holds what the simulation calls: the per-env kernels of its compiled control
+step (:class:`StepKernels`), the reset observation's sensor noise and the readouts
+``info`` reports. A model module also exports the batched kernels those loop bodies come
+from (``integrate``, ``integrate_parallel``, ``lumped_disturbance``), which its tests and
+benchmarks call directly.
 
-All arrays are batched over envs (leading axis ``n``). A model may implement a member
-as a compiled kernel itself (``integrate = staticmethod(kernel)``): the simulation calls
-it on every step, so no Python wrapper stands in between.
+All arrays are batched over envs (leading axis ``n``).
 """
 
 from __future__ import annotations
@@ -73,32 +73,8 @@ class PhysicsModel(ABC):
     step_kernels: ClassVar[StepKernels]
 
     @abstractmethod
-    def integrate(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray, theta: np.ndarray,
-                  noise: np.ndarray, h: float, n_steps: int) -> np.ndarray:
-        """``n_steps`` RK4 sub-steps of ``h`` [s] with forces and noise held; returns the
-        new ``(n, state_dim)`` states (``x`` is not modified)."""
-
-    @abstractmethod
-    def integrate_parallel(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray,
-                           theta: np.ndarray, noise: np.ndarray, h: float,
-                           n_steps: int) -> np.ndarray:
-        """:meth:`integrate` on numba's thread pool (bit-for-bit equal)."""
-
-    @abstractmethod
-    def disturbance(self, t: np.ndarray, x: np.ndarray, forces: np.ndarray,
-                    theta: np.ndarray, noise: np.ndarray) -> np.ndarray:
-        """``(n, 6)`` true lumped disturbance (world force [N], body torque [N m]) that
-        ``info["disturbance"]`` reports."""
-
-    @abstractmethod
     def water_mass(self, t: np.ndarray, x: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """``(n,)`` water aboard [kg]."""
-
-    @abstractmethod
-    def after_step(self, t: np.ndarray, x: np.ndarray, theta: np.ndarray, noise: np.ndarray,
-                   dt: float) -> np.ndarray:
-        """Between-step updates of ``x`` in place; returns ``(n,)`` int64 termination
-        codes the model raises (0: none; see :mod:`hauq_env.envs.task`)."""
 
     @abstractmethod
     def sense(self, obs: np.ndarray, theta: np.ndarray, noise: np.ndarray,

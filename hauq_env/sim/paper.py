@@ -341,34 +341,15 @@ class PaperModel(PhysicsModel):
     noisy_observation = False
     global_name = "PAPER"
     step_kernels = STEP_KERNELS
-    integrate = staticmethod(integrate)
-    integrate_parallel = staticmethod(integrate_parallel)
-    disturbance = staticmethod(lumped_disturbance)
 
     def water_mass(self, t, x, theta):
         return water_mass(t, theta)
-
-    def after_step(self, t, x, theta, noise, dt):
-        return _no_codes(x.shape[0])  # nothing changes between steps, nothing terminates
 
     def sense(self, obs, theta, noise, high):
         return None  # exact observations
 
     def rotor_forces(self, x, commanded):
         return commanded  # ideal rotors: the commanded forces
-
-
-#: Read-only zero codes per batch size (the paper model raises no termination).
-_NO_CODES: dict[int, np.ndarray] = {}
-
-
-def _no_codes(n: int) -> np.ndarray:
-    """A read-only ``(n,)`` int64 array of zeros (one per batch size, reused)."""
-    codes = _NO_CODES.get(n)
-    if codes is None:
-        codes = _NO_CODES[n] = np.zeros(n, dtype=np.int64)
-        codes.flags.writeable = False
-    return codes
 
 
 #: The paper model.

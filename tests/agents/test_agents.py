@@ -12,14 +12,14 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from agents.bundle import Normalization, save_bundle
 from agents.config import apply_overrides, load_hyperparams, split_hyperparams
 from agents.policy import LearnedPolicy
-from agents.vec_env import HAUQVecEnv
+from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
 
 
 @pytest.mark.parametrize("scenario", ["randomized", "paper", "physical"])
 def test_adapter_behaves_like_dummy_vec_env_over_single_envs(scenario):
     n, steps = 4, 40
-    ours = HAUQVecEnv(n, max_episode_steps=15, scenario=scenario)
+    ours = SB3VecEnvAdapter(n, max_episode_steps=15, scenario=scenario)
     ref = DummyVecEnv([lambda: __import__("gymnasium").make(ENV_ID, scenario=scenario,
                                                            max_episode_steps=15)] * n)
     ours.seed(11)
@@ -75,7 +75,7 @@ def test_hyperparams_load_and_override(tmp_path):
 
 
 def test_learned_policy_applies_the_normalisation(tmp_path):
-    venv = VecNormalize(HAUQVecEnv(4, scenario="randomized"), norm_reward=False)
+    venv = VecNormalize(SB3VecEnvAdapter(4, scenario="randomized"), norm_reward=False)
     venv.seed(0)
     venv.reset()
     for _ in range(50):  # gather some statistics

@@ -6,7 +6,7 @@ import yaml
 from torch import nn
 
 from agents.config import ALGOS, HYPERPARAMS_DIR, split_hyperparams
-from agents.zoo_syntax import activation_class, parse_kwargs
+from agents.zoo_syntax import ACTIVATION_NAMES, activation_class, parse_kwargs
 from hauq_env import ENV_ID
 
 
@@ -80,3 +80,9 @@ def test_nested_override_of_a_zoo_string():
     pk = split_hyperparams(over)[1]["policy_kwargs"]
     assert pk["log_std_init"] == -1 and pk["activation_fn"] is nn.Tanh
     assert pk["net_arch"] == {"pi": [64, 64], "vf": [64, 64]}
+
+
+def test_the_activation_names_are_torchs():
+    from torch.nn.modules import activation
+
+    assert ACTIVATION_NAMES == tuple(n for n in activation.__all__ if n != "MultiheadAttention")

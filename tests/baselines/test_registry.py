@@ -12,8 +12,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents.algorithms import ALGORITHM_NAMES
-from agents.policy import LearnedPolicy
 from baselines import POLICIES, NominalModel, make_policy, policy_spec, register_policy
 from baselines.dob import PHYSICAL_DOB_GAINS, DOBController
 
@@ -50,10 +48,8 @@ def plugin(tmp_path, monkeypatch):
     return tmp_path
 
 
-def test_registry_holds_controllers_floors_and_one_learned_policy_per_algorithm():
+def test_registry_holds_controllers_and_floors():
     assert {"dob", "dob-physical", "pid", "zero", "random"} <= set(POLICIES)
-    assert [n for n, s in POLICIES.items() if s.learned] == list(ALGORITHM_NAMES)
-    assert isinstance(make_policy("ppo", MODEL), LearnedPolicy)  # the shipped model
     dob = make_policy("dob-physical", MODEL)
     assert isinstance(dob, DOBController) and dob.gains == PHYSICAL_DOB_GAINS
     assert make_policy("dob-no-observer", MODEL).gains.use_observer is False

@@ -98,11 +98,12 @@ import os, signal, sys
 sys.argv = sys.argv[1:]
 sys.path.insert(0, os.path.dirname(sys.argv[0]))
 import evaluate
+from hauq_env.evaluation import results
 
 def dying_csv(*args, **kwargs):  # summary.json is written already, episodes.csv is next
     os.kill(os.getpid(), signal.SIGKILL)
 
-evaluate._write_csv = dying_csv
+results.write_episodes_csv = dying_csv
 sys.exit(evaluate.main())
 """
 

@@ -252,6 +252,6 @@ def test_force_deletes_only_a_run_folder(tmp_path):
     for run_dir in (str(precious), ""):
         res = _train(*PPO, "--total-timesteps", "64", "--run-dir", run_dir, "--force")
         assert res.returncode == 2, res.stderr
-        assert ("is not a run folder of train.py" in res.stderr
+        assert ("is not a run folder (no config.yml" in res.stderr
                 or "is empty; give a folder" in res.stderr), res.stderr
     assert (precious / "chapter1.tex").read_text() == "months of work"

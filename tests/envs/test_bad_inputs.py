@@ -103,7 +103,7 @@ def test_a_non_finite_step_reports_finite_info():
     assert np.isfinite(obs).all() and math.isfinite(reward)
 
 
-_FIELDS = sorted(hauq_env.ScenarioConfig.field_names())
+_FIELDS = sorted(hauq_env.PaperScenarioConfig.field_names())
 _VALUES = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
                     st.text(max_size=3), st.none(), st.integers(-5, 5),
                     st.tuples(st.floats(), st.floats()),

@@ -12,10 +12,10 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import hauq_env
 from hauq_env.params import RewardParams
-from hauq_env.scenarios import make_scenario, overrides_from_record
 from hauq_env.sim.paper import PARAM_SLICES
 from hauq_env.sim.termination import TERMINATION_REASONS, code_of
 from tests.conftest import SCENARIO_NAMES
+from tests.rollouts import _rollout
 
 STATE_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "water_mass")
 STEP_KEYS = (*STATE_KEYS, "rotor_forces", "disturbance", "reward_terms", "termination")
@@ -49,20 +49,6 @@ def test_registration():
     assert env.observation_space.dtype == np.float32
 
 
-def _rollout(env, seed: int, n: int = 150, action_seed: int = 0):
-    obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(action_seed)
-    traj = [obs]
-    rewards, infos = [], [info]
-    for _ in range(n):
-        a = rng.uniform(-0.3, 0.3, size=4).astype(np.float32)
-        obs, r, term, trunc, info = env.step(a)
-        traj.append(obs)
-        rewards.append(r)
-        infos.append(info)
-        if term or trunc:
-            break
-    return np.array(traj), np.array(rewards), infos
 
 
 @pytest.mark.parametrize("scenario", SCENARIO_NAMES)
@@ -81,52 +67,10 @@ def test_same_seed_gives_identical_trajectories(scenario):
     np.testing.assert_array_equal(a_obs, c_obs)
 
 
-def test_different_seeds_give_different_draws_and_trajectories():
-    env = gym.make("HAUQTakeoff-v0")  # randomized
-    _, p0 = env.reset(seed=0)
-    _, p1 = env.reset(seed=1)
-    differing = [k for k in p0["scenario_params"]
-                 if p0["scenario_params"][k] != p1["scenario_params"][k]]
-    assert {"drain_base", "water_mass0", "wave_amplitude", "wave_frequency", "wave_phase",
-            "gust_force_amplitude", "gust_frequency", "gust_phase", "start_position_x"} <= set(
-        differing)
-    a, _, _ = _rollout(env, seed=0)
-    b, _, _ = _rollout(env, seed=1)
-    assert not np.array_equal(a[: min(len(a), len(b))], b[: min(len(a), len(b))])
 
 
-def test_paper_scenario_is_the_papers_section_3_and_only_its_noise_follows_the_seed():
-    env = gym.make("HAUQTakeoff-v0", scenario="paper")
-    _, info = env.reset(seed=0)
-    p = info["scenario_params"]
-    assert p["water_mass0"] == 2.0 and p["drain_base"] == 0.005
-    assert (p["start_position_x"], p["start_position_y"], p["start_position_z"]) == (0, 0, -0.5)
-    assert (p["target_x"], p["target_y"], p["target_z"]) == (0, 0, 0.5)
-    assert p["wave_amplitude"] == 0.25 and p["wave_frequency"] == pytest.approx(0.75 * np.pi)
-    assert p["gust_force_amplitude"] == 0.0005 and p["gust_frequency"] == pytest.approx(
-        0.25 * np.pi)
-    assert p["force_noise_std"] == pytest.approx(np.sqrt(2))
-    assert info["water_mass"] == 2.0
-    np.testing.assert_array_equal(info["position"], (0, 0, -0.5))
-    _, info1 = env.reset(seed=1)
-    assert info1["scenario_params"] == p
-    a, _, _ = _rollout(env, seed=0, n=50)
-    b, _, _ = _rollout(env, seed=1, n=50)
-    assert not np.array_equal(a, b)
-    quiet = gym.make("HAUQTakeoff-v0", scenario="paper", force_noise_std=0.0, rate_noise_std=0.0)
-    c, _, _ = _rollout(quiet, seed=0, n=50)
-    d, _, _ = _rollout(quiet, seed=1, n=50)
-    np.testing.assert_array_equal(c, d)
 
 
-def test_nominal_scenario_has_no_water_and_no_disturbance():
-    env = gym.make("HAUQTakeoff-v0", scenario="nominal")
-    _, info = env.reset(seed=0)
-    assert info["water_mass"] == 0.0
-    for _ in range(30):
-        _, _, _, _, info = env.step(np.zeros(4, dtype=np.float32))
-        assert info["water_mass"] == 0.0
-        np.testing.assert_array_equal(info["disturbance"], np.zeros(6))
 
 
 def test_info_carries_the_true_state_and_reward_terms():
@@ -249,13 +193,6 @@ def test_truncation_only_through_the_time_limit():
     assert unlimited.step(np.zeros(4))[3] is False
 
 
-def test_replaying_a_draw_by_overrides_gives_the_same_episode():
-    env = gym.make("HAUQTakeoff-v0", force_noise_std=0.0, rate_noise_std=0.0)
-    a, _, infos = _rollout(env, seed=11, n=60)
-    fixed = gym.make("HAUQTakeoff-v0", **overrides_from_record(infos[0]["scenario_params"]))
-    b, _, _ = _rollout(fixed, seed=99, n=60)
-    np.testing.assert_array_equal(a, b)
-    assert make_scenario("randomized", **overrides_from_record(infos[0]["scenario_params"]))
 
 
 def test_render_rgb_array():
@@ -329,7 +266,7 @@ def test_subproc_vec_env_worker_returns_the_unwrapped_env():
 
 
 def test_gym_make_accepts_any_scenario_config_object():
-    from hauq_env import HullParams, PhysicalScenarioConfig, ScenarioConfig
+    from hauq_env import HullParams, PaperScenarioConfig, PhysicalScenarioConfig
 
     physical = PhysicalScenarioConfig(name="mine", hull=HullParams(n_strips=8),
                                       significant_wave_height=0.05)
@@ -338,7 +275,7 @@ def test_gym_make_accepts_any_scenario_config_object():
     assert env.unwrapped.sim.model.name == "physical"
     assert info["scenario_params"]["fill_fraction"] == 0.5
     assert info["scenario_params"]["significant_wave_height"] == 0.05
-    paper = ScenarioConfig(name="custom", drain_base=0.1)
+    paper = PaperScenarioConfig(name="custom", drain_base=0.1)
     env = gym.make("HAUQTakeoff-v0", scenario=paper)
     assert env.reset(seed=0)[1]["scenario_params"]["drain_base"] == 0.1
     with pytest.raises(ValueError, match="or a scenario config object"):

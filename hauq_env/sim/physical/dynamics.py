@@ -562,11 +562,7 @@ class PhysicalModel(PhysicsModel):
     noisy_observation = True
     global_name = "PHYSICAL"
     step_kernels = STEP_KERNELS
-    integrate = staticmethod(integrate)
-    integrate_parallel = staticmethod(integrate_parallel)
-    disturbance = staticmethod(lumped_disturbance)
     water_mass = staticmethod(water_mass)
-    after_step = staticmethod(after_step)
     sense = staticmethod(sense)
 
     def rotor_forces(self, x, commanded):

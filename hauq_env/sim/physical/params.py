@@ -15,12 +15,7 @@ import numpy as np
 from hauq_env.params import check_range
 from hauq_env.sim.physical.layout import MAX_STRIPS
 
-__all__ = ["HullParams", "GEOMETRIC_INERTIA"]
-
-#: Inertia about the dry centre of mass estimated from the hull/mast/rotor layout
-#: (docs/physical-mode.md) [kg m^2]; pass ``VehicleParams(inertia=...)`` to
-#: use it instead of the paper's diag(0.325, 0.285, 0.181).
-GEOMETRIC_INERTIA = ((1.32, 0.0, 0.0), (0.0, 1.57, 0.0), (0.0, 0.0, 1.06))
+__all__ = ["HullParams"]
 
 
 @dataclass(frozen=True)

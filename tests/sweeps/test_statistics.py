@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from rliable import library, metrics
 
-from agents.sweep.statistics import (
+from sweeps.statistics import (
     _seeded,
     _three,
     aggregate,
@@ -88,7 +88,7 @@ def test_a_scenario_enters_only_where_both_sides_have_a_value():
 def test_a_controllers_table_cell_is_its_mean_over_episodes_a_learned_groups_its_iqm():
     """95 take-offs of 100: the episodes' IQM is 1, the success rate 0.95. A controller
     is one run whose score is that rate; a learned group's cell is the IQM of its runs."""
-    from agents.sweep.report import _group_cell
+    from sweeps.report import _group_cell
 
     episodes = aggregate(np.array([1.0] * 95 + [0.0] * 5), "episodes", reps=200)
     assert episodes["iqm"] == 1.0 and episodes["mean"] == pytest.approx(0.95)

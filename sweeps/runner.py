@@ -24,19 +24,19 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.jobs import (
+from hauq_env.fileio import atomic_write_text
+from sweeps.jobs import run_evaluation, run_trial
+from sweeps.layout import (
     RECORDS,
     StaleResultError,
+    failure_path,
     read_done,
-    run_evaluation,
-    run_trial,
     task_dir,
     task_records,
 )
-from hauq_env.fileio import atomic_write_text
 
 __all__ = ["LOOPBACK", "WORKER_ENV", "start_ray", "stop_ray", "warm_kernels", "check_fresh",
-           "run_suite", "failure_path"]
+           "run_suite"]
 
 LOOPBACK = "127.0.0.1"
 #: Environment of every worker: one thread each for numba, OpenMP and MKL.
@@ -104,10 +104,6 @@ def warm_kernels(scenarios: set[str]) -> None:
             envs.reset(seed=0)
             envs.step(np.zeros((n, 4), dtype=np.float32))
             envs.close()
-
-
-def failure_path(out: Path, task_id: str) -> Path:
-    return Path(out) / "failures" / f"{task_id}.txt"
 
 
 def check_fresh(resolved: dict[str, Any], out: Path) -> None:

@@ -23,8 +23,9 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.jobs import StaleResultError, read_done
-from agents.sweep.statistics import group_of
+from agents.run_folder import EVALUATIONS
+from sweeps.layout import RECORDS, RESOLVED, StaleResultError, evaluation_dir, read_done, trial_dir
+from sweeps.statistics import group_of
 
 __all__ = ["training_time", "measure", "makespan", "time_left", "newest_cpus"]
 
@@ -32,7 +33,7 @@ __all__ = ["training_time", "measure", "makespan", "time_left", "newest_cpus"]
 def _newest_evaluation(folder: Path) -> dict[str, str] | None:
     """The last row of a trial's ``evaluations.csv`` (``None``: no file or no row)."""
     try:
-        with (folder / "evaluations.csv").open(newline="") as fh:
+        with (folder / EVALUATIONS).open(newline="") as fh:
             rows = list(csv.DictReader(fh))
     except OSError:
         return None
@@ -62,11 +63,11 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
     """Per-task durations of a sweep folder: measured where done, estimated otherwise
     (``None`` where nothing to estimate from)."""
     assume = assume or {}
-    resolved = json.loads((out / "suite.resolved.json").read_text())
+    resolved = json.loads((out / RESOLVED).read_text())
     trials: dict[str, dict[str, Any]] = {}
     for tid, spec in resolved["trials"].items():
-        record = _done(out / "trials" / tid / "trial.json", spec["hash"])
-        measured = training_time(out / "trials" / tid, record)
+        record = _done(trial_dir(out, tid) / RECORDS["trials"], spec["hash"])
+        measured = training_time(trial_dir(out, tid), record)
         record = record if measured else {}
         trials[tid] = {"group": group_of(spec), "algo": spec["algo"], "done": bool(measured),
                        "seconds": measured and measured[0],
@@ -75,7 +76,7 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
                        "finished_utc": record.get("finished_utc")}
     evaluations: dict[str, dict[str, Any]] = {}
     for eid, spec in resolved["evaluations"].items():
-        record = _done(out / "evaluations" / eid / "result.json", spec["hash"])
+        record = _done(evaluation_dir(out, eid) / RECORDS["evaluations"], spec["hash"])
         evaluations[eid] = {"trial": spec["trial"], "seconds": record.get("wall_time_s"),
                             "kind": "controller" if spec["trial"] is None else "model",
                             "cluster_cpus": record.get("cluster_cpus"),
@@ -151,12 +152,12 @@ def time_left(out: Path, cost: dict[str, Any], cpus: int) -> dict[str, Any]:
         CPU and wall seconds; a task without an estimate counts 0 and ``unknown`` names
         its algorithm (or kind of evaluation): the figures are then lower bounds.
     """
-    resolved = json.loads((out / "suite.resolved.json").read_text())
+    resolved = json.loads((out / RESOLVED).read_text())
     trials = {}
     for tid, t in cost["trials"].items():
         if t["done"]:
             continue
-        share = _trained_share(out / "trials" / tid, resolved["trials"][tid]["timesteps"])
+        share = _trained_share(trial_dir(out, tid), resolved["trials"][tid]["timesteps"])
         trials[tid] = {"seconds": None if t["seconds"] is None
                        else t["seconds"] * (1.0 - share), "algo": t["algo"]}
     evaluations = {eid: {"trial": e["trial"] if e["trial"] in trials else None,

@@ -45,17 +45,13 @@ from typing import Any
 import yaml
 
 from agents.algorithms import ALGORITHMS
-from agents.callbacks import EVAL_SEED_OFFSET
 from agents.config import apply_overrides, check_hyperparams, load_hyperparams
 from hauq_env import ENV_ID
+from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET, TEST_SEED_MIN
 from hauq_env.scenarios import make_scenario, overrides_from_data
 
 __all__ = ["SuiteError", "Suite", "Trial", "Evaluation", "load_suite", "parse_suite",
            "resolve", "config_hash", "TEST_SEED_MIN"]
-
-#: Test seeds start at or above this: clear of every training seed (run seed + env index)
-#: and below the held-out seeds of the training-time evaluation (EVAL_SEED_OFFSET + i).
-TEST_SEED_MIN = 100_000
 
 
 class SuiteError(ValueError):
@@ -182,7 +178,7 @@ def _overrides(raw: Any, where: str) -> tuple[str, ...]:
     if raw is None:
         return ()
     if not isinstance(raw, list) or not all(isinstance(v, str) and "=" in v for v in raw):
-        raise _fail(where, raw, "expected a list of key=value strings (train.py --set)")
+        raise _fail(where, raw, "expected a list of key=value hyperparameter overrides")
     return tuple(raw)
 
 

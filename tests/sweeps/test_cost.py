@@ -1,4 +1,4 @@
-"""The cost model of a sweep (agents/sweep/cost.py, benchmarks/sweep_cost.py, the time
+"""The cost model of a sweep (sweeps/cost.py, benchmarks/sweep_cost.py, the time
 left in ``sweep.py status``): the projection replays the runner's order on N workers, the
 totals are the measured durations of a real sweep folder, and what is left counts what a
 started trial has still to train."""
@@ -24,7 +24,7 @@ def _cost_module():
 
 
 def test_makespan_replays_the_runner_order():
-    from agents.sweep.cost import makespan
+    from sweeps.cost import makespan
 
     cost = {"trials": {"a": {"seconds": 10.0}, "b": {"seconds": 10.0}},
             "evaluations": {"pid": {"trial": None, "seconds": 1.0},
@@ -64,7 +64,7 @@ def test_time_left_counts_the_unfinished_part_of_a_started_trial(smoke, tmp_path
     import csv
     import shutil
 
-    from agents.sweep.cost import measure, time_left
+    from sweeps.cost import measure, time_left
 
     out, run = smoke
     assert run.returncode == 0, run.stderr[-2000:]
@@ -98,7 +98,7 @@ def test_a_record_of_another_configuration_counts_as_not_done(smoke, tmp_path):
     """As ``status`` and ``report`` count them: a stale record is redone, so it is left."""
     import shutil
 
-    from agents.sweep.cost import measure, time_left
+    from sweeps.cost import measure, time_left
 
     out, run = smoke
     assert run.returncode == 0, run.stderr[-2000:]
@@ -121,7 +121,7 @@ def test_status_gives_the_time_left(smoke, tmp_path):
     import json
     import shutil
 
-    from tests.sweep.conftest import sweep_cli
+    from tests.sweeps.conftest import sweep_cli
 
     out, run = smoke
     assert run.returncode == 0, run.stderr[-2000:]

@@ -1,6 +1,6 @@
 """The two kinds of work of a sweep, as plain functions of a resolved spec and the output
 folder: train one trial, evaluate one policy on one test scenario. The Ray runner
-(:mod:`agents.sweep.runner`) calls them inside its workers; they are as happy to run
+(:mod:`sweeps.runner`) calls them inside its workers; they are as happy to run
 in-process (the tests do both).
 
 Layout under the output folder::
@@ -12,7 +12,8 @@ Layout under the output folder::
     trials/.<trial id>.worker     host and process id of its latest attempt
     evaluations/<evaluation id>/  written as a whole (staged, then renamed)
         episodes.csv              one row per test episode: policy, trial, algo, scenario,
-                                  episode, seed, then every metric of evaluate.py
+                                  then evaluate.py's columns (episode, seed, metrics,
+                                  scenario parameters; hauq_env.evaluation.results)
         result.json               id, hash, policy, episodes, wall time, the model flown
 
 Each function returns at once if its result exists with the same hash, resumes a trial
@@ -22,33 +23,32 @@ whose hash differs (the suite changed what it means).
 
 from __future__ import annotations
 
-import csv
 import functools
-import io
 import json
 import os
 import shutil
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from agents.run_folder import CHECKPOINTS, FINAL
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
+from sweeps.layout import (
+    EPISODES,
+    RECORDS,
+    StaleResultError,
+    attempts_path,
+    evaluation_dir,
+    read_done,
+    trial_dir,
+    worker_path,
+)
 
-__all__ = ["StaleResultError", "RECORDS", "task_dir", "trial_dir", "worker_path",
-           "attempts_path", "evaluation_dir",
-           "task_records", "read_done",
-           "run_trial", "run_evaluation", "train_command", "set_threads", "EPISODE_KEYS"]
+__all__ = ["run_trial", "run_evaluation", "trial_args", "set_threads"]
 
-#: Columns of episodes.csv before the metrics.
-EPISODE_KEYS = ("policy", "trial", "algo", "scenario", "episode", "seed")
 #: Test episodes flown per batch (memory: one batch of trajectories at a time).
 EVAL_BATCH = 100
-
-
-class StaleResultError(RuntimeError):
-    """A finished result whose configuration hash is not the suite's."""
 
 
 def set_threads(n: int = 1) -> None:
@@ -61,68 +61,15 @@ def set_threads(n: int = 1) -> None:
     numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
 
 
-#: The record each kind of task writes last (its folder is ``<out>/<kind>/<id>``).
-RECORDS = {"trials": "trial.json", "evaluations": "result.json"}
-
-
-def task_dir(out: Path, kind: str, task_id: str) -> Path:
-    """``<out>/<kind>/<id>``: the folder of a task (``kind`` a key of :data:`RECORDS`)."""
-    return Path(out) / kind / task_id
-
-
-def trial_dir(out: Path, trial_id: str) -> Path:
-    return task_dir(out, "trials", trial_id)
-
-
-def worker_path(out: Path, trial_id: str) -> Path:
-    """``trials/.<id>.worker``: host and process id of the trial's latest attempt."""
-    return Path(out) / "trials" / f".{trial_id}.worker"
-
-
-def attempts_path(out: Path, trial_id: str) -> Path:
-    """``trials/.<id>.attempts``: how many times the trial was started."""
-    return Path(out) / "trials" / f".{trial_id}.attempts"
-
-
-def evaluation_dir(out: Path, evaluation_id: str) -> Path:
-    return task_dir(out, "evaluations", evaluation_id)
-
-
-def task_records(resolved: dict[str, Any], out: Path
-                 ) -> Iterator[tuple[str, dict[str, Any], Path, Path]]:
-    """``(kind, spec, folder, record path)`` of every trial, then every evaluation."""
-    for kind, name in RECORDS.items():
-        for task_id, spec in resolved[kind].items():
-            folder = task_dir(out, kind, task_id)
-            yield kind, spec, folder, folder / name
-
-
-def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
-    """The record ``path`` (trial.json / result.json) if it exists with this hash.
-
-    Raises:
-        StaleResultError: it exists with another hash.
-    """
-    try:
-        record = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    if record.get("hash") != expected_hash:
-        raise StaleResultError(
-            f"{path.parent} was made by a different configuration (hash "
-            f"{str(record.get('hash'))[:12]}, the suite's is {expected_hash[:12]}); "
-            "use another --out, or --force to discard it")
-    return record
-
-
 def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     """Train one trial (or resume it), write ``trial.json``; return that record."""
-    from agents.training import TrainArgs, is_run_folder, train
+    from agents.options import TrainArgs, command_line
+    from agents.training import is_run_folder, train
 
     set_threads(1)
     code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     folder = trial_dir(Path(out), trial["id"])
-    record_path = folder / "trial.json"
+    record_path = folder / RECORDS["trials"]
     done = read_done(record_path, trial["hash"])
     if done is not None:
         return done
@@ -132,24 +79,17 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     t0 = time.time()
     if folder.exists() and not is_run_folder(folder):
         shutil.rmtree(folder)  # an attempt killed before train.py wrote its run files
-    if is_run_folder(folder) and _newest(folder / "checkpoints") is not None:
-        final = _newest(folder / "final")
+    if is_run_folder(folder) and _newest(folder / CHECKPOINTS) is not None:
+        final = _newest(folder / FINAL)
         if final is None or final[1] < trial["timesteps"]:
-            train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"],
-                            resume=str(folder), progress=False, threads=1),
-                  argv=["train.py", "--algo", trial["algo"], "--resume", str(folder),
-                        "--total-timesteps", str(trial["timesteps"]), "--no-progress"])
+            args = TrainArgs(trial["algo"], total_timesteps=trial["timesteps"],
+                             resume=str(folder), progress=False)
+            train(args, argv=command_line(args))
     else:
         _check_hyperparams(trial)
-        train(TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
-                        scenario=trial["scenario"], run_dir=str(folder),
-                        set=list(trial["overrides"]), scenario_set=dict(trial["scenario_set"]),
-                        eval_freq=trial["eval_freq"],
-                        eval_episodes=trial["eval_episodes"],
-                        checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True,
-                        threads=1),
-              argv=train_command(trial, folder))
-    final, timesteps = _newest(folder / "final")
+        args = trial_args(trial, folder)
+        train(args, argv=command_line(args))
+    final, timesteps = _newest(folder / FINAL)
     record = {"id": trial["id"], "hash": trial["hash"], "status": "done",
               "timesteps": timesteps, "final_model": str(final.relative_to(folder)),
               "attempts": attempts,
@@ -203,19 +143,16 @@ def cluster_cpus() -> int | None:
     return int(ray.cluster_resources().get("CPU", 0))
 
 
-def train_command(trial: dict[str, Any], folder: Path) -> list[str]:
-    """The ``train.py`` command line that trains ``trial`` into ``folder`` (what the run
-    folder's ``command.txt`` and manifest record)."""
-    argv = ["train.py", "--algo", trial["algo"], "--total-timesteps", str(trial["timesteps"]),
-            "--seed", str(trial["seed"]), "--scenario", trial["scenario"], "--run-dir",
-            str(folder), "--eval-freq", str(trial["eval_freq"]), "--eval-episodes",
-            str(trial["eval_episodes"]), "--checkpoint-freq", str(trial["checkpoint_freq"])]
-    if trial["overrides"]:
-        argv += ["--set", *trial["overrides"]]
-    if trial["scenario_set"]:
-        argv += ["--scenario-set", *(f"{k}={json.dumps(v)}"
-                                     for k, v in trial["scenario_set"].items())]
-    return [*argv, "--force", "--no-progress"]
+def trial_args(trial: dict[str, Any], folder: Path) -> Any:
+    """The :class:`agents.options.TrainArgs` that train ``trial`` into ``folder`` (one
+    torch thread, no progress bar, the folder started anew)."""
+    from agents.options import TrainArgs
+
+    return TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
+                     scenario=trial["scenario"], run_dir=str(folder),
+                     set=list(trial["overrides"]), scenario_set=dict(trial["scenario_set"]),
+                     eval_freq=trial["eval_freq"], eval_episodes=trial["eval_episodes"],
+                     checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True)
 
 
 def _bump(path: Path) -> int:
@@ -245,51 +182,44 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     return ``result.json``'s record."""
     import gymnasium as gym
 
+    import agents  # noqa: F401  (registers the learned policies)
     import hauq_env
     from agents.bundle import newest_bundle
     from baselines import NominalModel
     from baselines.registry import policy_spec
     from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
-    from hauq_env.evaluation.protocol import evaluate_policy
+    from hauq_env.evaluation.results import fly_episodes, write_episodes_csv
     from hauq_env.fileio import remove_partials
+    from hauq_env.scenarios import make_scenario
 
     set_threads(1)
     code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     out = Path(out)
     folder = evaluation_dir(out, ev["id"])
-    done = read_done(folder / "result.json", ev["hash"])
+    done = read_done(folder / RECORDS["evaluations"], ev["hash"])
     if done is not None:
         return done
     remove_partials(folder)
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=ev["scenario"]))
+    scenario = make_scenario(ev["scenario"])
+    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario))
     spec = policy_spec(ev["algo"])
     flown = None
     if ev["trial"] is not None:
-        final, _ = newest_bundle(trial_dir(out, ev["trial"]) / "final")
+        final, _ = newest_bundle(trial_dir(out, ev["trial"]) / FINAL)
         flown = str(final.relative_to(out))
         policy = spec(model, seed=ev["seed"], path=final)
     else:
         policy = spec(model, seed=ev["seed"])
     t0 = time.time()
-    rows: list[dict[str, float]] = []
-    for start in range(0, ev["episodes"], EVAL_BATCH):
-        n = min(EVAL_BATCH, ev["episodes"] - start)
-        r, _ = evaluate_policy(policy, ev["scenario"], n, ev["seed"] + start,
-                               GUST_PROTOCOLS[ev["gust"]])
-        rows += r
+    results = fly_episodes(policy, scenario, ev["episodes"], ev["seed"],
+                           GUST_PROTOCOLS[ev["gust"]], batch_size=EVAL_BATCH)
     wall = time.time() - t0
-    metrics = sorted({k for r in rows for k in r} - {"seed"})
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow([*EPISODE_KEYS, *metrics])
-    for i, r in enumerate(rows):
-        w.writerow([ev["policy"], ev["trial"] or "", ev["algo"], ev["scenario"], i,
-                    int(r["seed"]), *(repr(float(r.get(m, float("nan")))) for m in metrics)])
+    keys = {"trial": ev["trial"] or "", "algo": ev["algo"], "scenario": ev["scenario"]}
     record = {"id": ev["id"], "hash": ev["hash"], "status": "done", "policy": ev["policy"],
               "trial": ev["trial"], "algo": ev["algo"], "scenario": ev["scenario"],
               "episodes": ev["episodes"], "seed": ev["seed"], "gust": ev["gust"],
               "model": flown, "wall_time_s": round(wall, 2), **_provenance()}
     with staged_folder(folder, replace=True) as stage:
-        (stage / "episodes.csv").write_text(buf.getvalue())
-        atomic_write_json(stage / "result.json", record)
+        write_episodes_csv(stage / EPISODES, {ev["policy"]: results}, {ev["policy"]: keys})
+        atomic_write_json(stage / RECORDS["evaluations"], record)
     return record

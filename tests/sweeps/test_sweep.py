@@ -8,15 +8,15 @@ import json
 
 import pytest
 
-from tests.sweep.conftest import SMOKE
-from tests.sweep.conftest import sweep_cli as _sweep
+from tests.sweeps.conftest import SMOKE
+from tests.sweeps.conftest import sweep_cli as _sweep
 
 
 def test_local_ray_listens_on_loopback_only_and_reports_nothing():
     import psutil
     import ray
 
-    from agents.sweep.runner import LOOPBACK, start_ray, stop_ray
+    from sweeps.runner import LOOPBACK, start_ray, stop_ray
 
     start_ray(num_cpus=1)
     try:
@@ -53,8 +53,8 @@ def test_smoke_suite_runs_on_ray_and_a_second_run_does_no_work(smoke):
 def test_ray_results_equal_the_same_jobs_in_process(smoke, tmp_path):
     """Seeded CPU training with one thread is deterministic: the sweep's evaluation tables
     are reproduced byte for byte by running its jobs again in this process."""
-    from agents.sweep.jobs import run_evaluation, run_trial
-    from agents.sweep.suite import load_suite, resolve
+    from sweeps.jobs import run_evaluation, run_trial
+    from sweeps.suite import load_suite, resolve
 
     out, first = smoke
     assert first.returncode == 0
@@ -71,8 +71,8 @@ def test_a_trial_refuses_a_hyperparameter_file_that_changed_after_resolution(tmp
     """The worker trains from agents/hyperparams/<algo>.yml: if that file no longer gives
     the hyperparameters the trial's hash covers (edited after the suite was resolved, or
     another version on a cluster node), the trial refuses before training."""
-    from agents.sweep.jobs import StaleResultError, run_trial
-    from agents.sweep.suite import load_suite, resolve
+    from sweeps.jobs import StaleResultError, run_trial
+    from sweeps.suite import load_suite, resolve
 
     trial = next(iter(resolve(load_suite(SMOKE))["trials"].values()))
     resolved_then = {**trial, "hyperparams": {**trial["hyperparams"], "learning_rate": 0.5}}
@@ -213,7 +213,7 @@ def test_the_episode_table_holds_every_column_any_evaluation_has(smoke, tmp_path
     import csv
     import shutil
 
-    from agents.sweep.report import build_report
+    from sweeps.report import build_report
 
     out, first = smoke
     assert first.returncode == 0
@@ -241,7 +241,7 @@ def test_a_partial_sweep_reports_the_finished_runs_and_says_what_is_missing(smok
     import re
     import shutil
 
-    from agents.sweep.report import build_report
+    from sweeps.report import build_report
 
     out, first = smoke
     assert first.returncode == 0
@@ -345,7 +345,7 @@ def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(tmp_path):
 
     import psutil
 
-    from tests.sweep.conftest import ROOT
+    from tests.sweeps.conftest import ROOT
 
     out = tmp_path / "smoke"
     cmd = [sys.executable, "sweep.py", "run", str(SMOKE), "--out", str(out), "--num-cpus", "1"]
@@ -366,8 +366,8 @@ def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(tmp_path):
     assert trial_states <= {"done", "interrupted", "pending"} and trial_states != {"done"}
     # what the same command would do (a second CLI run is tested with the smoke suite):
     # every task resumes or runs from what the interrupted run left
-    from agents.sweep.jobs import run_evaluation, run_trial
-    from agents.sweep.status import sweep_status
+    from sweeps.jobs import run_evaluation, run_trial
+    from sweeps.status import sweep_status
 
     resolved = json.loads((out / "suite.resolved.json").read_text())
     for trial in resolved["trials"].values():
@@ -382,7 +382,7 @@ def test_force_discards_only_the_results_the_suite_now_means_otherwise(smoke, tm
     import shutil
 
     import sweep
-    from agents.sweep.suite import load_suite, resolve
+    from sweeps.suite import load_suite, resolve
 
     out, first = smoke
     assert first.returncode == 0

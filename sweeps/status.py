@@ -16,20 +16,20 @@ import os
 from pathlib import Path
 from typing import Any
 
-from agents.sweep.jobs import (
+from hauq_env.fileio import TEMP_MARK, _alive
+from sweeps.layout import (
+    RESOLVED,
     StaleResultError,
     attempts_path,
+    failure_path,
     read_done,
     task_records,
     worker_path,
 )
-from agents.sweep.runner import failure_path
-from hauq_env.fileio import TEMP_MARK, _alive
 
 __all__ = ["RESOLVED", "STATES", "sweep_status", "driver_alive"]
 
 #: The resolved suite in an output folder.
-RESOLVED = "suite.resolved.json"
 STATES = ("done", "running", "interrupted", "failed", "pending", "stale")
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from agents.sweep.suite import SuiteError, load_suite, parse_suite, resolve
+from sweeps.suite import SuiteError, load_suite, parse_suite, resolve
 
 SUITES = Path(__file__).resolve().parents[2] / "suites"
 BASE = {
@@ -131,7 +131,7 @@ def test_status_reads_the_folder_alone(tmp_path):
     import subprocess
     import sys
 
-    from agents.sweep.status import sweep_status
+    from sweeps.status import sweep_status
 
     resolved = resolve(parse_suite(BASE))
     (tmp_path / "suite.resolved.json").write_text(json.dumps(resolved))
@@ -193,12 +193,13 @@ def test_a_trial_records_the_train_py_command_that_makes_it(tmp_path):
     """command.txt of a sweep trial is a real train.py command: parsed by train.py's own
     parser it gives the trial's settings."""
     import train
-    from agents.sweep.jobs import train_command
+    from agents.options import command_line
+    from sweeps.jobs import trial_args
 
     raw = _with("training.variants", {"pulses": {"scenario": {
         "gust_pulse_amplitude": [0, 40], "gust_pulse_direction": {"unit_vector": 0.5}}}})
     trial = resolve(parse_suite(raw))["trials"]["ppo-pulses-randomized-s1"]
-    argv = train_command(trial, tmp_path / "t")
+    argv = command_line(trial_args(trial, tmp_path / "t"))
     assert argv[0] == "train.py"
     a = train.build_parser().parse_args(argv[1:])
     assert (a.algo, a.seed, a.scenario, a.total_timesteps) == ("ppo", 1, "randomized", 4096)

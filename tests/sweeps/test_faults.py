@@ -11,8 +11,8 @@ import time
 
 import pytest
 
-from agents.sweep.jobs import worker_path
-from agents.sweep.suite import parse_suite, resolve
+from sweeps.jobs import worker_path
+from sweeps.suite import parse_suite, resolve
 
 SUITE = {
     "name": "faults",
@@ -31,7 +31,7 @@ def cluster():
     import ray
     from ray.cluster_utils import Cluster
 
-    from agents.sweep.runner import LOOPBACK, WORKER_ENV, _loopback_only
+    from sweeps.runner import LOOPBACK, WORKER_ENV, _loopback_only
 
     _loopback_only()
     c = Cluster(initialize_head=True, head_node_args={"num_cpus": 1,
@@ -50,7 +50,7 @@ def cluster():
 
 
 def test_a_killed_worker_is_retried_and_the_sweep_completes(cluster, tmp_path):
-    from agents.sweep.runner import run_suite, warm_kernels
+    from sweeps.runner import run_suite, warm_kernels
 
     resolved = resolve(parse_suite(SUITE))
     warm_kernels({"randomized"})
@@ -92,7 +92,7 @@ def test_the_same_command_on_a_cluster_gives_the_same_tables(cluster, smoke, tmp
 
     import ray
 
-    from tests.sweep.conftest import SMOKE, sweep_cli
+    from tests.sweeps.conftest import SMOKE, sweep_cli
 
     local, first = smoke
     assert first.returncode == 0, first.stderr[-2000:]

@@ -18,7 +18,7 @@ A summary copy for elsewhere (``sweep.py report DIR --to DEST``) holds the same 
 computed from ``DIR`` without its bulky parts: no ``episodes.csv`` and no links to run
 folders, which stay in ``DIR``.
 
-Statistics: :mod:`agents.sweep.statistics` (rliable).
+Statistics: :mod:`sweeps.statistics` (rliable).
 """
 
 from __future__ import annotations
@@ -34,8 +34,19 @@ from typing import Any
 
 import numpy as np
 
-from agents.sweep.jobs import StaleResultError, read_done, task_records
-from agents.sweep.statistics import (
+from agents.run_folder import EVALUATIONS
+from hauq_env.evaluation.metrics import METRIC_UNITS
+from hauq_env.fileio import atomic_write_json, atomic_write_text
+from sweeps.layout import (
+    EPISODES,
+    RESOLVED,
+    StaleResultError,
+    evaluation_dir,
+    read_done,
+    task_records,
+    trial_dir,
+)
+from sweeps.statistics import (
     HIGHER_IS_BETTER,
     aggregate,
     group_of,
@@ -44,8 +55,6 @@ from agents.sweep.statistics import (
     sample_efficiency,
     success_profiles,
 )
-from hauq_env.evaluation.metrics import METRIC_UNITS
-from hauq_env.fileio import atomic_write_json, atomic_write_text
 
 __all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report", "markdown_table"]
 
@@ -71,7 +80,7 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     curves of every finished trial, the finished task ids by kind and the progress: only
     records made with the suite's hash count (a stale one, which ``run --force`` would
     discard, is counted apart and not reported)."""
-    resolved = json.loads((out / "suite.resolved.json").read_text())
+    resolved = json.loads((out / RESOLVED).read_text())
     done: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
     stale: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
     for kind, spec, _, record in task_records(resolved, out):
@@ -85,11 +94,11 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
         if ev_id not in done["evaluations"]:
             continue
         group = group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
-        for row in _read_csv(out / "evaluations" / ev_id / "episodes.csv"):
+        for row in _read_csv(evaluation_dir(out, ev_id) / EPISODES):
             episodes.append({"group": group, **row})
     curves: dict[str, list[dict]] = {}
     for trial_id, trial in resolved["trials"].items():
-        path = out / "trials" / trial_id / "evaluations.csv"
+        path = trial_dir(out, trial_id) / EVALUATIONS
         if trial_id not in done["trials"] or not path.is_file():
             continue
         rows = _read_csv(path)
@@ -247,7 +256,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     if summary:
         atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
     else:
-        _write_table(dest / "episodes.csv", episodes)
+        _write_table(dest / EPISODES, episodes)
     atomic_write_json(dest / "results.json", results, allow_nan=False)
     md = _markdown(results, groups, summary)
     atomic_write_text(dest / "report.md", md + "".join(

@@ -1,0 +1,98 @@
+"""The layout of a sweep folder, in one place: every file and folder name, and reading
+a task's record.
+
+::
+
+    suite.yml                     the suite file as given
+    suite.resolved.json           every trial and evaluation spec, with its hash
+    manifest.json                 the runs of sweep.py run on the folder
+    trials/<trial id>/            a train.py run folder, plus trial.json (written last)
+    trials/.<trial id>.attempts   how many times the trial was started
+    trials/.<trial id>.worker     host and process id of its latest attempt
+    evaluations/<evaluation id>/  episodes.csv and result.json (written as a whole)
+    failures/<task id>.txt        why a task failed (removed when it is started again)
+    report.md, report.html, results.json, runs.csv, episodes.csv, figures/   the report
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from hauq_env.evaluation.results import EPISODES
+
+__all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "StaleResultError",
+           "task_dir", "trial_dir", "evaluation_dir", "worker_path", "attempts_path",
+           "failure_path", "task_records", "read_done"]
+
+#: The suite file as given, and resolved into specs.
+SUITE, RESOLVED = "suite.yml", "suite.resolved.json"
+#: The folder's provenance: the runs of ``sweep.py run`` on it.
+MANIFEST = "manifest.json"
+
+
+class StaleResultError(RuntimeError):
+    """A finished result whose configuration hash is not the suite's."""
+
+
+#: The record each kind of task writes last (its folder is ``<out>/<kind>/<id>``).
+RECORDS = {"trials": "trial.json", "evaluations": "result.json"}
+
+
+def task_dir(out: Path, kind: str, task_id: str) -> Path:
+    """``<out>/<kind>/<id>``: the folder of a task (``kind`` a key of :data:`RECORDS`)."""
+    return Path(out) / kind / task_id
+
+
+def trial_dir(out: Path, trial_id: str) -> Path:
+    return task_dir(out, "trials", trial_id)
+
+
+def failure_path(out: Path, task_id: str) -> Path:
+    """``failures/<id>.txt``: why the task failed."""
+    return Path(out) / "failures" / f"{task_id}.txt"
+
+
+def worker_path(out: Path, trial_id: str) -> Path:
+    """``trials/.<id>.worker``: host and process id of the trial's latest attempt."""
+    return Path(out) / "trials" / f".{trial_id}.worker"
+
+
+def attempts_path(out: Path, trial_id: str) -> Path:
+    """``trials/.<id>.attempts``: how many times the trial was started."""
+    return Path(out) / "trials" / f".{trial_id}.attempts"
+
+
+def evaluation_dir(out: Path, evaluation_id: str) -> Path:
+    return task_dir(out, "evaluations", evaluation_id)
+
+
+def task_records(resolved: dict[str, Any], out: Path
+                 ) -> Iterator[tuple[str, dict[str, Any], Path, Path]]:
+    """``(kind, spec, folder, record path)`` of every trial, then every evaluation."""
+    for kind, name in RECORDS.items():
+        for task_id, spec in resolved[kind].items():
+            folder = task_dir(out, kind, task_id)
+            yield kind, spec, folder, folder / name
+
+
+def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
+    """The record ``path`` (trial.json / result.json) if it exists with this hash.
+
+    Raises:
+        StaleResultError: it exists with another hash.
+    """
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if record.get("hash") != expected_hash:
+        raise StaleResultError(
+            f"{path.parent} was made by a different configuration (hash "
+            f"{str(record.get('hash'))[:12]}, the suite's is {expected_hash[:12]}); "
+            "use another --out, or --force to discard it")
+    return record
+
+

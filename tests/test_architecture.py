@@ -1,0 +1,136 @@
+"""The outer architecture: imports point one way (hauq_env <- baselines <- agents <- sweeps <-
+the command-line programs), and a core install without extras runs what it promises."""
+
+from __future__ import annotations
+
+import ast
+import os
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: Package -> the top-level modules it must not import (nor name in an entry point).
+FORBIDDEN = {
+    "hauq_env": {"baselines", "agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib",
+                 "ray", "rliable", "pandas", "evaluate", "train", "sweep"},
+    "baselines": {"agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib", "ray",
+                  "evaluate", "train", "sweep"},
+    "agents": {"sweeps", "ray", "rliable", "evaluate", "train", "sweep"},
+    "sweeps": {"evaluate", "train", "sweep"},
+}
+#: A string that names a module of the project as an entry point ("pkg.mod:attr").
+ENTRY_POINT = re.compile(r"^([A-Za-z_]\w*)(\.\w+)*:\w+")
+
+
+def imported_modules(path: Path) -> set[str]:
+    """Top-level names of every module ``path`` imports (also inside functions) or names in
+    an entry-point string."""
+    tree = ast.parse(path.read_text(), str(path))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module.split(".")[0])
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            match = ENTRY_POINT.match(node.value)
+            if match:
+                names.add(match[1])
+    return names
+
+
+def violations(package: str, root: Path = ROOT) -> list[str]:
+    """``file: module`` for every forbidden import of ``package``."""
+    out = []
+    for path in sorted((root / package).rglob("*.py")):
+        for name in sorted(imported_modules(path) & FORBIDDEN[package]):
+            out.append(f"{path.relative_to(root)}: {name}")
+    return out
+
+
+@pytest.mark.parametrize("package", sorted(FORBIDDEN))
+def test_imports_point_one_way(package):
+    assert violations(package) == []
+
+
+def test_the_check_sees_imports_inside_functions_and_entry_points(tmp_path):
+    (tmp_path / "baselines").mkdir()
+    (tmp_path / "baselines" / "a.py").write_text(textwrap.dedent("""
+        def f():
+            from agents.policy import LearnedPolicy
+        ENTRY = "sweeps.jobs:run_trial"
+        TEXT = "agents are people too: see the docs"
+    """))
+    assert violations("baselines", tmp_path) == ["baselines/a.py: agents",
+                                                 "baselines/a.py: sweeps"]
+
+
+#: Makes the named modules unimportable in the process it is put in front of (as if the
+#: extras that bring them were not installed).
+BLOCKER = textwrap.dedent("""
+    import importlib.abc, os, sys
+
+    class _Blocked(importlib.abc.MetaPathFinder):
+        blocked = set(os.environ["HAUQ_TEST_BLOCKED"].split(","))
+
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] in self.blocked:
+                raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+            return None
+
+    sys.meta_path.insert(0, _Blocked())
+""")
+
+
+def _run_without(blocked: str, tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
+    site = tmp_path / "site"
+    site.mkdir(exist_ok=True)
+    (site / "sitecustomize.py").write_text(BLOCKER)
+    env = {**os.environ, "HAUQ_TEST_BLOCKED": blocked,
+           "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
+    return subprocess.run([sys.executable, *args], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
+LEARNERS = "torch,stable_baselines3,sb3_contrib,tensorboard,yaml"
+SWEEP = "ray,rliable,pandas"
+VIDEO = "imageio,imageio_ffmpeg"
+
+
+def test_the_core_runs_without_any_extra(tmp_path):
+    blocked = ",".join([LEARNERS, SWEEP, VIDEO])
+    code = ("import gymnasium as gym, hauq_env, baselines, agents; "
+            "env = gym.make('HAUQTakeoff-v0'); env.reset(seed=0); "
+            "assert 'ppo' in baselines.POLICIES")
+    res = _run_without(blocked, tmp_path, "-c", code)
+    assert res.returncode == 0, res.stderr
+    res = _run_without(blocked, tmp_path, str(ROOT / "evaluate.py"), "--policy", "dob", "pid",
+                       "--episodes", "2", "--out", str(tmp_path / "out"), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "out" / "summary.json").is_file()
+    for script in ("evaluate.py", "train.py", "sweep.py"):
+        res = _run_without(blocked, tmp_path, str(ROOT / script), "--help")
+        assert res.returncode == 0, (script, res.stderr)
+
+
+@pytest.mark.parametrize(("args", "extra"), [
+    (("train.py", "--algo", "ppo"), "train"),
+    (("evaluate.py", "--policy", "ppo"), "train"),
+    (("evaluate.py", "--policy", "dob", "--video"), "video"),
+    (("sweep.py", "run", "suites/smoke.yml", "--out", "OUT"), "sweep"),
+    (("sweep.py", "report", "OUT"), "sweep"),
+])
+def test_a_missing_extra_is_one_line_naming_it(tmp_path, args, extra):
+    args = [a.replace("OUT", str(tmp_path / "out")) for a in args]
+    res = _run_without(",".join([LEARNERS, SWEEP, VIDEO]), tmp_path, str(ROOT / args[0]),
+                       *[str(ROOT / a) if a.startswith("suites/") else a for a in args[1:]])
+    assert res.returncode == 2, res.stderr
+    last = res.stderr.strip().splitlines()[-1]
+    assert f'pip install "hauq[{extra}]"' in last and "Traceback" not in res.stderr, res.stderr
+    assert not (tmp_path / "out").exists()
