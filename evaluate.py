@@ -27,6 +27,7 @@ import math
 import os
 import sys
 import time
+import traceback
 from pathlib import Path
 from typing import Any
 
@@ -49,8 +50,15 @@ from hauq_env.evaluation.results import (
     format_stat,
     write_results_folder,
 )
+from hauq_env.evaluation.rollout import PolicyError
 from hauq_env.extras import MissingExtraError, require
-from hauq_env.fileio import FolderLock, LockedError, remove_partials, sha256_file
+from hauq_env.fileio import (
+    FolderLock,
+    LockedError,
+    remove_partials,
+    sha256_file,
+    unwritable_reason,
+)
 from hauq_env.provenance import manifest
 from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario
 
@@ -97,6 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also write videos/episode0.mp4 and videos/episode0_gust.mp4: "
                         "episode 0 of every policy side by side (H.264, imageio-ffmpeg)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--debug", action="store_true",
+                   help="on a policy's error, print its full traceback too (also with "
+                        "HAUQ_DEBUG=1 in the environment)")
     return p
 
 
@@ -121,11 +132,9 @@ def _check_out(parser: argparse.ArgumentParser, out: Path, force: bool) -> None:
             parser.error(f"--out {out} is not a results folder of evaluate.py (no "
                          "manifest.json or summary.json); --force replaces only results "
                          "folders")
-    ancestor = out.parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
-        parser.error(f"--out {out} is not writable: {ancestor} is not a writable folder")
+    reason = unwritable_reason(out)
+    if reason is not None:
+        parser.error(f"--out {out} is not writable: {reason}")
 
 
 def _models(policies: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -268,6 +277,8 @@ def main(argv: list[str] | None = None) -> int:
         lock.acquire()
     except LockedError as exc:
         parser.error(f"--out {out}: {exc}")
+    except OSError as exc:
+        parser.error(f"--out {out} is not writable ({exc.strerror or exc})")
     try:
         remove_partials(out)  # left by an interrupted run into the same folder
         return _run(parser, args, argv, out, scenario, policies)
@@ -288,10 +299,18 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
                   TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
         for name in args.policy:
             task = progress.add_task(f"{name:>18}", total=args.episodes * (runs + grid_runs))
-            results[name] = fly_episodes(
-                policies[name], scenario, args.episodes, args.seed, gust,
-                batch_size=args.batch_size, engine=args.engine, gust_grid=args.gust_grid,
-                keep_runs=args.video, on_episode_end=lambda t=task: progress.advance(t))
+            try:
+                results[name] = fly_episodes(
+                    policies[name], scenario, args.episodes, args.seed, gust,
+                    batch_size=args.batch_size, engine=args.engine, gust_grid=args.gust_grid,
+                    keep_runs=args.video, on_episode_end=lambda t=task: progress.advance(t))
+            except PolicyError as exc:
+                progress.stop()
+                if args.debug or os.environ.get("HAUQ_DEBUG", "") not in ("", "0"):
+                    traceback.print_exception(exc.__cause__ or exc, file=sys.stderr)
+                print(f"evaluate.py: error: policy {name!r} {exc.problem} {exc.where()} "
+                      "(nothing was written; --debug shows the traceback)", file=sys.stderr)
+                return 2
     wall = time.perf_counter() - t0
     summary = {name: summarize(res.rows) for name, res in results.items()}
     console.print(_table(summary, args.scenario, args.episodes))

@@ -29,7 +29,13 @@ import time
 from pathlib import Path
 
 from hauq_env.extras import MissingExtraError, require
-from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
+from hauq_env.fileio import (
+    FolderLock,
+    LockedError,
+    atomic_write_json,
+    atomic_write_text,
+    unwritable_reason,
+)
 from sweeps.layout import (
     MANIFEST,
     RESOLVED,
@@ -218,18 +224,22 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     _require(parser, "run", "sweep", "train")
     from sweeps.suite import SuiteError, load_suite, resolve
 
+    reason = unwritable_reason(args.out)
+    if reason is not None:
+        parser.error(f"--out {args.out} is not writable: {reason}")
+
     try:
         suite = load_suite(args.suite)
     except SuiteError as exc:
         parser.error(str(exc))
     resolved = resolve(suite)
     out: Path = args.out
-    if out.exists() and not out.is_dir():
-        parser.error(f"--out {out} is a file")
     try:
         lock = FolderLock(out).acquire()
     except LockedError as exc:
         parser.error(f"--out {out}: {exc}")
+    except OSError as exc:
+        parser.error(f"--out {out} is not writable ({exc.strerror or exc})")
     try:
         return _run_locked(parser, args, argv, suite, resolved, out)
     finally:

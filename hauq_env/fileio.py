@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "unwritable_reason",
     "atomic_write_bytes",
     "atomic_write_text",
     "atomic_write_json",
@@ -240,3 +241,26 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
+
+
+def unwritable_reason(folder: Path | str) -> str | None:
+    """Why a folder cannot be created or written at ``folder`` (``None``: it can), found
+    without creating it: the path or its nearest existing ancestor is a file, or a probe
+    file cannot be created in that ancestor (read-only, a virtual file system, no
+    permission)."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        return f"{folder} is a file, not a folder"
+    ancestor = folder if folder.exists() else folder.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        return f"{ancestor} is a file, not a folder"
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".write-probe-", dir=ancestor)
+    except OSError as exc:
+        return f"{ancestor} cannot be written ({exc.strerror or exc})"
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+    return None

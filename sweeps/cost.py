@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.run_folder import EVALUATIONS
-from sweeps.layout import RECORDS, RESOLVED, StaleResultError, evaluation_dir, read_done, trial_dir
+from sweeps.layout import RESOLVED, StaleResultError, done_record, trial_dir
 from sweeps.statistics import group_of
 
 __all__ = ["training_time", "measure", "makespan", "time_left", "newest_cpus"]
@@ -40,11 +40,11 @@ def _newest_evaluation(folder: Path) -> dict[str, str] | None:
     return rows[-1] if rows else None
 
 
-def _done(path: Path, expected_hash: str) -> dict[str, Any]:
-    """The record ``path`` of a task done with the suite's hash, else ``{}`` (a stale
-    record is redone, so it counts as not done)."""
+def _done(kind: str, spec: dict[str, Any], out: Path) -> dict[str, Any]:
+    """The record of a task done (:func:`~sweeps.layout.done_record`), else ``{}`` (a
+    stale record is redone, so it counts as not done)."""
     try:
-        return read_done(path, expected_hash) or {}
+        return done_record(kind, spec, out) or {}
     except StaleResultError:
         return {}
 
@@ -66,7 +66,7 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
     resolved = json.loads((out / RESOLVED).read_text())
     trials: dict[str, dict[str, Any]] = {}
     for tid, spec in resolved["trials"].items():
-        record = _done(trial_dir(out, tid) / RECORDS["trials"], spec["hash"])
+        record = _done("trials", spec, out)
         measured = training_time(trial_dir(out, tid), record)
         record = record if measured else {}
         trials[tid] = {"group": group_of(spec), "algo": spec["algo"], "done": bool(measured),
@@ -76,7 +76,7 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
                        "finished_utc": record.get("finished_utc")}
     evaluations: dict[str, dict[str, Any]] = {}
     for eid, spec in resolved["evaluations"].items():
-        record = _done(evaluation_dir(out, eid) / RECORDS["evaluations"], spec["hash"])
+        record = _done("evaluations", spec, out)
         evaluations[eid] = {"trial": spec["trial"], "seconds": record.get("wall_time_s"),
                             "kind": "controller" if spec["trial"] is None else "model",
                             "cluster_cpus": record.get("cluster_cpus"),

@@ -39,8 +39,8 @@ from sweeps.layout import (
     RECORDS,
     StaleResultError,
     attempts_path,
+    done_record,
     evaluation_dir,
-    read_done,
     trial_dir,
     worker_path,
 )
@@ -70,7 +70,7 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     folder = trial_dir(Path(out), trial["id"])
     record_path = folder / RECORDS["trials"]
-    done = read_done(record_path, trial["hash"])
+    done = done_record("trials", trial, Path(out))
     if done is not None:
         return done
     attempts = _bump(attempts_path(Path(out), trial["id"]))
@@ -196,7 +196,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     out = Path(out)
     folder = evaluation_dir(out, ev["id"])
-    done = read_done(folder / RECORDS["evaluations"], ev["hash"])
+    done = done_record("evaluations", ev, out)
     if done is not None:
         return done
     remove_partials(folder)

@@ -21,11 +21,12 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from agents.bundle import MANIFEST as BUNDLE_MANIFEST
 from hauq_env.evaluation.results import EPISODES
 
 __all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "StaleResultError",
            "task_dir", "trial_dir", "evaluation_dir", "worker_path", "attempts_path",
-           "failure_path", "task_records", "read_done"]
+           "failure_path", "task_records", "read_done", "done_record"]
 
 #: The suite file as given, and resolved into specs.
 SUITE, RESOLVED = "suite.yml", "suite.resolved.json"
@@ -79,7 +80,9 @@ def task_records(resolved: dict[str, Any], out: Path
 
 
 def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
-    """The record ``path`` (trial.json / result.json) if it exists with this hash.
+    """The record ``path`` (trial.json / result.json) if it exists with this hash;
+    ``None`` if it is missing or cannot be read as a record (truncated, not a JSON
+    object): the task is to be done (again).
 
     Raises:
         StaleResultError: it exists with another hash.
@@ -87,6 +90,8 @@ def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
     try:
         record = json.loads(path.read_text())
     except (OSError, ValueError):
+        return None
+    if not isinstance(record, dict):
         return None
     if record.get("hash") != expected_hash:
         raise StaleResultError(
@@ -96,3 +101,33 @@ def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
     return record
 
 
+
+
+def done_record(kind: str, spec: dict[str, Any], out: Path) -> dict[str, Any] | None:
+    """The record of a task that is done: its record made with the suite's hash (see
+    :func:`read_done`) and the data it stands for complete: a trial's final model bundle,
+    an evaluation's ``episodes.csv`` with one row per planned episode. ``None``: the task
+    is to be done (again).
+
+    Raises:
+        StaleResultError: its record was made with another hash.
+    """
+    folder = task_dir(out, kind, spec["id"])
+    record = read_done(folder / RECORDS[kind], spec["hash"])
+    if record is None:
+        return None
+    if kind == "trials":
+        final = record.get("final_model")
+        ok = isinstance(final, str) and (folder / final / BUNDLE_MANIFEST).is_file()
+    else:
+        ok = _rows(folder / EPISODES) == spec["episodes"]
+    return record if ok else None
+
+
+def _rows(path: Path) -> int | None:
+    """Data rows of a CSV file (its lines but the header; ``None``: unreadable)."""
+    try:
+        with path.open("rb") as fh:
+            return max(0, sum(1 for line in fh if line.strip()) - 1)
+    except OSError:
+        return None

@@ -41,8 +41,8 @@ from sweeps.layout import (
     EPISODES,
     RESOLVED,
     StaleResultError,
+    done_record,
     evaluation_dir,
-    read_done,
     task_records,
     trial_dir,
 )
@@ -83,9 +83,9 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     resolved = json.loads((out / RESOLVED).read_text())
     done: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
     stale: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
-    for kind, spec, _, record in task_records(resolved, out):
+    for kind, spec, _, _ in task_records(resolved, out):
         try:
-            if read_done(record, spec["hash"]) is not None:
+            if done_record(kind, spec, out) is not None:
                 done[kind].add(spec["id"])
         except StaleResultError:
             stale[kind].add(spec["id"])

@@ -27,11 +27,10 @@ from typing import Any
 from hauq_env.fileio import atomic_write_text
 from sweeps.jobs import run_evaluation, run_trial
 from sweeps.layout import (
-    RECORDS,
     StaleResultError,
+    done_record,
     failure_path,
     read_done,
-    task_dir,
     task_records,
 )
 
@@ -145,7 +144,7 @@ def run_suite(resolved: dict[str, Any], out: Path, retries: int,
         evals_of.setdefault(e["trial"] or "", []).append(e)
 
     def submit(kind: str, spec: dict[str, Any]) -> None:
-        record = read_done(task_dir(out, kind, spec["id"]) / RECORDS[kind], spec["hash"])
+        record = done_record(kind, spec, out)
         if record is not None:
             status[spec["id"]] = "done"
             report("skip", spec["id"], record)

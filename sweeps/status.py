@@ -21,8 +21,8 @@ from sweeps.layout import (
     RESOLVED,
     StaleResultError,
     attempts_path,
+    done_record,
     failure_path,
-    read_done,
     task_records,
     worker_path,
 )
@@ -82,10 +82,10 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
     live = driver_alive(out)
     running = _running_trials(out, resolved) if live else set()
     result: dict[str, Any] = {"trials": {}, "evaluations": {}, "reasons": {}}
-    for kind, spec, folder, record in task_records(resolved, out):
+    for kind, spec, folder, _ in task_records(resolved, out):
         task_id = spec["id"]
         try:
-            done = read_done(record, spec["hash"]) is not None
+            done = done_record(kind, spec, out) is not None
         except StaleResultError:
             result[kind][task_id] = "stale"
             continue

@@ -193,6 +193,9 @@ def load_suite(path: Path | str) -> Suite:
         raw = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise SuiteError(f"suite file {str(path)!r}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise SuiteError(f"suite file {str(path)!r}: not a text file (UTF-8 YAML expected)"
+                         ) from None
     except yaml.YAMLError as exc:
         line = getattr(getattr(exc, "problem_mark", None), "line", None)
         at = f" (line {line + 1})" if line is not None else ""

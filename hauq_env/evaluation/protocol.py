@@ -43,7 +43,7 @@ from hauq_env.evaluation.disturbances import (
     WindGustProtocol,
 )
 from hauq_env.evaluation.metrics import Trajectory
-from hauq_env.evaluation.rollout import Policy, run_episodes, run_episodes_vector
+from hauq_env.evaluation.rollout import Policy, PolicyError, run_episodes, run_episodes_vector
 from hauq_env.evaluation.summary import bootstrap_ci, finite_mean
 from hauq_env.scenarios import DistributionConfig, make_scenario
 
@@ -65,7 +65,16 @@ def _runner(policy: Policy, scenario: DistributionConfig, seeds: list[int],
     config_cls = type(scenario)
 
     def fly(extra: dict[str, Any] | None = None,
-            replay: list[dict[str, float]] | None = None) -> list[Trajectory]:
+            replay: list[dict[str, float]] | None = None,
+            run: str = "base") -> list[Trajectory]:
+        try:
+            return _fly(extra, replay)
+        except PolicyError as exc:
+            exc.run = exc.run or run
+            raise
+
+    def _fly(extra: dict[str, Any] | None,
+             replay: list[dict[str, float]] | None) -> list[Trajectory]:
         env_kw = {**base, **(extra or {})}
         if engine == "vector":
             if replay is not None:
@@ -117,12 +126,13 @@ def evaluate_policy(
     rows = [{"seed": float(s), **metrics.episode_metrics(t)} for s, t in zip(seeds, base,
                                                                           strict=True)]
     if gust is not None:
-        gusty = fly(gust.overrides())
+        gusty = fly(gust.overrides(), run="gust")
         report("gust", gusty)
         for row, g, b in zip(rows, gusty, base, strict=True):
             row.update(metrics.gust_metrics(g, b, gust.start))
     if quiet:  # each episode's own draw, with the scenario's disturbances off
-        calm = fly(config.DISTURBANCES_OFF, replay=[t.scenario_params for t in base])
+        calm = fly(config.DISTURBANCES_OFF, replay=[t.scenario_params for t in base],
+                   run="quiet")
         report("quiet", calm)
         for row, b, q in zip(rows, base, calm, strict=True):
             row["disturbance_rejection_ratio"] = metrics.rejection_ratio(b, q)
@@ -152,11 +162,11 @@ def evaluate_gust_grid(
     kw = {**(env_kwargs or {}), "max_episode_steps": grid.episode_steps}
     seeds = [seed + i for i in range(n_episodes)]
     fly = _runner(policy, make_scenario(scenario), seeds, kw, engine, on_episode_end)
-    base = fly()
+    base = fly(run="gust-grid base")
     base_crashed = float(np.mean([t.terminated for t in base]))
     rows = []
     for axis, protocol in grid.cells():
-        gusty = fly(protocol.overrides())
+        gusty = fly(protocol.overrides(), run="gust-grid")
         per = [metrics.gust_metrics(g, b, protocol.start)
                for g, b in zip(gusty, base, strict=True)]
         peak = np.array([m["gust_peak_deviation_m"] for m in per])

@@ -30,7 +30,7 @@ from typing import Any
 from hauq_env.evaluation.disturbances import GustProtocol, WindGustProtocol
 from hauq_env.evaluation.metrics import METRIC_UNITS, Trajectory
 from hauq_env.evaluation.protocol import evaluate_gust_grid, evaluate_policy
-from hauq_env.evaluation.rollout import Policy
+from hauq_env.evaluation.rollout import Policy, PolicyError
 from hauq_env.evaluation.summary import finite_mean, summarize
 from hauq_env.fileio import atomic_write_json, sha256_file, staged_folder
 from hauq_env.scenarios import DistributionConfig
@@ -78,15 +78,24 @@ def fly_episodes(policy: Policy, scenario: DistributionConfig, episodes: int, se
             (and the gust run, if ``gust``) only.
         gust_grid: also fly the wind-gust test grid (physical scenarios).
         keep_runs: keep episode 0 of every run in :attr:`PolicyResults.runs`.
+
+    Raises:
+        PolicyError: the policy raised or returned no batch of actions (its ``episode``
+            is the episode's index in this evaluation).
     """
     out = PolicyResults()
     for start in range(0, episodes, batch_size):
         n = min(batch_size, episodes - start)
         keep = (lambda run, trajs: out.runs.__setitem__(run, trajs[0])) if (
             keep_runs and start == 0) else None
-        rows, base = evaluate_policy(policy, scenario, n, seed + start, gust,
-                                     on_episode_end=on_episode_end, on_run=keep,
-                                     engine=engine, quiet=quiet)
+        try:
+            rows, base = evaluate_policy(policy, scenario, n, seed + start, gust,
+                                         on_episode_end=on_episode_end, on_run=keep,
+                                         engine=engine, quiet=quiet)
+        except PolicyError as exc:
+            if exc.row is not None:
+                exc.episode = start + exc.row
+            raise
         out.rows += rows
         out.params += [b.scenario_params for b in base]
         if out.first is None:

@@ -29,7 +29,7 @@ import numpy as np
 from hauq_env.evaluation.metrics import Trajectory
 from hauq_env.params import MAX_EPISODE_STEPS
 
-__all__ = ["Policy", "run_episodes", "run_episodes_vector"]
+__all__ = ["Policy", "PolicyError", "run_episodes", "run_episodes_vector", "checked_actions"]
 
 
 class Policy(Protocol):
@@ -60,8 +60,7 @@ def run_episodes(
     """
     envs = [make_env(i) for i in range(len(seeds))]
     first = [env.reset(seed=int(s)) for env, s in zip(envs, seeds, strict=True)]
-    if hasattr(policy, "reset"):
-        policy.reset()
+    _reset(policy)
     records, flags = _fly(policy, envs, np.stack([o for o, _ in first]), on_episode_end)
     out = [_trajectory(env, rec, info0, flag)
            for env, rec, (_, info0), flag in zip(envs, records, first, flags, strict=True)]
@@ -75,12 +74,91 @@ _STEP_KEYS = ("time", "position", "velocity", "attitude", "body_rates", "rotor_f
               "water_mass", "disturbance")
 
 
-def _act(policy: Policy, obs: np.ndarray, start: np.ndarray
+class PolicyError(ValueError):
+    """A policy raised, or returned something that is not a batch of actions.
+
+    Attributes:
+        problem: what went wrong (one line, without the policy's name).
+        step: the control step of the rollout (0: its ``reset``).
+        row: the batch row (episode of the rollout) it concerns, or ``None`` for all.
+        episode: set by the caller that knows which episode the row is.
+        run: set by the caller that knows which run of the protocol this was.
+    """
+
+    def __init__(self, problem: str, step: int, row: int | None = None) -> None:
+        self.problem, self.step, self.row = problem, step, row
+        self.episode: int | None = row
+        self.run: str | None = None
+        super().__init__(problem)
+
+    def where(self) -> str:
+        """``at episode 3, step 41`` (and the run, if not the base one)."""
+        at = [f"episode {self.episode}"] if self.episode is not None else []
+        at.append("its reset" if self.step == 0 else f"step {self.step}")
+        run = f" ({self.run} run)" if self.run not in (None, "base") else ""
+        return f"at {', '.join(at)}{run}"
+
+
+#: The kinds of numpy dtype accepted as actions: integers and reals.
+_ACTION_KINDS = "iuf"
+
+
+def checked_actions(output: Any, n: int, step: int,
+                    active: np.ndarray | None = None) -> np.ndarray:
+    """The ``(n, 4)`` actions of a ``predict`` output ``(actions, state)``; the rows of
+    episodes that have ended (not ``active``) are not looked at, and zero if not finite.
+
+    Raises:
+        PolicyError: not a pair, actions that are not a real ``(n, 4)`` array (a
+            transposed or flattened batch is refused, not reshaped), or a non-finite one.
+    """
+    if not isinstance(output, tuple) or len(output) != 2:
+        kind = (f"a {len(output)}-tuple" if isinstance(output, tuple)
+                else type(output).__name__)
+        raise PolicyError(f"returned {kind} from predict, not (actions, state)", step)
+    try:
+        actions = np.asarray(output[0])
+    except (ValueError, TypeError) as exc:
+        raise PolicyError(f"returned actions that are not an array ({exc})", step) from None
+    if actions.dtype.kind not in _ACTION_KINDS:
+        raise PolicyError(f"returned actions of dtype {actions.dtype}; expected real numbers",
+                          step)
+    if actions.shape != (n, 4):
+        raise PolicyError(f"returned actions of shape {actions.shape} for a batch of {n} "
+                          f"observations; expected ({n}, 4)", step)
+    bad = ~np.isfinite(actions).all(axis=1)
+    if bad.any():
+        live = bad if active is None else bad & active
+        if live.any():
+            row = int(np.flatnonzero(live)[0])
+            raise PolicyError(f"returned a non-finite action {actions[row].tolist()}", step,
+                              row)
+        actions = np.where(bad[:, None], 0, actions).astype(actions.dtype)
+    return actions
+
+
+def _reset(policy: Policy) -> None:
+    """``policy.reset()`` if it has one (a new rollout)."""
+    if hasattr(policy, "reset"):
+        try:
+            policy.reset()
+        except Exception as exc:
+            raise PolicyError(f"raised {type(exc).__name__} in reset: {exc}", 0) from exc
+
+
+def _act(policy: Policy, obs: np.ndarray, start: np.ndarray, step: int, active: np.ndarray
          ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """The policy's ``(n, 4)`` actions for a batch and its diagnostics (if it has any)."""
-    actions, _ = policy.predict(obs, episode_start=start, deterministic=True)
-    diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
-    return np.asarray(actions).reshape(len(obs), -1), diag
+    """The policy's ``(n, 4)`` actions for a batch and its diagnostics (if it has any).
+
+    Raises:
+        PolicyError: the policy raised, or its output is not a batch of actions.
+    """
+    try:
+        output = policy.predict(obs, episode_start=start, deterministic=True)
+        diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
+    except Exception as exc:
+        raise PolicyError(f"raised {type(exc).__name__} in predict: {exc}", step) from exc
+    return checked_actions(output, len(obs), step, active), diag
 
 
 def _fly(policy: Policy, envs: list[gym.Env], obs: np.ndarray,
@@ -94,8 +172,10 @@ def _fly(policy: Policy, envs: list[gym.Env], obs: np.ndarray,
     active = np.ones(n, dtype=bool)
     flags = [(False, False)] * n
     start = np.ones(n, dtype=bool)
+    step = 0
     while active.any():
-        actions, diag = _act(policy, obs, start)
+        step += 1
+        actions, diag = _act(policy, obs, start, step, active)
         start = np.zeros(n, dtype=bool)
         for i in np.flatnonzero(active):
             o, _, term, trunc, info = envs[i].step(actions[i])
@@ -146,15 +226,14 @@ def run_episodes_vector(
                                **(env_kwargs or {}))
     try:
         obs, info0 = env.reset(seed=[int(s) for s in seeds])
-        if hasattr(policy, "reset"):
-            policy.reset()
+        _reset(policy)
         steps: list[dict[str, np.ndarray]] = []
         length = np.zeros(n, dtype=np.int64)
         flags: list[tuple[bool, bool]] = [(False, False)] * n
         active = np.ones(n, dtype=bool)
         start = np.ones(n, dtype=bool)
         while active.any():
-            actions, diag = _act(policy, obs, start)
+            actions, diag = _act(policy, obs, start, len(steps) + 1, active)
             start = np.zeros(n, dtype=bool)
             obs, _, term, trunc, info = env.step(actions)
             row = {k: np.array(info[k]) for k in _STEP_KEYS}

@@ -5,6 +5,7 @@ changed a finished trial's meaning is refused."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -95,10 +96,17 @@ def test_a_changed_suite_is_refused_before_any_work(smoke, tmp_path, capsys):
     assert "was made by a different configuration" in last and "--force" in last
 
 
-def test_bad_input_exits_2_with_one_line(capsys):
+def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
     import sweep
 
+    (tmp_path / "binary.yml").write_bytes(bytes([0x00, 0x01, 0xFF, 0xFE]))
+    (tmp_path / "afile").write_text("x")
     cases = [
+        (("run", str(tmp_path / "binary.yml"), "--out", str(tmp_path / "o")),
+         "not a text file"),
+        (("run", "suites/smoke.yml", "--out", str(tmp_path / "afile" / "sub")),
+         "is not writable: " + str(tmp_path / "afile") + " is a file"),
+        (("run", "suites/smoke.yml", "--out", "/proc/hauq-sweep"), "is not writable"),
         (("run", "suites/missing.yml", "--out", "x"), "No such file"),
         (("run", "suites/smoke.yml", "--out", "x", "--num-cpus", "0"), "--num-cpus=0"),
         (("status", "nowhere"), "holds no sweep"),
@@ -113,6 +121,46 @@ def test_bad_input_exits_2_with_one_line(capsys):
     result = _sweep("run", "suites/missing.yml", "--out", "x")
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "No such file" in result.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "o").exists() and not Path("/proc/hauq-sweep").exists()
+
+
+def test_a_damaged_sweep_folder_is_work_to_redo_not_a_crash(smoke, tmp_path):
+    """Records that are not JSON objects or truncated, an evaluation whose episodes.csv is
+    missing or short: status counts each as not done, the report as unfinished, and run
+    redoes exactly those (the redone evaluation gives the same episodes)."""
+    import shutil
+
+    from sweeps.report import build_report
+    from sweeps.status import sweep_status
+
+    out, first = smoke
+    assert first.returncode == 0
+    folder = tmp_path / "damaged"
+    shutil.copytree(out, folder)
+    ev = folder / "evaluations"
+    s0, s1 = "ppo-default-randomized-s0--randomized", "ppo-default-randomized-s1--randomized"
+    original = (ev / s0 / "episodes.csv").read_bytes()
+    record = (ev / "pid--randomized" / "result.json").read_text()
+    for text in ("[1, 2]", "null", "3"):
+        (ev / "pid--randomized" / "result.json").write_text(text)
+        assert sweep_status(folder)["evaluations"]["pid--randomized"] != "done"
+        assert build_report(folder, reps=200)["progress"]["evaluations"]["done"] == 2
+    (ev / "pid--randomized" / "result.json").write_text(record)
+    (folder / "trials" / "ppo-default-randomized-s1" / "trial.json").write_text('{"id": "pp')
+    (ev / s0 / "episodes.csv").unlink()
+    lines = (ev / s1 / "episodes.csv").read_text().splitlines(keepends=True)
+    (ev / s1 / "episodes.csv").write_text("".join(lines[:3]))  # 2 of 4 episodes
+    states = sweep_status(folder)
+    assert [k for k, v in states["evaluations"].items() if v == "done"] == ["pid--randomized"]
+    assert states["trials"]["ppo-default-randomized-s1"] != "done"
+    results = build_report(folder, reps=200)
+    assert results["progress"]["evaluations"]["done"] == 1
+    assert results["progress"]["trials"]["done"] == 1 and not results["progress"]["complete"]
+    again = _sweep("run", str(SMOKE), "--out", str(folder))
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert "3 run, 2 already done, 0 failed" in again.stdout
+    assert (ev / s0 / "episodes.csv").read_bytes() == original
+    assert set(sweep_status(folder)["evaluations"].values()) == {"done"}
 
 
 def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
