@@ -14,10 +14,11 @@ to alter behaviour, and say so in the commit)::
 The hashes are kept per processor kind (:func:`platform_key`): the same code and seeds
 give other bits of floating-point results on an AMD EPYC than on an Intel Xeon (measured
 with the same code: 29 of the 34 hashes differ; the deterministic cases agree), so each
-kind has its own set. ``--write`` writes the set of the processor it runs on; on a
-processor kind without a set, the golden tests are skipped, saying so, until a set is
-written there from code whose behaviour is known to be unchanged (a checkout of the
-commit that wrote the others).
+kind has its own set. ``--write`` writes the set of the processor it runs on and drops
+the cases whose hash it changed from the other kinds' sets (only a machine of that kind
+can compute them again); a case a set lacks, or a processor kind without a set, is
+skipped, saying so, until a set is written there from code whose behaviour is known to be
+the same (a checkout of the commit that wrote the others).
 """
 
 from __future__ import annotations
@@ -176,12 +177,21 @@ def main(argv: list[str]) -> int:
     key = platform_key()
     if "--write" in argv:
         everything = json.loads(GOLDEN_FILE.read_text()) if GOLDEN_FILE.is_file() else {}
+        old = everything.get(key, {})
+        changed = [(kind, case) for kind, cases in hashes.items() for case, digest in
+                   cases.items() if kind in old and old[kind].get(case) not in (None, digest)]
+        for other, cases in everything.items():  # only a machine of that kind can redo them
+            if other != key:
+                for kind, case in changed:
+                    cases.get(kind, {}).pop(case, None)
         everything[key] = hashes
         GOLDEN_FILE.parent.mkdir(parents=True, exist_ok=True)
         tmp = GOLDEN_FILE.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(everything, indent=2, sort_keys=True) + "\n")
         tmp.replace(GOLDEN_FILE)
-        print(f"wrote the {key} hashes of {GOLDEN_FILE}")
+        print(f"wrote the {key} hashes of {GOLDEN_FILE}"
+              + (f"; dropped {len(changed)} changed cases from the other processor kinds' sets"
+                 if changed else ""))
         return 0
     golden = stored()
     if golden is None:

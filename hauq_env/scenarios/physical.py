@@ -57,7 +57,7 @@ from hauq_env.sim.physical.waves import sample_components
 from hauq_env.sim.rotations import quat_from_euler
 
 __all__ = ["PhysicalScenarioConfig", "PHYSICAL_SCENARIOS", "PHYSICAL_VEHICLE",
-           "MIN_WAVE_HEIGHT"]
+           "GEOMETRIC_BUOYANCY_RATIO", "MIN_WAVE_HEIGHT"]
 
 #: Smallest non-zero significant wave height [m] (below it the spectrum under- and
 #: overflows; 0 is calm water).
@@ -70,6 +70,10 @@ MIN_WAVE_HEIGHT = 1e-3
 PHYSICAL_VEHICLE = VehicleParams(
     yaw_coefficient=0.02, gravity=9.81,
     max_water_mass=math.ceil(2.0 * HullParams().bay_volume * 1025.0 * 1000.0) / 1000.0)
+#: beta = rho V_s / M of the hull as built: fresh water, the default hull's sealed volume
+#: (its envelope less the two bays, 7.047 L) and the nominal dry mass (1.00674; the
+#: physical model's specification rounds it to 1.007).
+GEOMETRIC_BUOYANCY_RATIO = 1000.0 * HullParams().solid_volume / PHYSICAL_VEHICLE.dry_mass
 
 _INF = math.inf
 _SCALAR_RANGES: dict[str, tuple[float, float, bool, bool]] = {
@@ -120,7 +124,8 @@ class PhysicalScenarioConfig(DistributionConfig):
         name: scenario name.
         water_density: rho_w [kg/m^3] (1000 tank, 1025 sea).
         buoyancy_ratio: beta = rho V_s / M of the sealed volume [-] (scales the
-            solid part of every strip's displaced area).
+            solid part of every strip's displaced area; default
+            :data:`GEOMETRIC_BUOYANCY_RATIO`, the hull as built).
         cross_drag_coefficient: C_dc [-]. axial_drag_coefficient: C_da [-].
         discharge_coefficient: C_d of the drain holes [-].
         hole_area_front, hole_area_rear: total hole area of each bay [m^2].
@@ -170,7 +175,7 @@ class PhysicalScenarioConfig(DistributionConfig):
 
     name: str = "physical-calm"
     water_density: Scalar = 1000.0
-    buoyancy_ratio: Scalar = 1.007
+    buoyancy_ratio: Scalar = GEOMETRIC_BUOYANCY_RATIO
     cross_drag_coefficient: Scalar = 0.82
     axial_drag_coefficient: Scalar = 0.99
     discharge_coefficient: Scalar = 0.6

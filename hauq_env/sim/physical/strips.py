@@ -177,6 +177,7 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
         chi = (max(min(hi, bay_hi0) - max(lo, bay_lo0), 0.0)
                + max(min(hi, -bay_lo0) - max(lo, -bay_hi0), 0.0)) / dxs
         ad, m1d = ae, m1e
+        ab = 0.0
         if chi > 0.0:
             ab, m1b, _ = segment_area_into(yj, ri)
             ad -= chi * ab
@@ -206,9 +207,11 @@ def strips_into(t: float, x: np.ndarray, th: np.ndarray, r: np.ndarray, rho: flo
         # cross-flow drag
         ucn = math.sqrt(uy * uy + uz * uz)
         kd = -0.5 * rho * th[_CDC] * 2.0 * radius * dxs * s * ucn
-        # wave forcing: Froude-Krylov on the displaced volume + cross-flow added mass
+        # wave forcing: Froude-Krylov + cross-flow added mass. The pressure gradient acts
+        # on the whole volume the water surrounds: the sealed part and the flooded bays'
+        # water below the outside waterline, which moves with the hull.
         mc = th[_KC] * rho * area_full * s * dxs
-        fvol = rho * ad * dxs
+        fvol = rho * (ad + chi * ab) * dxs
         sfx = fvol * awbx
         sfy = kd * uy + (fvol + mc) * awby
         sfz = kd * uz + (fvol + mc) * awbz

@@ -52,10 +52,14 @@ def test_free_drainage_matches_torricelli(hole_cm2):
 
 
 def test_spec_drain_table():
-    """docs/physical-mode.md: t95 of one 1 L bay by hole area (Cd = 0.6)."""
-    table = {3.1: 5.1, 12.6: 1.27, 25.1: 0.63, 44.7: 0.36}
-    for cm2, t95 in table.items():
-        assert _closed_form_drain_time(0.05, cm2 * 1e-4) == pytest.approx(t95, rel=0.03)
+    """docs/physical-mode.md: t95 of one 1 L bay by hole area (Cd = 0.6) from Torricelli's
+    law, which the model follows; the specification's table is 1-3 % shorter than it."""
+    law = {3.1: 5.236, 12.6: 1.288, 25.1: 0.6466, 44.7: 0.3631}
+    spec = {3.1: 5.1, 12.6: 1.27, 25.1: 0.63, 44.7: 0.36}
+    for cm2, t95 in law.items():
+        closed = _closed_form_drain_time(0.05, cm2 * 1e-4)
+        assert closed == pytest.approx(t95, rel=1e-3)
+        assert 0.97 * closed < spec[cm2] < closed
 
 
 def test_no_drainage_below_the_outside_water_and_inflow_when_submerged():

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from hauq_env.scenarios.physical import PHYSICAL_VEHICLE
+from hauq_env.scenarios.physical import GEOMETRIC_BUOYANCY_RATIO, PHYSICAL_VEHICLE
 from hauq_env.sim import physical
 from hauq_env.sim.physical import hull
 from tests.sim.physical.common import HULL, RHO, SL, G, _deep, _episode
@@ -90,8 +90,10 @@ def test_hull_parameters_pass_through_the_env(n_strips):
     assert sim.theta[0, SL["n_strips"]] == n_strips
     x = _deep(sim.theta, sim.state)
     wrench = physical.hydrostatics(np.zeros(1), x, sim.theta)[0]
-    assert wrench[2] == pytest.approx(RHO * G * (1.007 * 7.0 / RHO + 2 * HULL.bay_volume),
+    beta = GEOMETRIC_BUOYANCY_RATIO  # physical-calm: the hull as built
+    assert wrench[2] == pytest.approx(RHO * G * (beta * 7.0 / RHO + 2 * HULL.bay_volume),
                                       rel=1e-12)
+    assert beta == pytest.approx(RHO * HULL.solid_volume / 7.0, rel=1e-15)
     with pytest.raises(TypeError, match="hull=3 must be a HullParams"):
         gym.make("HAUQTakeoff-v0", scenario="physical", hull=3)
     with pytest.raises(ValueError, match="n_strips=1 is outside"):

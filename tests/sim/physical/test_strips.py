@@ -10,6 +10,7 @@ import hauq_env
 from hauq_env.scenarios.physical import PHYSICAL_VEHICLE
 from hauq_env.sim import physical
 from hauq_env.sim.physical import hull
+from hauq_env.sim.rotations import euler_from_quat, quat_from_euler
 from tests.sim.physical.common import HULL, RHO, SL, G, _deep, _episode, _noise
 
 
@@ -70,3 +71,33 @@ def test_floating_hull_settles_at_the_draft_of_its_buoyancy_ratio(beta):
         t = t + 0.02
     assert abs(x[0, physical.VEL.start + 2]) < 1e-4
     assert x[0, 2] - HULL.axis_depth == pytest.approx(z_axis, abs=1e-4)
+
+
+def test_the_floating_hull_is_unstable_in_pitch():
+    """Afloat with full bays and the rotors off, the hull rides with its axis 57.5 mm down
+    (2.5 mm of freeboard) and its dry centre of mass 0.17 m above the water: a small pitch
+    grows with an e-folding time of about 1.2 s (physical for this geometry; a user who
+    waits at the surface meets it). Level by symmetry it stays level."""
+    theta, state = _episode(fill_fraction=1.0)
+    damped = theta.copy()
+    damped[:, SL["linear_damping"]] = 150.0  # to settle in heave quickly
+    x = state.copy()
+    x[0, physical.ROTORS] = 0.0
+    x[0, physical.POS] = (0.0, 0.0, HULL.axis_depth)  # axis on the surface
+    t = np.zeros(1)
+    for _ in range(500):  # 10 s of heave, level by symmetry
+        x = physical.integrate(t, x, np.zeros((1, 4)), damped, _noise(), 0.002, 10)
+        t = t + 0.02
+    assert x[0, 2] - HULL.axis_depth == pytest.approx(-0.0575, abs=5e-4)
+    assert abs(euler_from_quat(x[:, physical.QUAT])[0, 1]) < 1e-9
+    x[0, physical.QUAT] = quat_from_euler(np.array([(0.0, 1e-4, 0.0)]))[0]
+    x[0, physical.VEL], x[0, physical.RATE] = 0.0, 0.0
+    pitch = []
+    for _ in range(400):
+        x = physical.integrate(t, x, np.zeros((1, 4)), theta, _noise(), 0.002, 5)
+        t = t + 0.01
+        pitch.append(abs(euler_from_quat(x[:, physical.QUAT])[0, 1]))
+    times = 0.01 * np.arange(1, 401)
+    late = times > 1.0
+    e_folding = 1.0 / np.polyfit(times[late], np.log(pitch)[late], 1)[0]
+    assert 0.9 < e_folding < 1.6

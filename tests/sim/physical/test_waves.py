@@ -12,7 +12,7 @@ import pytest
 from hauq_env.sim import physical
 from hauq_env.sim.physical import waves
 from hauq_env.sim.physical.params import HullParams
-from tests.sim.physical.common import SL
+from tests.sim.physical.common import HULL, SL, G, _deep, _episode, _noise
 
 
 def test_wave_field_has_its_significant_height():
@@ -168,3 +168,26 @@ def test_no_sea_state_2_episode_is_lost_before_the_policy_can_act():
     assert min(t.time[-1] for t in trajectories) > 1.0
     starts = [t.start[2] for t in trajectories]
     assert -0.45 <= min(starts) and max(starts) <= -0.35
+
+
+def test_a_neutral_flooded_hull_moves_with_a_long_wave():
+    """Froude-Krylov on the whole volume the water surrounds: a fully submerged hull with
+    full bays whose mass is the water it displaces (beta = 1: the sealed part neutral, the
+    bays' water moving with the hull) is accelerated by a long wave as the water around it
+    is (Morison: (rho V + m_a) a_w = (M + m_a) a gives a = a_w). Pushing the sealed volume
+    alone would give (rho V_s + m_a) / (rho V + m_a) = 0.89 of it."""
+    theta, state = _episode(buoyancy_ratio=1.0, fill_fraction=1.0)
+    amplitude, omega = 0.2, 2.0 * math.pi / 10.0  # a 10 s swell, 156 m long
+    k = omega * omega / G
+    off = SL["waves"].start
+    theta[0, off:off + waves.WAVE_COLUMNS] = (amplitude, omega, k, 1.0, 0.0, 0.0)
+    theta[0, SL["n_waves"]], theta[0, SL["crest_bound"]] = 1, amplitude
+    theta[0, SL["linearized_waves"]] = 0.0
+    x = _deep(theta, state, z=-3.0)  # a crest above the hull at t = 0
+    z_axis = -3.0 - HULL.axis_depth
+    decay = math.exp(k * (z_axis - amplitude))  # Wheeler-stretched depth below the crest
+    x[0, physical.VEL] = (amplitude * omega * decay, 0.0, 0.0)  # moving with the water
+    x[0, physical.ROTORS] = 0.0
+    d = physical.state_derivative(np.zeros(1), x, np.zeros((1, 4)), theta, _noise())[0]
+    a_water = -amplitude * omega ** 2 * decay  # dw/dt at the crest
+    assert d[physical.VEL][2] == pytest.approx(a_water, rel=2e-3)
