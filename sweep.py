@@ -54,7 +54,8 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run (or resume) a suite")
     run.add_argument("suite", type=Path, help="suite file (YAML), e.g. suites/smoke.yml")
-    run.add_argument("--out", type=Path, required=True, help="output folder")
+    run.add_argument("--out", type=_folder, required=True,
+                     help="output folder: new, empty, or a sweep's own (resumed)")
     run.add_argument("--address", default=None,
                      help="Ray cluster to join ('auto' or host:port); default: a local "
                           "instance on 127.0.0.1, shut down at the end")
@@ -79,6 +80,12 @@ def _parser() -> argparse.ArgumentParser:
                          "no run folders): an empty folder or an earlier summary of the same "
                          "suite")
     return p
+
+
+def _folder(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is empty; give a folder")
+    return Path(text)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -227,6 +234,10 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     reason = unwritable_reason(args.out)
     if reason is not None:
         parser.error(f"--out {args.out} is not writable: {reason}")
+    if (args.out.is_dir() and not (args.out / RESOLVED).is_file()
+            and any(p.name != ".lock" for p in args.out.iterdir())):
+        parser.error(f"--out {args.out} is a folder with files of its own and no {RESOLVED}: "
+                     "not a sweep's; give a new or empty folder")
 
     try:
         suite = load_suite(args.suite)

@@ -22,6 +22,7 @@ from typing import Any
 
 __all__ = [
     "unwritable_reason",
+    "lock_holder",
     "atomic_write_bytes",
     "atomic_write_text",
     "atomic_write_json",
@@ -181,54 +182,100 @@ class LockedError(RuntimeError):
 
 
 class FolderLock:
-    """An exclusive writer lock on a folder: the file ``<folder>/.lock`` holding the
-    owner's process id, created with ``O_EXCL``. A lock left by a dead process is taken
-    over. Use as a context manager.
+    """An exclusive writer lock on a folder: an OS lock (``flock``) on the file
+    ``<folder>/.lock``, which also holds the owner's process id for the messages. The OS
+    releases the lock when its process ends, however it ends, so a lock file left by a
+    killed writer blocks nothing, whatever process reuses its id. Use as a context
+    manager.
 
     Raises:
-        LockedError: a live process holds the lock (the message names it).
+        LockedError: another process holds the lock (the message names it).
     """
+
+    #: Tries, 20 ms apart, before a held lock is reported (a reader's probe holds it for
+    #: microseconds).
+    TRIES = 5
 
     def __init__(self, folder: Path | str, name: str = ".lock") -> None:
         self.path = Path(folder) / name
-        self._held = False
+        self._fd: int | None = None
 
     def acquire(self) -> FolderLock:
+        """Take the lock.
+
+        Raises:
+            LockedError: another process holds it.
+            OSError: the folder or the lock file cannot be created.
+        """
+        import fcntl
+        import time
+
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        for _ in range(2):
+        for attempt in range(self.TRIES):
+            fd = os.open(self.path, os.O_CREAT | os.O_RDWR, 0o644)
             try:
-                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                owner = self._owner()
-                if owner is not None and _alive(owner):
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                owner = _read_owner(fd)
+                os.close(fd)
+                if attempt == self.TRIES - 1:
                     raise LockedError(f"{self.path.parent} is being written by process "
-                                      f"{owner} (lock file {self.path})") from None
-                with contextlib.suppress(OSError):
-                    self.path.unlink()  # stale: its writer is gone
+                                      f"{owner or '?'} (lock file {self.path})") from None
+                time.sleep(0.02)
                 continue
-            with os.fdopen(fd, "w") as fh:
-                fh.write(f"{os.getpid()}\n")
-            self._held = True
-            return self
+            if _same_file(fd, self.path):
+                os.ftruncate(fd, 0)
+                os.write(fd, f"{os.getpid()}\n".encode())
+                self._fd = fd
+                return self
+            os.close(fd)  # locked a file its owner had just removed: take the new one
         raise LockedError(f"could not take the lock {self.path}")
 
     def release(self) -> None:
-        if self._held:
+        if self._fd is not None:
             with contextlib.suppress(OSError):
-                self.path.unlink()
-            self._held = False
-
-    def _owner(self) -> int | None:
-        try:
-            return int(self.path.read_text().strip())
-        except (OSError, ValueError):
-            return None
+                self.path.unlink()  # while still held: a waiter then locks a fresh file
+            os.close(self._fd)
+            self._fd = None
 
     def __enter__(self) -> FolderLock:
         return self.acquire()
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def lock_holder(path: Path | str) -> int | None:
+    """The process id of the holder of the :class:`FolderLock` file ``path`` (``None``:
+    not held, whatever the file says). Probes with a shared lock for an instant."""
+    import fcntl
+
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return _read_owner(fd) or -1
+    else:
+        return None
+    finally:
+        os.close(fd)
+
+
+def _read_owner(fd: int) -> int | None:
+    try:
+        return int(os.pread(fd, 32, 0).decode().strip())
+    except (OSError, ValueError):
+        return None
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    try:
+        return os.fstat(fd).st_ino == os.stat(path).st_ino
+    except OSError:
+        return False
 
 
 def _alive(pid: int) -> bool:

@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from hauq_env.fileio import TEMP_MARK, _alive
+from hauq_env.fileio import TEMP_MARK, _alive, lock_holder
 from sweeps.layout import (
     RESOLVED,
     StaleResultError,
@@ -35,10 +35,7 @@ STATES = ("done", "running", "interrupted", "failed", "pending", "stale")
 
 def driver_alive(out: Path) -> bool:
     """Whether a live process holds the output folder's lock."""
-    try:
-        return _alive(int((Path(out) / ".lock").read_text().strip()))
-    except (OSError, ValueError):
-        return False
+    return lock_holder(Path(out) / ".lock") is not None
 
 
 def _started(out: Path, kind: str, folder: Path) -> bool:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -15,6 +16,7 @@ from hauq_env.fileio import (
     atomic_save,
     atomic_write_json,
     atomic_write_text,
+    lock_holder,
     remove_partials,
     sha256_file,
     staged_folder,
@@ -90,3 +92,67 @@ def test_sha256_of_a_file(tmp_path):
     atomic_write_text(tmp_path / "x", "abc")
     assert sha256_file(tmp_path / "x") == (
         "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad")
+
+
+_RACER = """
+import os, sys, time
+from hauq_env.fileio import FolderLock, LockedError
+folder, marker, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
+while not os.path.exists(os.path.join(folder, "go")):
+    time.sleep(0.001)
+held = clashes = 0
+for _ in range(rounds):
+    try:
+        lock = FolderLock(folder)
+        lock.TRIES = 1
+        lock.acquire()
+    except LockedError:
+        continue
+    held += 1
+    try:
+        fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)  # only the holder
+        os.close(fd)
+        time.sleep(0.0005)
+        os.unlink(marker)
+    except FileExistsError:
+        clashes += 1
+    lock.release()
+print(held, clashes)
+"""
+
+
+def test_two_processes_never_hold_the_lock_at_once(tmp_path):
+    """300 rounds each of two processes racing for one folder's lock (a stale lock file of
+    a dead process at the start): the holder alone may create the marker file."""
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()
+    (tmp_path / ".lock").write_text(dead + "\n")
+    procs = [subprocess.Popen([sys.executable, "-c", _RACER, str(tmp_path),
+                               str(tmp_path / "marker"), "300"], stdout=subprocess.PIPE,
+                              text=True) for _ in range(2)]
+    time.sleep(1.0)
+    (tmp_path / "go").write_text("")
+    results = [tuple(map(int, p.communicate(timeout=120)[0].split())) for p in procs]
+    assert all(clashes == 0 for _, clashes in results), results
+    assert all(held > 0 for held, _ in results), results  # both took it, in turn
+
+
+def test_a_lock_file_naming_a_live_unrelated_process_blocks_nothing(tmp_path):
+    """The pid in a lock file left by a killed writer may be reused by another process
+    (here: pid 1); only an OS lock held by a live writer blocks."""
+    (tmp_path / ".lock").write_text("1\n")
+    with FolderLock(tmp_path) as lock:
+        assert lock.path.read_text().strip() == str(os.getpid())
+        assert lock_holder(lock.path) == os.getpid()
+    assert lock_holder(tmp_path / ".lock") is None
+    killed = subprocess.Popen([sys.executable, "-c", (
+        "import sys, time; from hauq_env.fileio import FolderLock; "
+        f"FolderLock({str(tmp_path)!r}).acquire(); print('held', flush=True); time.sleep(60)")],
+        stdout=subprocess.PIPE, text=True)
+    assert killed.stdout.readline().strip() == "held"
+    with pytest.raises(LockedError, match=f"process {killed.pid}"):
+        FolderLock(tmp_path).acquire()
+    killed.kill()
+    killed.wait()
+    with FolderLock(tmp_path):  # what SIGKILL left behind blocks nothing
+        pass

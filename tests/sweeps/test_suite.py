@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from hauq_env.fileio import FolderLock
 from sweeps.suite import SuiteError, load_suite, parse_suite, resolve
 
 SUITES = Path(__file__).resolve().parents[2] / "suites"
@@ -139,7 +140,10 @@ def test_status_reads_the_folder_alone(tmp_path):
     e_pid = "pid--randomized"
     trials, evals = tmp_path / "trials", tmp_path / "evaluations"
     (trials / t0).mkdir(parents=True)
-    (trials / t0 / "trial.json").write_text(json.dumps({"hash": resolved["trials"][t0]["hash"]}))
+    (trials / t0 / "final" / "step-1").mkdir(parents=True)  # its final model
+    (trials / t0 / "final" / "step-1" / "manifest.json").write_text("{}")
+    (trials / t0 / "trial.json").write_text(json.dumps(
+        {"hash": resolved["trials"][t0]["hash"], "final_model": "final/step-1"}))
     (trials / t1).mkdir()  # started, not finished
     (evals / f".{e_pid}.partial-x").mkdir(parents=True)  # an evaluation being written
     (tmp_path / "failures").mkdir()
@@ -150,7 +154,9 @@ def test_status_reads_the_folder_alone(tmp_path):
     assert states["evaluations"][f"{t1}--randomized"] == "failed"
     assert states["reasons"][f"{t1}--randomized"] == "its trial failed"
     assert states["evaluations"][f"{t0}--randomized"] == "pending"
-    (tmp_path / ".lock").write_text(f"{os.getpid()}\n")  # a live run holds the folder
+    (tmp_path / ".lock").write_text(f"{os.getpid()}\n")  # a pid alone holds nothing
+    assert sweep_status(tmp_path)["evaluations"][e_pid] == "interrupted"
+    lock = FolderLock(tmp_path).acquire()  # a live run holds the folder
     states = sweep_status(tmp_path)  # t1 has no worker: waiting for a CPU, not running
     assert states["trials"][t1] == "interrupted" and states["evaluations"][e_pid] == "running"
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
@@ -164,6 +170,7 @@ def test_status_reads_the_folder_alone(tmp_path):
     assert sweep_status(tmp_path)["trials"][t1] == "running"
     (trials / t0 / "trial.json").write_text(json.dumps({"hash": "another"}))
     assert sweep_status(tmp_path)["trials"][t0] == "stale"
+    lock.release()
 
 
 def test_status_lists_what_needs_attention_and_counts_the_pending(tmp_path, capsys):

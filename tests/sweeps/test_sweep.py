@@ -100,6 +100,10 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
     import sweep
 
     (tmp_path / "binary.yml").write_bytes(bytes([0x00, 0x01, 0xFF, 0xFE]))
+    results = tmp_path / "results"  # an evaluate.py results folder: not the sweep's to write
+    results.mkdir()
+    for name in ("manifest.json", "report.md", "runs.csv"):
+        (results / name).write_text("precious")
     (tmp_path / "afile").write_text("x")
     cases = [
         (("run", str(tmp_path / "binary.yml"), "--out", str(tmp_path / "o")),
@@ -107,6 +111,9 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
         (("run", "suites/smoke.yml", "--out", str(tmp_path / "afile" / "sub")),
          "is not writable: " + str(tmp_path / "afile") + " is a file"),
         (("run", "suites/smoke.yml", "--out", "/proc/hauq-sweep"), "is not writable"),
+        (("run", "suites/smoke.yml", "--out", ""), "'' is empty; give a folder"),
+        (("run", "suites/smoke.yml", "--out", str(tmp_path / "results")),
+         "is a folder with files of its own and no suite.resolved.json"),
         (("run", "suites/missing.yml", "--out", "x"), "No such file"),
         (("run", "suites/smoke.yml", "--out", "x", "--num-cpus", "0"), "--num-cpus=0"),
         (("status", "nowhere"), "holds no sweep"),
@@ -122,6 +129,8 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "No such file" in result.stderr.strip().splitlines()[-1]
     assert not (tmp_path / "o").exists() and not Path("/proc/hauq-sweep").exists()
+    assert all((results / n).read_text() == "precious"
+               for n in ("manifest.json", "report.md", "runs.csv"))
 
 
 def test_a_damaged_sweep_folder_is_work_to_redo_not_a_crash(smoke, tmp_path):
@@ -213,7 +222,6 @@ def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
 
 def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp_path,
                                                                       capsys):
-    import os
     import re
     import shutil
 
@@ -242,11 +250,13 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
     assert in_process("report", str(out), "--to", str(dest))[0] == 0  # its own summary
     busy = tmp_path / "busy"  # a sweep a live run holds: a summary elsewhere still works
     shutil.copytree(out, busy)
-    (busy / ".lock").write_text(f"{os.getpid()}\n")
-    assert in_process("report", str(busy), "--to", str(tmp_path / "meanwhile"))[0] == 0
-    assert (tmp_path / "meanwhile" / "results.json").read_bytes() == (
-        out / "results.json").read_bytes()
-    code, err = in_process("report", str(busy))
+    from hauq_env.fileio import FolderLock
+
+    with FolderLock(busy):
+        assert in_process("report", str(busy), "--to", str(tmp_path / "meanwhile"))[0] == 0
+        assert (tmp_path / "meanwhile" / "results.json").read_bytes() == (
+            out / "results.json").read_bytes()
+        code, err = in_process("report", str(busy))
     assert code == 2 and "--to DEST" in err.splitlines()[-1]
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "notes.txt").write_text("mine")
