@@ -200,8 +200,17 @@ def verify_bundle(folder: Path | str, *, hashes: bool = True) -> dict[str, Any]:
     """
     folder = Path(folder)
     manifest = read_manifest(folder)
-    if manifest.get("normalize") and STATS not in manifest["files"]:
+    listed = STATS in manifest["files"]
+    if manifest.get("normalize") and not listed:
         raise ValueError(f"{folder}: trained with normalisation but {STATS} is not listed")
+    if not listed and (folder / STATS).exists():
+        raise ValueError(f"{folder} holds {STATS}, which its manifest does not list "
+                         f"(normalize: {manifest.get('normalize')!r}): the manifest was "
+                         "altered or belongs to another model; refused rather than flown "
+                         "without its statistics")
+    if listed and manifest.get("normalize") is not True:
+        raise ValueError(f"{folder}: its manifest lists {STATS} but says normalize: "
+                         f"{manifest.get('normalize')!r}; refused")
     for name, entry in manifest["files"].items():
         path = folder / name
         if not path.is_file():

@@ -267,6 +267,9 @@ def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None
             damaged or not listed in ``models/SHA256SUMS``.
     """
     if path is not None:
+        shipped = Path(path).resolve()
+        if shipped.parent == SHIPPED_MODELS.resolve() and shipped.is_dir():
+            check_shipped(shipped)  # a shipped folder given by path: checked as well
         return LearnedPolicy.load(path, algo=algo, safe=safe)
     folder = SHIPPED_MODELS / (name or algo)
     check_shipped(folder)

@@ -65,3 +65,45 @@ def test_safe_loading_replaces_every_pickle_and_gives_the_same_actions():
         plain = LearnedPolicy.load(MODELS / folder, algo=algo)
         safe = LearnedPolicy.load(MODELS / folder, algo=algo, safe=True)
         np.testing.assert_array_equal(plain.predict(obs)[0], safe.predict(obs)[0])
+
+
+@pytest.mark.parametrize("normalize", [None, False])
+def test_a_model_folder_whose_manifest_drops_its_statistics_is_refused(tmp_path, normalize):
+    """A manifest edited to say the model has no statistics (the key removed, or false)
+    would fly the model on raw observations (success 1.0 -> 0.0): refused, with and without
+    safe loading; a shipped folder given by path is checked against SHA256SUMS too."""
+    import json
+    import shutil
+
+    folder = tmp_path / "ppo"
+    shutil.copytree(MODELS / "ppo", folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    if normalize is None:
+        del manifest["normalize"]
+    else:
+        manifest["normalize"] = normalize
+    manifest["files"].pop("vecnormalize.npz")
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    for safe in (False, True):
+        with pytest.raises(ValueError, match=r"holds vecnormalize\.npz, which its manifest"):
+            load_learned(algo="ppo", path=folder, safe=safe)
+    manifest["files"]["vecnormalize.npz"] = json.loads(
+        (MODELS / "ppo" / "manifest.json").read_text())["files"]["vecnormalize.npz"]
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match=r"lists vecnormalize\.npz but says normalize"):
+        load_learned(algo="ppo", path=folder)
+
+
+def test_a_shipped_folder_given_by_path_is_checked_against_the_sums(tmp_path, monkeypatch):
+    import shutil
+
+    import agents.policy as policy_module
+
+    copy = tmp_path / "models"
+    shutil.copytree(MODELS, copy)
+    monkeypatch.setattr(policy_module, "SHIPPED_MODELS", copy)
+    monkeypatch.setattr(policy_module, "SHIPPED_SUMS", copy / "SHA256SUMS")
+    manifest = copy / "ppo" / "manifest.json"
+    manifest.write_text(manifest.read_text().replace('"timesteps"', '"timesteps" ', 1))
+    with pytest.raises(ValueError, match=r"manifest.json does not match .*SHA256SUMS"):
+        load_learned(algo="ppo", path=copy / "ppo")
