@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
 import time
 import traceback
@@ -282,8 +283,24 @@ def main(argv: list[str] | None = None) -> int:
     try:
         remove_partials(out)  # left by an interrupted run into the same folder
         return _run(parser, args, argv, out, scenario, policies)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not _interrupted(exc):
+            raise
+        print(f"evaluate.py: interrupted; nothing was written to {out}", file=sys.stderr)
+        return 128 + signal.SIGINT
     finally:
         lock.release()
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is Ctrl-C: a KeyboardInterrupt, or the SystemErrors numba raises
+    when it arrives inside compiled code (the interrupt at the end of their chain)."""
+    seen = 0
+    while exc is not None and seen < 100:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc, seen = exc.__cause__ or exc.__context__, seen + 1
+    return False
 
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str],

@@ -82,6 +82,10 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+#: Most bootstrap replications of a report (memory: reps x runs x scenarios numbers).
+MAX_REPS = 100_000
+
+
 def _folder(text: str) -> Path:
     if not text.strip():
         raise argparse.ArgumentTypeError(f"{text!r} is empty; give a folder")
@@ -177,8 +181,8 @@ def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     _require(parser, "report", "sweep")
     from sweeps.report import build_report
 
-    if args.reps < 100:
-        parser.error(f"--reps={args.reps} must be >= 100")
+    if not 100 <= args.reps <= MAX_REPS:
+        parser.error(f"--reps={args.reps} is outside the allowed range [100, {MAX_REPS}]")
     if not (args.out / RESOLVED).is_file():
         parser.error(f"{args.out} holds no sweep ({RESOLVED} missing)")
     elsewhere = args.to is not None and args.to.resolve() != args.out.resolve()

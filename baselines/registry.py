@@ -96,7 +96,7 @@ class PolicySpec:
             return factory(model, **kwargs)
         try:  # a user's plug-in: whatever it raises is a one-line error naming it
             policy = factory(model, **kwargs)
-        except Exception as exc:
+        except (Exception, SystemExit) as exc:
             raise ValueError(f"policy plug-in {self.name!r}: {self.entry_point}(model) raised "
                              f"{type(exc).__name__}: {exc}") from None
         if not callable(getattr(policy, "predict", None)):

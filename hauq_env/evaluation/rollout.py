@@ -142,6 +142,8 @@ def _reset(policy: Policy) -> None:
     if hasattr(policy, "reset"):
         try:
             policy.reset()
+        except SystemExit as exc:  # a user's exit() is no result; Ctrl-C still stops
+            raise PolicyError(f"called exit({exc.code!r}) in reset", 0) from exc
         except Exception as exc:
             raise PolicyError(f"raised {type(exc).__name__} in reset: {exc}", 0) from exc
 
@@ -156,6 +158,8 @@ def _act(policy: Policy, obs: np.ndarray, start: np.ndarray, step: int, active: 
     try:
         output = policy.predict(obs, episode_start=start, deterministic=True)
         diag = policy.diagnostics() if hasattr(policy, "diagnostics") else {}
+    except SystemExit as exc:  # a user's exit() is no result; Ctrl-C still stops
+        raise PolicyError(f"called exit({exc.code!r}) in predict", step) from exc
     except Exception as exc:
         raise PolicyError(f"raised {type(exc).__name__} in predict: {exc}", step) from exc
     return checked_actions(output, len(obs), step, active), diag

@@ -131,3 +131,20 @@ def test_force_replaces_only_a_results_folder(tmp_path):
                          timeout=300)
     assert res.returncode == 2 and "is not a results folder of evaluate.py" in res.stderr
     assert (precious / "measurements.csv").read_text() == "1,2,3"
+
+
+def test_ctrl_c_ends_with_one_line_and_nothing_written(tmp_path):
+    out = tmp_path / "cmp"
+    proc = subprocess.Popen([sys.executable, str(ROOT / "evaluate.py"), "--policy", "pid",
+                             "--episodes", "400", "--no-progress", "--out", str(out)],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.time() + 120
+    while not (tmp_path / ".cmp.lock").exists() and time.time() < deadline:
+        time.sleep(0.05)  # the lock is taken once every policy is built: then it flies
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=120)[1]
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted; nothing was written" in err
+    assert not out.exists()

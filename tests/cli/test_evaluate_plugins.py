@@ -65,6 +65,8 @@ PLUGIN = textwrap.dedent('''
                 return a, state, None
             elif k == "raise_in_predict":
                 raise KeyError("lost my gains")
+            elif k == "exit_in_predict":
+                raise SystemExit(0)
             return a, state
 
     class NoEpisodeStart:
@@ -75,7 +77,8 @@ PLUGIN = textwrap.dedent('''
         return lambda model: Misbehaving(kind)
 
     for _k in ("nan", "inf", "bool", "complex", "str", "object", "ragged", "scalar",
-               "one_row", "transposed", "triple", "raise_in_predict", "raise_in_reset"):
+               "one_row", "transposed", "triple", "raise_in_predict", "raise_in_reset",
+               "exit_in_predict"):
         globals()["make_" + _k] = make(_k)
 
     def make_no_episode_start(model):
@@ -97,6 +100,7 @@ CASES = [
     ("raise_in_predict", "raised KeyError in predict: 'lost my gains' at step 3"),
     ("raise_in_reset", "raised RuntimeError in reset: no reset for you at its reset"),
     ("no_episode_start", "raised TypeError in predict"),
+    ("exit_in_predict", "called exit(0) in predict at step 3"),
 ]
 
 

@@ -118,7 +118,8 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
         (("run", "suites/smoke.yml", "--out", "x", "--num-cpus", "0"), "--num-cpus=0"),
         (("status", "nowhere"), "holds no sweep"),
         (("report", "nowhere"), "holds no sweep"),
-        (("report", "nowhere", "--reps", "5"), "--reps=5 must be >= 100"),
+        (("report", "nowhere", "--reps", "5"), "--reps=5 is outside the allowed range"),
+        (("report", "nowhere", "--reps", "1000000000000"), "[100, 100000]"),
     ]
     for args, words in cases:  # in this process (fast); one real process below
         with pytest.raises(SystemExit) as exit_:
