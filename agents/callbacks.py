@@ -85,17 +85,36 @@ class SuccessEvalCallback(BaseCallback):
         self.history: list[dict[str, float]] = []
         self.stop_at_success = stop_at_success
         self.reached = False  # stop_at_success was reached
+        self._loaded = False
 
     def _init_callback(self) -> None:
+        if not self._loaded:
+            self.load_history(self.model.num_timesteps)
+
+    def load_history(self, timesteps: int) -> None:
+        """Take up the curve of a resumed run at ``timesteps``: the rows up to it, the best
+        so far, the wall-clock offset and the schedule (the next evaluation is due
+        ``eval_freq`` after the last one made)."""
+        self._loaded = True
         path = self.run_dir / EVALUATIONS
-        if path.exists():  # resumed run: keep the curve and the best so far
+        if path.exists():
             with path.open() as fh:
                 rows = list(csv.DictReader(fh))
-            self.history = [{k: float(v) for k, v in r.items()} for r in rows]
+            self.history = [{k: float(v) for k, v in r.items()} for r in rows
+                            if float(r["timesteps"]) <= timesteps]
             self.best = max([self.best, *(score(r) for r in self.history)])
             if self.history:  # the curve's wall time goes on from where the run stopped
                 self.start_time -= self.history[-1]["wall_time_s"]
-        self._last = self.model.num_timesteps
+        self._last = int(self.history[-1]["timesteps"]) if self.history else 0
+
+    def catch_up(self, model: Any) -> None:
+        """Before a resumed run trains on: the evaluation due at the checkpoint it resumes
+        from (the run was killed between the two), on the model as loaded (its statistics
+        before the env's first reset moves them), as the uninterrupted run made it."""
+        self.load_history(model.num_timesteps)
+        if model.num_timesteps > 0 and model.num_timesteps - self._last >= self.eval_freq:
+            self._last = model.num_timesteps
+            self.evaluate(model)
 
     def _on_step(self) -> bool:
         if self.num_timesteps - self._last >= self.eval_freq:
@@ -106,15 +125,20 @@ class SuccessEvalCallback(BaseCallback):
                 return False
         return True
 
-    def evaluate(self) -> dict[str, float]:
-        normalization = normalization_of(self.model)
-        result = evaluate_success(LearnedPolicy(self.model, normalization), self.config,
+    def evaluate(self, model: Any = None) -> dict[str, float]:
+        """Fly the held-out episodes with ``model`` (default: the one training), add the
+        row, keep the best; log to TensorBoard while training."""
+        training = model is None
+        model = self.model if training else model
+        normalization = normalization_of(model)
+        result = evaluate_success(LearnedPolicy(model, normalization), self.config,
                                   self.n_episodes)
-        row = {"timesteps": float(self.num_timesteps),
+        row = {"timesteps": float(model.num_timesteps),
                "wall_time_s": time.time() - self.start_time, **result}
         self.history.append(row)
-        for k, v in result.items():
-            self.logger.record(f"eval/{k}", v)
+        if training:
+            for k, v in result.items():
+                self.logger.record(f"eval/{k}", v)
         buf = io.StringIO()
         w = csv.DictWriter(buf, fieldnames=list(row))
         w.writeheader()
@@ -124,9 +148,9 @@ class SuccessEvalCallback(BaseCallback):
         if current > self.best:
             self.best = current
             slot = self.run_dir / BEST
-            folder = slot / bundle_name(self.num_timesteps)
+            folder = slot / bundle_name(model.num_timesteps)
             if not folder.exists():
-                save_bundle(folder, self.model, normalization, algo=self.algo,
+                save_bundle(folder, model, normalization, algo=self.algo,
                             scenario=self.scenario,
                             extra={**self.bundle_info, "evaluation": row})
             prune_slot(slot, keep=folder)

@@ -188,6 +188,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
                                      args.eval_episodes, start, bundle_info=info,
                                      stop_at_success=args.stop_at_success,
                                      env_kwargs=overrides_from_data(args.scenario_set))
+    if resume:
+        evaluation.catch_up(model)
     flag: dict[str, Any] = {}
     with _stop_on_signals(flag):
         model.learn(remaining, callback=CallbackList([checkpoints, evaluation,

@@ -222,3 +222,26 @@ def test_scenario_overrides_reach_training_and_stay_on_resume(tmp_path):
                *TINY)
     assert res.returncode == 0, res.stderr
     assert yaml.safe_load((run / "args.yml").read_text())["scenario_set"] == data
+
+
+def test_an_evaluation_lost_after_its_checkpoint_is_made_on_resume(tmp_path):
+    """Killed between the checkpoint at 512 and its held-out evaluation, a run resumed from
+    that checkpoint evaluates it first, on the same model (the same figures), and keeps
+    the schedule; the curve has no hole."""
+    run = tmp_path / "run"
+    args = ["--algo", "ppo", "--n-envs", "4", "--set", "n_steps=64", "batch_size=64",
+            "n_epochs=1", *TINY]
+    assert _run("train.py", *args, "--total-timesteps", "512", "--run-dir",
+                str(run)).returncode == 0
+    path = run / "evaluations.csv"
+    rows = list(csv.DictReader(path.open()))
+    assert [float(r["timesteps"]) for r in rows] == [256.0, 512.0]
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(lines[:-1]))  # the evaluation at 512 never happened
+    res = _run("train.py", "--algo", "ppo", "--resume", str(run), "--total-timesteps",
+               "1024", "--no-progress")
+    assert res.returncode == 0, res.stderr
+    again = list(csv.DictReader(path.open()))
+    assert [float(r["timesteps"]) for r in again] == [256.0, 512.0, 768.0, 1024.0]
+    same = [k for k in rows[1] if k != "wall_time_s"]
+    assert {k: again[1][k] for k in same} == {k: rows[1][k] for k in same}
