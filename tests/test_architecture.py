@@ -111,7 +111,8 @@ def test_the_core_runs_without_any_extra(tmp_path):
     res = _run_without(blocked, tmp_path, "-c", code)
     assert res.returncode == 0, res.stderr
     res = _run_without(blocked, tmp_path, str(ROOT / "evaluate.py"), "--policy", "dob", "pid",
-                       "--episodes", "2", "--out", str(tmp_path / "out"), "--no-progress")
+                       "--episodes", "2", "--gust", "none", "--out", str(tmp_path / "out"),
+                       "--no-progress")
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "out" / "summary.json").is_file()
     for script in ("evaluate.py", "train.py", "sweep.py"):

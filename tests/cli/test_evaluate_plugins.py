@@ -115,8 +115,8 @@ def plugin(tmp_path, monkeypatch):
 def test_a_misbehaving_plugin_is_one_line_naming_it(plugin, capsys, kind, message):
     out = plugin / "out"
     name = f"misbehaving_plugin:make_{kind}"
-    rc = evaluate.main(["--policy", "pid", name, "--episodes", "2", "--no-plots",
-                        "--no-progress", "--out", str(out)])
+    rc = evaluate.main(["--policy", name, "--episodes", "2", "--no-plots", "--no-progress",
+                        "--out", str(out)])
     err = capsys.readouterr().err
     assert rc == 2, err
     last = err.strip().splitlines()[-1]
