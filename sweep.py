@@ -82,6 +82,16 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def is_sweep_folder(out: Path) -> bool:
+    """Whether ``sweep.py run`` may write into ``out``: absent, empty (but its lock), or a
+    sweep's own (its suite file or resolved suite, the first files a run writes)."""
+    if not out.is_dir():
+        return True
+    if (out / RESOLVED).is_file() or (out / SUITE).is_file():
+        return True
+    return all(p.name == ".lock" for p in out.iterdir())
+
+
 #: Most bootstrap replications of a report (memory: reps x runs x scenarios numbers).
 MAX_REPS = 100_000
 
@@ -238,8 +248,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     reason = unwritable_reason(args.out)
     if reason is not None:
         parser.error(f"--out {args.out} is not writable: {reason}")
-    if (args.out.is_dir() and not (args.out / RESOLVED).is_file()
-            and any(p.name != ".lock" for p in args.out.iterdir())):
+    if not is_sweep_folder(args.out):
         parser.error(f"--out {args.out} is a folder with files of its own and no {RESOLVED}: "
                      "not a sweep's; give a new or empty folder")
 

@@ -134,6 +134,21 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
                for n in ("manifest.json", "report.md", "runs.csv"))
 
 
+def test_a_sweep_killed_before_its_resolved_suite_is_still_its_own(tmp_path):
+    """run writes suite.yml, then suite.resolved.json: a kill between the two leaves a
+    folder the same command takes up again; a folder of other files is not a sweep's."""
+    import sweep
+
+    assert sweep.is_sweep_folder(tmp_path / "new")
+    (tmp_path / ".lock").write_text("")
+    assert sweep.is_sweep_folder(tmp_path)
+    (tmp_path / "suite.yml").write_text("name: smoke\n")
+    assert sweep.is_sweep_folder(tmp_path)
+    (tmp_path / "suite.yml").unlink()
+    (tmp_path / "report.md").write_text("precious")
+    assert not sweep.is_sweep_folder(tmp_path)
+
+
 def test_a_damaged_sweep_folder_is_work_to_redo_not_a_crash(smoke, tmp_path):
     """Records that are not JSON objects or truncated, an evaluation whose episodes.csv is
     missing or short: status counts each as not done, the report as unfinished, and run
