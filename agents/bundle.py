@@ -5,6 +5,8 @@ A *bundle* folder holds::
     model.zip            the stable-baselines3 model
     vecnormalize.npz     its observation (and return) normalisation statistics, plain arrays
     replay_buffer.pkl    the replay buffer of an off-policy learner (checkpoints only)
+    resume_state.pkl     the generators' and the training env's state (checkpoints only;
+                         agents.resume_state)
     manifest.json        algorithm, timesteps, scenario, normalisation settings, and the
                          SHA-256 of every other file; written last
 
@@ -15,7 +17,7 @@ and ``final/``); its model is the newest complete bundle (:func:`newest_bundle`)
 
 The statistics are stored without pickle (``numpy.load(..., allow_pickle=False)``), so
 loading them runs no code. ``model.zip`` and ``replay_buffer.pkl`` are stable-baselines3's
-own formats and contain pickles: load only files you trust.
+own formats and, like ``resume_state.pkl``, contain pickles: load only files you trust.
 """
 
 from __future__ import annotations
@@ -31,14 +33,15 @@ import numpy as np
 
 from hauq_env.fileio import TEMP_MARK, atomic_save, sha256_file, staged_folder
 
-__all__ = ["MANIFEST", "MODEL", "STATS", "REPLAY_BUFFER", "Normalization", "save_bundle",
-           "read_manifest", "verify_bundle", "is_bundle", "newest_bundle", "bundle_name",
-           "prune_slot", "bundles"]
+__all__ = ["MANIFEST", "MODEL", "STATS", "REPLAY_BUFFER", "RESUME_STATE", "Normalization",
+           "save_bundle", "read_manifest", "verify_bundle", "is_bundle", "newest_bundle",
+           "bundle_name", "prune_slot", "bundles"]
 
 MANIFEST = "manifest.json"
 MODEL = "model.zip"
 STATS = "vecnormalize.npz"
 REPLAY_BUFFER = "replay_buffer.pkl"
+RESUME_STATE = "resume_state.pkl"
 _STEP_NAME = re.compile(r"step-(\d+)")
 _FORMAT = 1
 
@@ -145,9 +148,11 @@ def bundle_name(timesteps: int) -> str:
 
 def save_bundle(folder: Path | str, model: Any, normalization: Normalization | None, *,
                 algo: str, scenario: str, replay_buffer: bool = False,
+                resume_state: bytes | None = None,
                 extra: dict[str, Any] | None = None) -> Path:
-    """Write ``model`` (and its statistics, and optionally its replay buffer) as the
-    bundle ``folder``, complete or not at all.
+    """Write ``model`` (and its statistics, and optionally its replay buffer and the
+    state a resume needs, :mod:`agents.resume_state`) as the bundle ``folder``, complete
+    or not at all.
 
     Raises:
         FileExistsError: ``folder`` exists.
@@ -162,6 +167,9 @@ def save_bundle(folder: Path | str, model: Any, normalization: Normalization | N
         if replay_buffer:
             model.save_replay_buffer(stage / REPLAY_BUFFER)
             files.append(REPLAY_BUFFER)
+        if resume_state is not None:
+            (stage / RESUME_STATE).write_bytes(resume_state)
+            files.append(RESUME_STATE)
         manifest = {
             "format": _FORMAT, "algo": algo, "scenario": scenario,
             "timesteps": int(model.num_timesteps), "normalize": normalization is not None,

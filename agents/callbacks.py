@@ -1,6 +1,6 @@
 """Training callbacks: take-off success rate on held-out seeds (keeps the best model as a
-bundle in the run folder's ``best/`` slot), periodic checkpoint bundles, and a stop flag
-that ends training cleanly on SIGINT/SIGTERM."""
+bundle in the run folder's ``best/`` slot) and checkpoint bundles a resume continues
+from exactly, periodically and when a signal asks training to stop."""
 
 from __future__ import annotations
 
@@ -16,13 +16,14 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.bundle import Normalization, bundle_name, prune_slot, save_bundle
 from agents.policy import LearnedPolicy
+from agents.resume_state import capture
 from agents.run_folder import BEST, EVALUATIONS
 from hauq_env.evaluation.results import finite_mean, fly_episodes
 from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET
 from hauq_env.fileio import atomic_write_text
 from hauq_env.scenarios import DistributionConfig, make_scenario
 
-__all__ = ["SuccessEvalCallback", "BundleCheckpointCallback", "StopFlagCallback",
+__all__ = ["SuccessEvalCallback", "BundleCheckpointCallback",
            "evaluate_success", "score", "normalization_of"]
 
 
@@ -158,44 +159,51 @@ class SuccessEvalCallback(BaseCallback):
 
 
 class BundleCheckpointCallback(BaseCallback):
-    """Every ``save_freq`` calls (``n_envs`` timesteps each), a checkpoint bundle in
-    ``<run_dir>/checkpoints/step-<timesteps>`` (model, statistics and, with
-    ``replay_buffer``, the replay buffer), written as a whole."""
+    """A checkpoint bundle in ``<run_dir>/checkpoints/step-<timesteps>`` (model,
+    statistics, the state a resume needs and, with ``replay_buffer``, the replay buffer),
+    written as a whole, at the start of the first rollout at or after every ``save_freq``
+    timesteps, and at the first rollout start after ``stop["stop"]`` is set (a signal),
+    which it records as ``stop["checkpoint"]``.
+
+    The start of a rollout is the one moment at which the learner holds no half-collected
+    data (the rollout buffer is empty, the last update made), so a run resumed from the
+    checkpoint continues exactly as the uninterrupted run did (:mod:`agents.resume_state`).
+    """
 
     def __init__(self, folder: Path, save_freq: int, algo: str, scenario: str,
                  replay_buffer: bool = False, bundle_info: dict[str, Any] | None = None,
-                 verbose: int = 0) -> None:
+                 stop: dict[str, Any] | None = None, verbose: int = 0) -> None:
         super().__init__(verbose)
         self.folder = Path(folder)
         self.save_freq = int(save_freq)
         self.algo, self.scenario, self.replay_buffer = algo, scenario, replay_buffer
         self.bundle_info = dict(bundle_info or {})
+        self.stop = stop if stop is not None else {}
+        self._next = self.save_freq
+
+    def _init_callback(self) -> None:
+        self._next = (self.model.num_timesteps // self.save_freq + 1) * self.save_freq
+
+    def _on_rollout_start(self) -> None:
+        steps = self.model.num_timesteps
+        if steps >= self._next:
+            self.save()
+            self._next = (steps // self.save_freq + 1) * self.save_freq
+        if self.stop.get("stop") and "checkpoint" not in self.stop:
+            self.stop["checkpoint"] = self.save()
 
     def _on_step(self) -> bool:
-        if self.n_calls % self.save_freq == 0:
-            self.save()
-        return True
+        return "checkpoint" not in self.stop
 
     def save(self) -> Path:
         """Write a checkpoint of the current model now (a no-op if one of this timestep
-        exists); returns its folder."""
+        exists); returns its folder. Exact for a resume at the start of a rollout."""
         folder = self.folder / bundle_name(self.model.num_timesteps)
         if not folder.exists():
             save_bundle(folder, self.model, normalization_of(self.model), algo=self.algo,
                         scenario=self.scenario, replay_buffer=self.replay_buffer,
-                        extra=self.bundle_info)
+                        resume_state=capture(self.model), extra=self.bundle_info)
         return folder
-
-
-class StopFlagCallback(BaseCallback):
-    """Ends ``learn`` at the next step once ``flag["stop"]`` is set (by a signal handler)."""
-
-    def __init__(self, flag: dict[str, Any], verbose: int = 0) -> None:
-        super().__init__(verbose)
-        self.flag = flag
-
-    def _on_step(self) -> bool:
-        return not self.flag.get("stop")
 
 
 def normalization_of(model: Any) -> Normalization | None:

@@ -6,13 +6,15 @@ held-out evaluations and its checkpoint, best and final model bundles.
 Every file is written atomically and every bundle (:mod:`agents.bundle`) as a whole, so a
 kill at any moment leaves the last complete checkpoint, best and final model usable.
 A resumed run (``TrainArgs.resume``) continues from the newest complete checkpoint and
-says which. SIGINT or
-SIGTERM saves a checkpoint and ends the run (:class:`TrainingInterrupted`); a second
-signal ends it at once.
+says which; it continues exactly as the uninterrupted run would have (checkpoints are
+taken at the start of a rollout with the generators' and envs' state,
+:mod:`agents.resume_state`). SIGINT or SIGTERM saves a checkpoint at the next rollout
+start and ends the run (:class:`TrainingInterrupted`); a second signal ends it at once.
 """
 
 from __future__ import annotations
 
+import pickle
 import shlex
 import shutil
 import signal
@@ -32,6 +34,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 from agents.algorithms import algorithm_class
 from agents.bundle import (
     REPLAY_BUFFER,
+    RESUME_STATE,
     Normalization,
     bundle_name,
     newest_bundle,
@@ -41,7 +44,6 @@ from agents.bundle import (
 )
 from agents.callbacks import (
     BundleCheckpointCallback,
-    StopFlagCallback,
     SuccessEvalCallback,
     normalization_of,
 )
@@ -52,6 +54,7 @@ from agents.config import (
     split_hyperparams,
 )
 from agents.options import DEFAULTS, RESUME_FIXED, OptionError, TrainArgs
+from agents.resume_state import restore
 from agents.run_folder import ARGS, CHECKPOINTS, COMMAND, CONFIG, FINAL, MANIFEST, WALL_TIME
 from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
@@ -159,7 +162,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         for p in skipped:
             log(f"passing over the incomplete checkpoint {p}")
         log(f"resuming from {checkpoint}")
-        model = _resumed_model(algo_cls, args, checkpoint, n_envs)
+        model, exact = _resumed_model(algo_cls, args, checkpoint, n_envs, log)
         remaining = total - model.num_timesteps
         finished = (run_dir / FINAL / bundle_name(model.num_timesteps)).exists()
         if remaining < 0 or (remaining == 0 and finished):
@@ -181,23 +184,24 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         _write_run_files(args, run_dir, params, argv)
     start = time.time()
     info = {"hyperparams": params}  # plain YAML types: what safe loading rebuilds from
+    flag: dict[str, Any] = {}
     checkpoints = BundleCheckpointCallback(
-        run_dir / CHECKPOINTS, max(1, args.checkpoint_freq // n_envs), args.algo,
-        args.scenario, replay_buffer=hasattr(model, "replay_buffer"), bundle_info=info)
+        run_dir / CHECKPOINTS, args.checkpoint_freq, args.algo, args.scenario,
+        replay_buffer=hasattr(model, "replay_buffer"), bundle_info=info, stop=flag)
     evaluation = SuccessEvalCallback(run_dir, args.scenario, args.algo, args.eval_freq,
                                      args.eval_episodes, start, bundle_info=info,
                                      stop_at_success=args.stop_at_success,
                                      env_kwargs=overrides_from_data(args.scenario_set))
-    if resume:
-        evaluation.catch_up(model)
-    flag: dict[str, Any] = {}
+    if resume and not exact:
+        evaluation.catch_up(model)  # an exact resume redoes every evaluation after it
     with _stop_on_signals(flag):
-        model.learn(remaining, callback=CallbackList([checkpoints, evaluation,
-                                                      StopFlagCallback(flag)]),
+        model.learn(remaining, callback=CallbackList([checkpoints, evaluation]),
                     progress_bar=args.progress, reset_num_timesteps=not resume,
                     tb_log_name=args.algo)
-    if flag.get("stop"):
-        raise TrainingInterrupted(run_dir, checkpoints.save(), flag["signum"])
+    if "checkpoint" in flag:
+        raise TrainingInterrupted(run_dir, flag["checkpoint"], flag["signum"])
+    if not evaluation.reached:  # the budget reached after an update: a rollout's start
+        checkpoints.on_rollout_start()
     final = run_dir / FINAL / bundle_name(model.num_timesteps)
     if not final.exists():
         save_bundle(final, model, normalization_of(model), algo=args.algo,
@@ -298,8 +302,11 @@ def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
     return TrainArgs(**values)
 
 
-def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int) -> Any:
-    """The model of a checkpoint bundle, with its statistics and replay buffer."""
+def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int,
+                   log: Callable[[str], None]) -> tuple[Any, bool]:
+    """The model of a checkpoint bundle, with its statistics, replay buffer and, where
+    the checkpoint holds it, the state that makes the continuation exact; and whether it
+    does."""
     info = read_manifest(checkpoint)
     steps = int(info["timesteps"])
     venv = make_vec_env(n_envs, args.scenario, args.seed + steps, None, args.scenario_set)
@@ -307,13 +314,22 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
         venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
     run_dir = checkpoint.parent.parent
     model = algo_cls.load(checkpoint / "model.zip", env=venv, device=args.device,
-                          tensorboard_log=str(run_dir / "tb"))
+                          tensorboard_log=str(run_dir / "tb"), force_reset=False)
     if REPLAY_BUFFER in info["files"]:
         model.load_replay_buffer(checkpoint / REPLAY_BUFFER)
     elif hasattr(model, "replay_buffer"):
         raise OptionError("resume", f"{checkpoint} holds no {REPLAY_BUFFER} for this "
                           f"{args.algo} run")
-    return model
+    if RESUME_STATE in info["files"]:
+        try:
+            restore(model, (checkpoint / RESUME_STATE).read_bytes())
+        except (ValueError, TypeError, pickle.UnpicklingError, EOFError) as exc:
+            raise OptionError("resume", f"{checkpoint / RESUME_STATE}: {exc}") from None
+        return model, True
+    model._last_obs = None  # a checkpoint of an older version: the env must be reset
+    log(f"{checkpoint} holds no {RESUME_STATE}: the run goes on from new episodes and "
+        "other random draws than the uninterrupted run's")
+    return model, False
 
 
 def _write_run_files(args: TrainArgs, run_dir: Path, params: dict[str, Any],

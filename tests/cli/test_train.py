@@ -48,12 +48,15 @@ def test_ppo_run_folder_is_complete(ppo_run):
     for slot in ("final", "best", "checkpoints"):
         folder = _bundle(ppo_run / slot)
         assert verify_bundle(folder)["normalize"] is True
+        resume = {"resume_state.pkl"} if slot == "checkpoints" else set()
         assert {p.name for p in folder.iterdir()} == {"model.zip", "vecnormalize.npz",
-                                                      "manifest.json"}
+                                                      "manifest.json", *resume}
     assert len(list((ppo_run / "final").iterdir())) == 1  # older finals/bests are removed
     assert len(list((ppo_run / "best").iterdir())) == 1
     assert any((ppo_run / "tb").rglob("events.out.tfevents.*"))
-    assert not list(ppo_run.rglob("*.pkl"))  # statistics are plain arrays
+    # statistics are plain arrays; only a checkpoint holds a pickle, for a resume
+    assert {p.name for p in ppo_run.rglob("*.pkl")} == {"resume_state.pkl"}
+    assert not list((ppo_run / "final").rglob("*.pkl"))
     manifest = json.loads((ppo_run / "manifest.json").read_text())
     assert manifest["versions"]["stable_baselines3"] and manifest["seed"] == 0
     cfg = yaml.safe_load((ppo_run / "config.yml").read_text())
@@ -224,24 +227,27 @@ def test_scenario_overrides_reach_training_and_stay_on_resume(tmp_path):
     assert yaml.safe_load((run / "args.yml").read_text())["scenario_set"] == data
 
 
-def test_an_evaluation_lost_after_its_checkpoint_is_made_on_resume(tmp_path):
-    """Killed between the checkpoint at 512 and its held-out evaluation, a run resumed from
-    that checkpoint evaluates it first, on the same model (the same figures), and keeps
-    the schedule; the curve has no hole."""
+def test_a_checkpoint_without_resume_state_resumes_inexactly_and_says_so(tmp_path):
+    """A checkpoint of an older version (no resume_state.pkl): the run resumes from new
+    episodes, says so, and makes the evaluation of the checkpoint if it is missing."""
+    import json
+
     run = tmp_path / "run"
     args = ["--algo", "ppo", "--n-envs", "4", "--set", "n_steps=64", "batch_size=64",
             "n_epochs=1", *TINY]
     assert _run("train.py", *args, "--total-timesteps", "512", "--run-dir",
                 str(run)).returncode == 0
+    checkpoint = run / "checkpoints" / "step-000000000512"
+    (checkpoint / "resume_state.pkl").unlink()
+    manifest = json.loads((checkpoint / "manifest.json").read_text())
+    del manifest["files"]["resume_state.pkl"]
+    (checkpoint / "manifest.json").write_text(json.dumps(manifest))
     path = run / "evaluations.csv"
-    rows = list(csv.DictReader(path.open()))
-    assert [float(r["timesteps"]) for r in rows] == [256.0, 512.0]
     lines = path.read_text().splitlines(keepends=True)
     path.write_text("".join(lines[:-1]))  # the evaluation at 512 never happened
     res = _run("train.py", "--algo", "ppo", "--resume", str(run), "--total-timesteps",
                "1024", "--no-progress")
     assert res.returncode == 0, res.stderr
+    assert "other random draws" in " ".join(res.stdout.split())
     again = list(csv.DictReader(path.open()))
     assert [float(r["timesteps"]) for r in again] == [256.0, 512.0, 768.0, 1024.0]
-    same = [k for k in rows[1] if k != "wall_time_s"]
-    assert {k: again[1][k] for k in same} == {k: rows[1][k] for k in same}

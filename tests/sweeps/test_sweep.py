@@ -411,7 +411,9 @@ def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
     assert links and all((out / href).exists() for href in links), links
 
 
-def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(tmp_path):
+def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(smoke, tmp_path):
+    """... and what it resumes ends as the uninterrupted smoke sweep did: every
+    evaluation's per-episode table byte for byte (the trials resumed exactly)."""
     import signal
     import subprocess
     import sys
@@ -450,6 +452,10 @@ def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(tmp_path):
         run_evaluation(evaluation, out)
     states = sweep_status(out)
     assert set(states["trials"].values()) == set(states["evaluations"].values()) == {"done"}
+    uninterrupted, _ = smoke
+    for ev_id in resolved["evaluations"]:
+        table = Path("evaluations") / ev_id / "episodes.csv"
+        assert (out / table).read_bytes() == (uninterrupted / table).read_bytes(), ev_id
 
 
 def test_force_discards_only_the_results_the_suite_now_means_otherwise(smoke, tmp_path):
