@@ -41,6 +41,7 @@ import agents  # noqa: F401  (registers the learned policies; imports no torch)
 import hauq_env
 from baselines import POLICIES, NominalModel, policy_spec
 from hauq_env.evaluation import ENGINES, GUST_GRID, GUST_PROTOCOLS, summarize
+from hauq_env.evaluation.disturbances import gust_refusal
 from hauq_env.evaluation.metrics import METRIC_UNITS
 from hauq_env.evaluation.results import (
     MANIFEST,
@@ -170,14 +171,9 @@ def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace
             require("video", "--video")
         except MissingExtraError as exc:
             parser.error(str(exc))
-    gust = GUST_PROTOCOLS[args.gust]
-    if gust is not None:
-        fields = scenario.field_names()
-        missing = [k for k in gust.overrides() if k not in fields]
-        if missing:
-            parser.error(f"--gust {args.gust} needs scenario fields {', '.join(missing)}, which "
-                         f"scenario {args.scenario!r} does not have (wind gusts are for the "
-                         "physical-* scenarios)")
+    refusal = gust_refusal(args.gust, args.scenario, scenario.field_names())
+    if refusal:
+        parser.error(f"--{refusal}")
     if args.gust_grid:
         if "wind_gust_step" not in scenario.field_names():
             parser.error(f"--gust-grid is for the physical-* scenarios (wind acts through the "

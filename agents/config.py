@@ -22,7 +22,23 @@ from agents.options import OptionError
 from agents.zoo_syntax import activation_class, parse_kwargs
 
 __all__ = ["ALGOS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
-           "split_hyperparams", "check_hyperparams", "HYPERPARAM_RANGES"]
+           "split_hyperparams", "check_hyperparams", "check_policy", "HYPERPARAM_RANGES",
+           "UniqueKeyLoader"]
+
+
+class UniqueKeyLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a mapping with a repeated key (plain YAML takes
+    the last silently)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"repeated key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 #: The algorithms with a hyperparameter file (:data:`agents.algorithms.ALGORITHM_NAMES`).
@@ -45,7 +61,7 @@ def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[s
     if not file.is_file():
         raise ValueError(f"hyperparameter file {file} does not exist")
     try:
-        data = yaml.safe_load(file.read_text())
+        data = yaml.load(file.read_text(), Loader=UniqueKeyLoader)  # a SafeLoader
     except yaml.YAMLError as exc:
         raise ValueError(f"hyperparameter file {file} is not valid YAML: {exc}") from None
     if not isinstance(data, dict) or env_id not in data:
@@ -144,7 +160,8 @@ HYPERPARAM_RANGES: dict[str, tuple[float, float, bool, bool, bool]] = {
 
 def check_hyperparams(algo: str, params: dict[str, Any]) -> None:
     """Check the hyperparameters before any work: every key is a zoo key or an argument
-    of the algorithm, and every numeric value is finite and in its range.
+    of the algorithm, every numeric value is finite and in its range, and the policy
+    network builds from ``policy_kwargs`` (:func:`check_policy`).
 
     Raises:
         ValueError: naming the key, its value and what is allowed.
@@ -175,3 +192,35 @@ def check_hyperparams(algo: str, params: dict[str, Any]) -> None:
             kind = "a whole number" if integer else "a finite number"
             raise ValueError(f"hyperparameter {key}={value!r} must be {kind} in "
                              f"{'[' if lo_in else '('}{lo:g}, {hi:g}{']' if hi_in else ')'}")
+    check_policy(algo, params)
+
+
+def check_policy(algo: str, params: dict[str, Any]) -> None:
+    """Build the policy network ``params`` describe (``policy``, ``policy_kwargs``) for
+    the env's spaces once, so a key or value the policy class refuses is an error before
+    any work (a small network: milliseconds).
+
+    Raises:
+        ValueError: naming ``policy_kwargs`` and what the policy class said.
+    """
+    import gymnasium as gym
+
+    from agents.algorithms import algorithm_class
+    from hauq_env import ENV_ID
+
+    zoo, kwargs = split_hyperparams(params)
+    cls = algorithm_class(algo)
+    policy = zoo["policy"]
+    policy_cls = cls.policy_aliases.get(policy) if isinstance(policy, str) else None
+    if policy_cls is None:
+        raise ValueError(f"policy={policy!r} is not a {algo} policy; valid: "
+                         f"{', '.join(cls.policy_aliases)}")
+    env = gym.make(ENV_ID)
+    try:
+        policy_cls(env.observation_space, env.action_space, lambda _: 1e-3,
+                   **kwargs.get("policy_kwargs", {}))
+    except Exception as exc:  # whatever the policy class raises on these arguments
+        raise ValueError(f"policy_kwargs={params.get('policy_kwargs')!r}: {policy} "
+                         f"refuses it ({type(exc).__name__}: {exc})".splitlines()[0]) from None
+    finally:
+        env.close()

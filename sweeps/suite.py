@@ -29,9 +29,12 @@ A suite (YAML) looks like ``suites/smoke.yml``::
     retries: 2                      # attempts after a worker dies, per task
 
 :func:`load_suite` checks every field (one-line ``SuiteError`` naming the field, its value
-and what is allowed) and :func:`resolve` expands it into :class:`Trial` and
-:class:`Evaluation` specs, each with a stable id and a hash of everything that gives its
-result a meaning (for trials: the resolved hyperparameters too).
+and what is allowed; a repeated key too, a gust the test scenarios lack, hyperparameters
+whose policy network does not build, a plug-in controller that cannot be built, and a grid
+above :data:`MAX_TRIALS` trials or :data:`MAX_EVALUATIONS` evaluations) and
+:func:`resolve` expands it into :class:`Trial` and :class:`Evaluation` specs, each with a
+stable id and a hash of everything that gives its result a meaning (for trials: the
+resolved hyperparameters too).
 """
 
 from __future__ import annotations
@@ -45,13 +48,17 @@ from typing import Any
 import yaml
 
 from agents.algorithms import ALGORITHMS
-from agents.config import apply_overrides, check_hyperparams, load_hyperparams
+from agents.config import UniqueKeyLoader, apply_overrides, check_hyperparams, load_hyperparams
 from hauq_env import ENV_ID
 from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET, TEST_SEED_MIN
 from hauq_env.scenarios import make_scenario, overrides_from_data
 
 __all__ = ["SuiteError", "Suite", "Trial", "Evaluation", "load_suite", "parse_suite",
-           "resolve", "config_hash", "TEST_SEED_MIN"]
+           "resolve", "config_hash", "TEST_SEED_MIN", "MAX_TRIALS", "MAX_EVALUATIONS"]
+
+#: The largest grid a suite may mean (the standard sweep: 40 trials, 430 evaluations).
+MAX_TRIALS = 10_000
+MAX_EVALUATIONS = 100_000
 
 
 class SuiteError(ValueError):
@@ -190,7 +197,7 @@ def load_suite(path: Path | str) -> Suite:
     """
     path = Path(path)
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        raw = yaml.load(path.read_text(encoding="utf-8"), Loader=UniqueKeyLoader)
     except OSError as exc:
         raise SuiteError(f"suite file {str(path)!r}: {exc.strerror}") from None
     except UnicodeDecodeError:
@@ -199,13 +206,15 @@ def load_suite(path: Path | str) -> Suite:
     except yaml.YAMLError as exc:
         line = getattr(getattr(exc, "problem_mark", None), "line", None)
         at = f" (line {line + 1})" if line is not None else ""
-        raise SuiteError(f"suite file {str(path)!r}: not valid YAML{at}") from None
+        problem = getattr(exc, "problem", None)
+        what = f"{problem}{at}" if problem and "repeated key" in problem else f"not valid YAML{at}"
+        raise SuiteError(f"suite file {str(path)!r}: {what}") from None
     return parse_suite(raw)
 
 
 def parse_suite(raw: Any) -> Suite:
     """Check a suite's parsed YAML and resolve it (:func:`load_suite` without the file)."""
-    from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
+    from hauq_env.evaluation.disturbances import GUST_PROTOCOLS, gust_refusal
     from hauq_env.scenarios import SCENARIOS
 
     top = _mapping(raw, "suite", {"name", "training", "test", "controllers", "retries"},
@@ -221,18 +230,23 @@ def parse_suite(raw: Any) -> Suite:
     seed = _int(test["seed"], "test.seed", TEST_SEED_MIN)
     gust = test.get("gust", "standard")
     gusts = sorted(k for k in GUST_PROTOCOLS)
-    if gust not in GUST_PROTOCOLS:
+    if not isinstance(gust, str) or gust not in GUST_PROTOCOLS:
         raise _fail("test.gust", gust, f"allowed: {', '.join(gusts)}")
+    for name in test_scenarios:
+        refusal = gust_refusal(gust, name, make_scenario(name).field_names())
+        if refusal:
+            raise _fail("test.gust", gust, refusal)
     if seed < EVAL_SEED_OFFSET < seed + episodes or EVAL_SEED_OFFSET <= seed < (
             EVAL_SEED_OFFSET + 100_000):
         raise _fail("test.seed", seed, f"test seeds [{seed}, {seed + episodes}) overlap the "
                     f"training-time held-out seeds from {EVAL_SEED_OFFSET}; choose a seed "
                     f"in [{TEST_SEED_MIN}, {EVAL_SEED_OFFSET - episodes}] or >= "
                     f"{EVAL_SEED_OFFSET + 100_000}")
-    controllers = (_controllers(top["controllers"]) if top.get("controllers") is not None
-                   else ())
+    controllers = (_controllers(top["controllers"], test_scenarios[0], seed)
+                   if top.get("controllers") is not None else ())
     retries = _int(top.get("retries", 2), "retries", 0, 10)
-    trials = _trials(top.get("training"), scenarios) if top.get("training") else ()
+    trials = (_trials(top["training"], scenarios, len(controllers), len(test_scenarios))
+              if top.get("training") is not None else ())
     if not trials and not controllers:
         raise SuiteError("suite: nothing to run (no training grid and no controllers)")
     evaluations = [Evaluation(f"{t.id}--{s}", t.id, t.id, t.algo, s, episodes, seed, gust,
@@ -243,9 +257,14 @@ def parse_suite(raw: Any) -> Suite:
                  retries, raw)
 
 
-def _controllers(raw: Any) -> tuple[str, ...]:
-    """Registered non-learned policies or plug-ins ``package.module:factory``."""
+def _controllers(raw: Any, scenario: str, seed: int) -> tuple[str, ...]:
+    """Registered non-learned policies or plug-ins ``package.module:factory`` (each
+    plug-in built once, on ``scenario``, so one that cannot be is refused now)."""
+    import gymnasium as gym
+
+    from baselines import NominalModel
     from baselines.registry import POLICIES, policy_spec
+    from hauq_env import ENV_ID as TAKEOFF
 
     names = _names(raw, "controllers", None)
     allowed = ", ".join(k for k, s in POLICIES.items() if not s.learned)
@@ -258,10 +277,19 @@ def _controllers(raw: Any) -> tuple[str, ...]:
         if spec.learned:
             raise _fail("controllers", name, "a learned policy is trained by the grid "
                         f"(training.algorithms); controllers: {allowed}")
+        if name not in POLICIES:
+            env = gym.make(TAKEOFF, scenario=scenario)
+            try:
+                spec(NominalModel.from_env(env), seed=seed)
+            except ValueError as exc:
+                raise SuiteError(f"controllers: {exc}".splitlines()[0]) from None
+            finally:
+                env.close()
     return names
 
 
-def _trials(raw: Any, scenarios: list[str]) -> tuple[Trial, ...]:
+def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
+            ) -> tuple[Trial, ...]:
     keys = {"algorithms", "seeds", "scenarios", "timesteps", "eval_freq", "eval_episodes",
             "checkpoint_freq", "set", "variants"}
     tr = _mapping(raw, "training", keys, {"algorithms", "seeds", "scenarios", "timesteps"})
@@ -284,9 +312,16 @@ def _trials(raw: Any, scenarios: list[str]) -> tuple[Trial, ...]:
                            1)
     per_algo = tr.get("set") or {}
     _mapping(per_algo, "training.set", set(algos))
-    variants = tr.get("variants") or {"default": {}}
+    variants = tr.get("variants", {"default": {}})
     if not isinstance(variants, dict) or not variants:
-        raise _fail("training.variants", variants, "expected a mapping of variant names")
+        raise _fail("training.variants", variants, "expected a non-empty mapping of variant "
+                    "names (omit it for the default variant)")
+    n_trials = len(algos) * len(variants) * len(train_scenarios) * len(seeds)
+    n_evaluations = (n_trials + n_controllers) * n_test
+    if n_trials > MAX_TRIALS or n_evaluations > MAX_EVALUATIONS:
+        raise SuiteError(f"training: the grid means up to {n_trials} trials and "
+                         f"{n_evaluations} evaluations; at most {MAX_TRIALS} trials and "
+                         f"{MAX_EVALUATIONS} evaluations a suite (split it)")
     out = []
     for vname, vraw in variants.items():
         where = f"training.variants.{vname}"

@@ -3,14 +3,15 @@ the 1-cosine wind gust (physical mode) and the wind-gust test grid."""
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Any
 
 from hauq_env.params import check_range
 from hauq_env.scenarios import PaperScenarioConfig
 
-__all__ = ["GustProtocol", "WindGustProtocol", "GUST_PROTOCOLS", "GustGrid", "GUST_GRID",
-           "DISTURBANCES_OFF"]
+__all__ = ["GustProtocol", "WindGustProtocol", "GUST_PROTOCOLS", "gust_refusal",
+           "GustGrid", "GUST_GRID", "DISTURBANCES_OFF"]
 
 
 @dataclass(frozen=True)
@@ -74,6 +75,18 @@ GUST_PROTOCOLS: dict[str, GustProtocol | WindGustProtocol | None] = {
     "wind-5ms-vertical": WindGustProtocol(5.0, (0.0, 0.0, -1.0), 0.5, 3.0),
     "none": None,
 }
+
+
+def gust_refusal(gust: str, scenario_name: str, field_names: Collection[str]) -> str | None:
+    """Why the test gust ``gust`` cannot be flown on a scenario (its name and field
+    names), or ``None`` if it can."""
+    protocol = GUST_PROTOCOLS[gust]
+    missing = [] if protocol is None else [k for k in protocol.overrides()
+                                           if k not in field_names]
+    if not missing:
+        return None
+    return (f"gust {gust} needs scenario fields {', '.join(missing)}, which scenario "
+            f"{scenario_name!r} does not have (wind gusts are for the physical-* scenarios)")
 
 
 @dataclass(frozen=True)

@@ -85,6 +85,18 @@ def test_variants_apply_to_their_algorithms():
     ("training.set", {"ppo": ["bogus_key=1"]}, "hyperparameter 'bogus_key' is not a ppo"),
     ("training.set", {"sac": ["n_envs=2"]}, "training.set: unknown key 'sac'"),
     ("training.variants", {"a b": {}}, "training.variants='a b'"),
+    # accepted before and failing at run time, or silently meaning something else:
+    ("test.gust", "wind-5ms", "gust wind-5ms needs scenario fields wind_gust_speed"),
+    ("test.gust", ["standard"], "test.gust=['standard']: allowed:"),
+    ("training.set", {"ppo": ["policy_kwargs=dict(junk=1)"]},
+     "MlpPolicy refuses it (TypeError: ActorCriticPolicy.__init__() got an unexpected"),
+    ("training.set", {"ppo": ["policy_kwargs=dict(net_arch=[-3])"]}, "MlpPolicy refuses it"),
+    ("controllers", ["os:system"], "controllers: policy plug-in 'os:system': "
+     "os:system(model) raised TypeError"),
+    ("training.variants", [], "training.variants=[]: expected a non-empty mapping"),
+    ("training.variants", {}, "training.variants={}: expected a non-empty mapping"),
+    ("training.seeds", list(range(20_000)),
+     "the grid means up to 20000 trials and 20001 evaluations; at most 10000 trials"),
 ])
 def test_bad_fields_are_refused_with_one_line(path, value, words):
     with pytest.raises(SuiteError) as info:
@@ -100,6 +112,10 @@ def test_unreadable_files(tmp_path):
     bad.write_text("name: [unclosed\n")
     with pytest.raises(SuiteError, match=r"not valid YAML \(line"):
         load_suite(bad)
+    repeated = tmp_path / "repeated.yml"  # plain YAML would take the last value silently
+    repeated.write_text((SUITES / "smoke.yml").read_text() + "retries: 5\n")
+    with pytest.raises(SuiteError, match=r"repeated key 'retries' \(line \d+\)"):
+        load_suite(repeated)
 
 
 def test_budgets_per_algorithm_and_scenario_overrides_per_variant():
