@@ -32,6 +32,17 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+
+def _quit_early(signum: int, frame: object) -> None:  # before main(): nothing written yet
+    sys.stderr.write(f"evaluate.py: {signal.Signals(signum).name} before it started; nothing "
+                     "was written\n")
+    os._exit(128 + signum)
+
+
+if __name__ == "__main__":  # replaced in main(); the imports below take seconds
+    signal.signal(signal.SIGINT, _quit_early)
+    signal.signal(signal.SIGTERM, _quit_early)
+
 import gymnasium as gym
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -61,6 +72,7 @@ from hauq_env.fileio import (
     sha256_file,
     unwritable_reason,
 )
+from hauq_env.interrupts import is_interrupt
 from hauq_env.provenance import manifest
 from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario
 
@@ -256,6 +268,7 @@ def _grid_table(grid: dict[str, list[dict]]) -> Table:
 
 
 def main(argv: list[str] | None = None) -> int:
+    _started()
     parser = build_parser()
     args = parser.parse_args(argv)
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -280,23 +293,12 @@ def main(argv: list[str] | None = None) -> int:
         remove_partials(out)  # left by an interrupted run into the same folder
         return _run(parser, args, argv, out, scenario, policies)
     except (KeyboardInterrupt, SystemError) as exc:
-        if not _interrupted(exc):
+        if not is_interrupt(exc):
             raise
         print(f"evaluate.py: interrupted; nothing was written to {out}", file=sys.stderr)
         return 128 + signal.SIGINT
     finally:
         lock.release()
-
-
-def _interrupted(exc: BaseException) -> bool:
-    """Whether ``exc`` is Ctrl-C: a KeyboardInterrupt, or the SystemErrors numba raises
-    when it arrives inside compiled code (the interrupt at the end of their chain)."""
-    seen = 0
-    while exc is not None and seen < 100:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        exc, seen = exc.__cause__ or exc.__context__, seen + 1
-    return False
 
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str],
@@ -349,6 +351,14 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "
                   f"{runs + grid_runs} runs in {wall:.1f} s; results in {out}/")
     return 0
+
+
+
+def _started() -> None:
+    """Python's own signal handling from here on (main() handles the signals)."""
+    if signal.getsignal(signal.SIGINT) is _quit_early:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,17 @@ import sys
 import time
 from pathlib import Path
 
+
+def _quit_early(signum: int, frame: object) -> None:  # before main(): nothing written yet
+    sys.stderr.write(f"sweep.py: {signal.Signals(signum).name} before it started; nothing "
+                     "was written\n")
+    os._exit(128 + signum)
+
+
+if __name__ == "__main__":  # replaced in main(); the imports below take seconds
+    signal.signal(signal.SIGINT, _quit_early)
+    signal.signal(signal.SIGTERM, _quit_early)
+
 from hauq_env.extras import MissingExtraError, require
 from hauq_env.fileio import (
     FolderLock,
@@ -36,6 +47,7 @@ from hauq_env.fileio import (
     atomic_write_text,
     unwritable_reason,
 )
+from hauq_env.interrupts import is_interrupt
 from sweeps.layout import (
     MANIFEST,
     RESOLVED,
@@ -103,24 +115,30 @@ def _folder(text: str) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
+    _started()
     parser = _parser()
     args = parser.parse_args(argv)
-    if args.command == "status":
-        try:
-            return _status(parser, args)
-        except BrokenPipeError:  # the reader (e.g. head) stopped early: not an error
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-            return 0
-    if args.command == "report":
-        return _report(parser, args)
     _RECEIVED.clear()
     previous = signal.signal(signal.SIGTERM, _terminated)
     try:
+        if args.command == "status":
+            try:
+                return _status(parser, args)
+            except BrokenPipeError:  # the reader (e.g. head) stopped early: not an error
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+                return 0
+        if args.command == "report":
+            return _report(parser, args)
         return _run(parser, args, sys.argv[1:] if argv is None else argv)
-    except KeyboardInterrupt:
-        term = _RECEIVED.get("signum") == signal.SIGTERM
-        print(f"sweep.py: {'SIGTERM' if term else 'interrupted'}; finished results are kept "
-              f"in {args.out}; run the same command to resume", file=sys.stderr)
+    except (KeyboardInterrupt, SystemError) as exc:  # SystemError: Ctrl-C inside numba
+        if not is_interrupt(exc):
+            raise
+        term = _RECEIVED.setdefault("signum", signal.SIGINT) == signal.SIGTERM
+        said = {"run": f"finished results are kept in {args.out}; run the same command to "
+                       "resume",
+                "report": "every file is written whole: each is the old or the new one",
+                "status": "nothing was written"}[args.command]
+        print(f"sweep.py: {'SIGTERM' if term else 'interrupted'}; {said}", file=sys.stderr)
         return 128 + (signal.SIGTERM if term else signal.SIGINT)
     finally:
         signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
@@ -307,9 +325,15 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
         console.print(f"[{n}/{total}] {kind:<6} {task_id}"
                       + (f" ({record['wall_time_s']:.1f} s)" if kind == "done" else ""))
 
-    start_ray(args.address, args.num_cpus)
-    signal.signal(signal.SIGTERM, _terminated)  # again: Ray's start put its own in place
     try:
+        try:
+            start_ray(args.address, args.num_cpus)
+        except SystemExit as exc:  # Ray's own SIGTERM handler while it starts
+            if exc.code != signal.SIGTERM:
+                raise
+            _RECEIVED["signum"] = signal.SIGTERM
+            raise KeyboardInterrupt from None
+        signal.signal(signal.SIGTERM, _terminated)  # again: Ray's start put its own in place
         import ray
 
         cpus = int(ray.cluster_resources().get("CPU", 0))
@@ -361,5 +385,18 @@ def _discard_stale(resolved, out: Path) -> None:
                 worker_path(out, spec["id"]).unlink(missing_ok=True)
 
 
+
+def _started() -> None:
+    """Python's own signal handling from here on (main() handles the signals)."""
+    if signal.getsignal(signal.SIGINT) is _quit_early:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    if _RECEIVED:  # a signal stopped the run: exit now, as Ray's own atexit handlers may
+        sys.stdout.flush()  # abort the interpreter's shutdown when a signal reached them
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)

@@ -18,9 +18,21 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import signal
 import sys
 from pathlib import Path
+
+
+def _quit_early(signum: int, frame: object) -> None:  # before main(): nothing written yet
+    sys.stderr.write(f"train.py: {signal.Signals(signum).name} before it started; nothing "
+                     "was written\n")
+    os._exit(128 + signum)
+
+
+if __name__ == "__main__":  # replaced in main(); the imports below take seconds
+    signal.signal(signal.SIGINT, _quit_early)
+    signal.signal(signal.SIGTERM, _quit_early)
 
 from rich.console import Console
 from rich.table import Table
@@ -55,6 +67,7 @@ def _summary(run_dir: Path) -> Table:
 
 
 def main(argv: list[str] | None = None) -> int:
+    _started()
     parser = build_parser()
     ns = parser.parse_args(argv)
     try:
@@ -85,6 +98,14 @@ def main(argv: list[str] | None = None) -> int:
     console.print(_summary(run_dir))
     console.print(f"saved: {run_dir / 'final'}, {run_dir / 'best'}")
     return 0
+
+
+
+def _started() -> None:
+    """Python's own signal handling from here on (main() handles the signals)."""
+    if signal.getsignal(signal.SIGINT) is _quit_early:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 if __name__ == "__main__":

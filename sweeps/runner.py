@@ -82,10 +82,10 @@ def _loopback_only() -> None:
 
 
 def stop_ray() -> None:
+    """Shut Ray down, also when its start was interrupted (its processes are stopped)."""
     import ray
 
-    if ray.is_initialized():
-        ray.shutdown()
+    ray.shutdown()
 
 
 def warm_kernels(scenarios: set[str]) -> None:
