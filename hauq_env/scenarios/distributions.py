@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar, Union
 
 import numpy as np
@@ -59,10 +59,15 @@ class Uniform:
 
 @dataclass(frozen=True)
 class LogUniform:
-    """Log-uniform on ``[low, high]``, ``0 < low <= high``."""
+    """Log-uniform on ``[low, high]``, ``0 < low <= high``.
+
+    ``kind`` tells it from :class:`Uniform` in ``dataclasses.asdict`` form (an env spec's
+    JSON); it is not an argument.
+    """
 
     low: float
     high: float
+    kind: str = field(default="log-uniform", init=False, repr=False)
 
     def __post_init__(self) -> None:
         check_range("LogUniform.low", self.low, 0.0, low_inclusive=False)

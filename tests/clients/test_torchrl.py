@@ -72,3 +72,19 @@ def test_same_step_mode_fails_in_torchrl_on_nested_infos_as_documented(mode):
                         autoreset_mode=mode)
     with pytest.raises(AttributeError, match="batch_size"):
         check_env_specs(GymWrapper(venv))
+
+
+def test_batched_gym_env_fails_in_torchrl_on_a_nested_step_info_as_documented():
+    """``GymEnv(..., num_envs=N)`` (TorchRL's own ``AsyncVectorEnv``) registers a terminal-
+    observation info reader that cannot stack a nested step info: Pendulum with one nested
+    entry fails the same way, so the limit is TorchRL's (the page gives the working routes).
+    If a TorchRL release lifts it, this test says so (update the page)."""
+    from tests.clients.commands import PAGE
+
+    assert 'GymEnv("hauq_env:HAUQTakeoff-v0", num_envs=4)' in PAGE.read_text()
+    plain = GymEnv("Pendulum-v1", num_envs=2)
+    check_env_specs(plain)
+    plain.close()
+    for name in ("tests.clients.nested_info:NestedPendulum-v0", "hauq_env:HAUQTakeoff-v0"):
+        with pytest.raises(AttributeError, match="batch_size"):
+            GymEnv(name, num_envs=2)
