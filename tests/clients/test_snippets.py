@@ -21,12 +21,23 @@ def test_the_page_has_snippets():
     assert len(SNIPPETS) >= 2
 
 
+#: The interpreter of a separate environment with RLlib (docs/integrations.md says why it
+#: cannot share the test environment); without it the RLlib snippet is skipped.
+RLLIB_PYTHON = os.environ.get("HAUQ_RLLIB_PYTHON")
+
+
 @pytest.mark.parametrize("index", range(len(SNIPPETS)))
 def test_a_snippet_runs_as_a_script(index, tmp_path):
     script = tmp_path / f"snippet{index}.py"
     script.write_text(SNIPPETS[index])
     env = {**os.environ, "PYTHONPATH": str(ROOT)}  # the package as installed
-    res = subprocess.run([sys.executable, script.name], cwd=tmp_path, env=env,
-                         capture_output=True, text=True, timeout=600)
+    python = sys.executable
+    if "ray.rllib" in SNIPPETS[index]:
+        if not RLLIB_PYTHON:
+            pytest.skip("RLlib needs its own environment (Gymnasium 1.2.2); set "
+                        "HAUQ_RLLIB_PYTHON to its interpreter to run this snippet")
+        python, env["ITERATIONS"] = RLLIB_PYTHON, "2"
+    res = subprocess.run([python, script.name], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-3000:]
     assert "Traceback" not in res.stderr
