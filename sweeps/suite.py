@@ -232,8 +232,8 @@ def parse_suite(raw: Any) -> Suite:
     gusts = sorted(k for k in GUST_PROTOCOLS)
     if not isinstance(gust, str) or gust not in GUST_PROTOCOLS:
         raise _fail("test.gust", gust, f"allowed: {', '.join(gusts)}")
-    for name in test_scenarios:
-        refusal = gust_refusal(gust, name, make_scenario(name).field_names())
+    for scenario in test_scenarios:
+        refusal = gust_refusal(gust, scenario, make_scenario(scenario).field_names())
         if refusal:
             raise _fail("test.gust", gust, refusal)
     if seed < EVAL_SEED_OFFSET < seed + episodes or EVAL_SEED_OFFSET <= seed < (

@@ -42,6 +42,7 @@ def test_shipped_suites_parse(suite):
 
 def test_grid_expands_with_stable_ids_and_hashes():
     a, b = resolve(parse_suite(BASE)), resolve(parse_suite(copy.deepcopy(BASE)))
+    assert a["name"] == "t"
     assert list(a["trials"]) == ["ppo-default-randomized-s0", "ppo-default-randomized-s1"]
     assert list(a["evaluations"]) == ["ppo-default-randomized-s0--randomized",
                                       "ppo-default-randomized-s1--randomized",
