@@ -13,8 +13,8 @@ ZOO_TRAIN_PPO = ("python -m rl_zoo3.train --algo ppo --env HAUQTakeoff-v0 --gym-
                  "--conf-file agents/hyperparams/ppo.yml")
 ZOO_TRAIN_SAC = ("python -m rl_zoo3.train --algo sac --env HAUQTakeoff-v0 --gym-packages hauq_env "
                  "--conf-file agents/hyperparams/sac.yml")
-ZOO_OPTIMIZE = (ZOO_TRAIN_PPO + " -optimize --n-trials 2 --sampler random --pruner none "
-                "--n-evaluations 1 --eval-episodes 2")
+ZOO_OPTIMIZE = (ZOO_TRAIN_PPO + " -optimize --n-trials 2 --n-timesteps 20000 --hyperparams "
+                "n_envs:4 --sampler random --pruner none --n-evaluations 1 --eval-episodes 2")
 EXPORT = "python -m agents.zoo_export models/ppo --out zoo-models"
 ENJOY = ("python -m rl_zoo3.enjoy --algo ppo --env HAUQTakeoff-v0 --gym-packages hauq_env "
          "-f zoo-models --exp-id 1 --load-best --no-render")
