@@ -55,6 +55,7 @@ from sweeps.layout import (
     StaleResultError,
     attempts_path,
     read_done,
+    read_resolved,
     task_records,
     worker_path,
 )
@@ -211,8 +212,10 @@ def _report(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
     if not 100 <= args.reps <= MAX_REPS:
         parser.error(f"--reps={args.reps} is outside the allowed range [100, {MAX_REPS}]")
-    if not (args.out / RESOLVED).is_file():
-        parser.error(f"{args.out} holds no sweep ({RESOLVED} missing)")
+    try:
+        read_resolved(args.out)
+    except ValueError as exc:
+        parser.error(str(exc))
     elsewhere = args.to is not None and args.to.resolve() != args.out.resolve()
     if elsewhere:  # reads only complete records: no lock, so it works while a run goes on
         _check_summary_folder(parser, args.to, args.out)
@@ -244,7 +247,7 @@ def _check_summary_folder(parser: argparse.ArgumentParser, dest: Path, out: Path
         parser.error(f"--to={dest} is a file; give a folder")
     if not dest.is_dir() or not any(dest.iterdir()) or dest.resolve() == out.resolve():
         return
-    name = json.loads((out / RESOLVED).read_text())["name"]
+    name = read_resolved(out)["name"]
     try:
         previous = json.loads((dest / "results.json").read_text())
     except (OSError, ValueError):
@@ -297,7 +300,12 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
     console = Console()
     previous = out / RESOLVED
     if previous.is_file():
-        old = json.loads(previous.read_text())
+        try:
+            old = read_resolved(out)
+        except ValueError as exc:
+            if not args.force:
+                parser.error(f"--out: {exc}; --force writes it anew from the suite")
+            old = resolved
         if old.get("name") != resolved["name"] and not args.force:
             parser.error(f"--out {out} holds the sweep {old.get('name')!r}, not "
                          f"{resolved['name']!r}; use another --out or --force")

@@ -23,7 +23,16 @@ from agents.zoo_syntax import activation_class, parse_kwargs
 
 __all__ = ["ALGOS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
            "split_hyperparams", "check_hyperparams", "check_policy", "HYPERPARAM_RANGES",
-           "UniqueKeyLoader"]
+           "UniqueKeyLoader", "yaml_problem"]
+
+
+def yaml_problem(exc: yaml.YAMLError) -> str:
+    """A YAML error in one line: a repeated key as such, anything else as invalid YAML,
+    with the line where the parser stopped."""
+    line = getattr(getattr(exc, "problem_mark", None), "line", None)
+    at = f" (line {line + 1})" if line is not None else ""
+    problem = getattr(exc, "problem", None) or ""
+    return f"{problem}{at}" if "repeated key" in problem else f"not valid YAML{at}"
 
 
 class UniqueKeyLoader(yaml.SafeLoader):
@@ -63,7 +72,7 @@ def load_hyperparams(algo: str, env_id: str, path: Path | None = None) -> dict[s
     try:
         data = yaml.load(file.read_text(), Loader=UniqueKeyLoader)  # a SafeLoader
     except yaml.YAMLError as exc:
-        raise ValueError(f"hyperparameter file {file} is not valid YAML: {exc}") from None
+        raise ValueError(f"hyperparameter file {file}: {yaml_problem(exc)}") from None
     if not isinstance(data, dict) or env_id not in data:
         keys = ", ".join(map(str, data)) if isinstance(data, dict) else "none"
         raise ValueError(f"{file} has no entry for {env_id!r} (entries: {keys})")
@@ -215,6 +224,11 @@ def check_policy(algo: str, params: dict[str, Any]) -> None:
     if policy_cls is None:
         raise ValueError(f"policy={policy!r} is not a {algo} policy; valid: "
                          f"{', '.join(cls.policy_aliases)}")
+    widths = _layer_widths(kwargs.get("policy_kwargs", {}).get("net_arch"))
+    bad = [w for w in widths if isinstance(w, bool) or not isinstance(w, int) or w < 1]
+    if bad:
+        raise ValueError(f"policy_kwargs={params.get('policy_kwargs')!r}: layer widths must be "
+                         f"whole numbers >= 1, got {bad[0]!r}")
     env = gym.make(ENV_ID)
     try:
         policy_cls(env.observation_space, env.action_space, lambda _: 1e-3,
@@ -224,3 +238,13 @@ def check_policy(algo: str, params: dict[str, Any]) -> None:
                          f"refuses it ({type(exc).__name__}: {exc})".splitlines()[0]) from None
     finally:
         env.close()
+
+
+def _layer_widths(net_arch: Any) -> list[Any]:
+    """Every layer width of a ``net_arch`` (a list, or a mapping of lists per network)."""
+    if isinstance(net_arch, dict):
+        return [w for v in net_arch.values() for w in _layer_widths(v)]
+    if isinstance(net_arch, list | tuple):
+        return [w for v in net_arch for w in (_layer_widths(v) if isinstance(v, list | tuple | dict)
+                                              else [v])]
+    return []

@@ -58,7 +58,7 @@ from agents.resume_state import restore
 from agents.run_folder import ARGS, CHECKPOINTS, COMMAND, CONFIG, FINAL, MANIFEST, WALL_TIME
 from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
-from hauq_env.fileio import atomic_write_json, atomic_write_text
+from hauq_env.fileio import atomic_write_json, atomic_write_text, unwritable_reason
 from hauq_env.provenance import manifest
 from hauq_env.scenarios import make_scenario, overrides_from_data
 
@@ -253,6 +253,9 @@ def _run_folder_and_params(args: TrainArgs
         run_dir = new_run_dir(args)
         if run_dir.exists() and not run_dir.is_dir():
             raise OptionError("run_dir", "is a file, not a folder", value=run_dir)
+        reason = unwritable_reason(run_dir)
+        if reason:
+            raise OptionError("run_dir", f"is not writable: {reason}", value=run_dir)
         if run_dir.exists() and any(run_dir.iterdir()):
             if not args.force:
                 raise OptionError("run_dir", "exists; pass {force} to start it anew (its "

@@ -97,8 +97,9 @@ class PolicySpec:
         try:  # a user's plug-in: whatever it raises is a one-line error naming it
             policy = factory(model, **kwargs)
         except (Exception, SystemExit) as exc:
+            said = (str(exc).splitlines() or [""])[0][:200]
             raise ValueError(f"policy plug-in {self.name!r}: {self.entry_point}(model) raised "
-                             f"{type(exc).__name__}: {exc}") from None
+                             f"{type(exc).__name__}: {said}") from None
         if not callable(getattr(policy, "predict", None)):
             raise ValueError(f"policy plug-in {self.name!r} returned {type(policy).__name__}, "
                              "which has no predict(observation, state, episode_start, "

@@ -26,12 +26,35 @@ from hauq_env.evaluation.results import EPISODES
 
 __all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "StaleResultError",
            "task_dir", "trial_dir", "evaluation_dir", "worker_path", "attempts_path",
-           "failure_path", "task_records", "read_done", "done_record"]
+           "failure_path", "task_records", "read_done", "done_record", "read_resolved"]
 
 #: The suite file as given, and resolved into specs.
 SUITE, RESOLVED = "suite.yml", "suite.resolved.json"
 #: The folder's provenance: the runs of ``sweep.py run`` on it.
 MANIFEST = "manifest.json"
+
+
+def read_resolved(out: Path) -> dict[str, Any]:
+    """A sweep folder's resolved suite.
+
+    Raises:
+        ValueError: one line: the file is missing, unreadable or not a resolved suite.
+    """
+    path = Path(out) / RESOLVED
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"{out} holds no sweep ({RESOLVED} missing)") from None
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{out} holds no readable sweep ({RESOLVED}: "
+                         f"{str(exc).splitlines()[0]})") from None
+    if not (isinstance(data, dict) and isinstance(data.get("name"), str)
+            and all(isinstance(data.get(k), dict) and all(isinstance(v, dict)
+                                                          for v in data[k].values())
+                    for k in ("trials", "evaluations"))):
+        raise ValueError(f"{out} holds no readable sweep ({RESOLVED} is not a resolved "
+                         "suite: a name and mappings of trials and evaluations)")
+    return data
 
 
 class StaleResultError(RuntimeError):

@@ -39,10 +39,10 @@ from hauq_env.evaluation.metrics import METRIC_UNITS
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 from sweeps.layout import (
     EPISODES,
-    RESOLVED,
     StaleResultError,
     done_record,
     evaluation_dir,
+    read_resolved,
     task_records,
     trial_dir,
 )
@@ -80,7 +80,7 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     curves of every finished trial, the finished task ids by kind and the progress: only
     records made with the suite's hash count (a stale one, which ``run --force`` would
     discard, is counted apart and not reported)."""
-    resolved = json.loads((out / RESOLVED).read_text())
+    resolved = read_resolved(out)
     done: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
     stale: dict[str, set[str]] = {"trials": set(), "evaluations": set()}
     for kind, spec, _, _ in task_records(resolved, out):

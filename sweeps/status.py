@@ -11,7 +11,6 @@ lock alone decides. A started evaluation is running if a live run holds the lock
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 from typing import Any
@@ -23,6 +22,7 @@ from sweeps.layout import (
     attempts_path,
     done_record,
     failure_path,
+    read_resolved,
     task_records,
     worker_path,
 )
@@ -72,10 +72,7 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
         ValueError: ``out`` holds no resolved suite.
     """
     out = Path(out)
-    try:
-        resolved = json.loads((out / RESOLVED).read_text())
-    except (OSError, ValueError):
-        raise ValueError(f"{out} holds no sweep ({RESOLVED} missing or unreadable)") from None
+    resolved = read_resolved(out)
     live = driver_alive(out)
     running = _running_trials(out, resolved) if live else set()
     result: dict[str, Any] = {"trials": {}, "evaluations": {}, "reasons": {}}

@@ -48,7 +48,13 @@ from typing import Any
 import yaml
 
 from agents.algorithms import ALGORITHMS
-from agents.config import UniqueKeyLoader, apply_overrides, check_hyperparams, load_hyperparams
+from agents.config import (
+    UniqueKeyLoader,
+    apply_overrides,
+    check_hyperparams,
+    load_hyperparams,
+    yaml_problem,
+)
 from hauq_env import ENV_ID
 from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET, TEST_SEED_MIN
 from hauq_env.scenarios import make_scenario, overrides_from_data
@@ -204,11 +210,7 @@ def load_suite(path: Path | str) -> Suite:
         raise SuiteError(f"suite file {str(path)!r}: not a text file (UTF-8 YAML expected)"
                          ) from None
     except yaml.YAMLError as exc:
-        line = getattr(getattr(exc, "problem_mark", None), "line", None)
-        at = f" (line {line + 1})" if line is not None else ""
-        problem = getattr(exc, "problem", None)
-        what = f"{problem}{at}" if problem and "repeated key" in problem else f"not valid YAML{at}"
-        raise SuiteError(f"suite file {str(path)!r}: {what}") from None
+        raise SuiteError(f"suite file {str(path)!r}: {yaml_problem(exc)}") from None
     return parse_suite(raw)
 
 

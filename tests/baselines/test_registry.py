@@ -103,3 +103,12 @@ def test_evaluate_rejects_a_bad_plugin_before_any_work(plugin):
         env={**__import__("os").environ, "PYTHONPATH": str(plugin)})
     assert res.returncode == 2 and "has no attribute 'missing'" in res.stderr
     assert "Traceback" not in res.stderr and not (plugin / "x").exists()
+
+
+def test_a_plugin_that_raises_a_long_message_is_one_line():
+    """``builtins:exit`` as a factory raises SystemExit with the model's repr, many lines:
+    the error keeps the first (found by the fuzz round of 2026-12-18)."""
+    with pytest.raises(ValueError) as info:
+        make_policy("builtins:exit", MODEL)
+    assert "builtins:exit(model) raised SystemExit: NominalModel(" in str(info.value)
+    assert "\n" not in str(info.value)

@@ -117,6 +117,9 @@ def test_resume_continues_the_timestep_count(ppo_run):
 
 
 def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
+    repeated = tmp_path / "repeated.yml"  # plain YAML would take the second entry silently
+    text = (ROOT / "agents" / "hyperparams" / "ppo.yml").read_text()
+    repeated.write_text(text + "HAUQTakeoff-v0:\n  n_envs: 2\n")
     cases = [
         (["--algo", "dqn"], "invalid choice: 'dqn'"),
         (["--algo", "ppo", "--total-timesteps", "0"], "--total-timesteps=0 is outside"),
@@ -147,6 +150,15 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
          "unexpected keyword argument 'bogus'"),
         (["--algo", "ppo", "--scenario-set", "gust_pulse_direction={sphere: 1}", "--run-dir",
           str(tmp_path / "s")], "the only mapping allowed is"),
+        # the fuzz round of 2026-12-18: a traceback, a silent zero-width network, a
+        # multi-line message
+        (["--algo", "ppo", "--run-dir", "/proc/hauq-run/x"], "--run-dir /proc/hauq-run/x: is "
+         "not writable"),
+        (["--algo", "ppo", "--set", "policy_kwargs=dict(net_arch=[0])", "--run-dir",
+          str(tmp_path / "b")], "layer widths must be whole numbers >= 1, got 0"),
+        (["--algo", "ppo", "--set", "policy_kwargs=dict(junk=1)", "--run-dir",
+          str(tmp_path / "b")], "MlpPolicy refuses it (TypeError"),
+        (["--algo", "ppo", "--hyperparams", str(repeated)], "repeated key 'HAUQTakeoff-v0'"),
     ]
     import train
 

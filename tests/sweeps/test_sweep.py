@@ -120,7 +120,17 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
         (("report", "nowhere"), "holds no sweep"),
         (("report", "nowhere", "--reps", "5"), "--reps=5 is outside the allowed range"),
         (("report", "nowhere", "--reps", "1000000000000"), "[100, 100000]"),
+        # a resolved suite that is JSON but not a suite, or not text (tracebacks before)
+        (("status", str(tmp_path / "junk")), "is not a resolved suite"),
+        (("report", str(tmp_path / "junk")), "is not a resolved suite"),
+        (("status", str(tmp_path / "bin")), "holds no readable sweep"),
+        (("report", str(tmp_path / "bin")), "holds no readable sweep"),
+        (("run", "suites/smoke.yml", "--out", str(tmp_path / "junk")),
+         "trials and evaluations); --force writes it anew"),
     ]
+    for name, data in (("junk", b"[1, 2]"), ("bin", b"\xff\x00")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "suite.resolved.json").write_bytes(data)
     for args, words in cases:  # in this process (fast); one real process below
         with pytest.raises(SystemExit) as exit_:
             sweep.main(list(args))
