@@ -91,7 +91,8 @@ def test_variants_apply_to_their_algorithms():
     ("test.gust", ["standard"], "test.gust=['standard']: allowed:"),
     ("training.set", {"ppo": ["policy_kwargs=dict(junk=1)"]},
      "MlpPolicy refuses it (TypeError: ActorCriticPolicy.__init__() got an unexpected"),
-    ("training.set", {"ppo": ["policy_kwargs=dict(net_arch=[-3])"]}, "MlpPolicy refuses it"),
+    ("training.set", {"ppo": ["policy_kwargs=dict(net_arch=[-3])"]},
+     "layer widths must be whole numbers >= 1, got -3"),
     ("controllers", ["os:system"], "controllers: policy plug-in 'os:system': "
      "os:system(model) raised TypeError"),
     ("training.variants", [], "training.variants=[]: expected a non-empty mapping"),
