@@ -353,7 +353,6 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     return 0
 
 
-
 def _started() -> None:
     """Python's own signal handling from here on (main() handles the signals)."""
     if signal.getsignal(signal.SIGINT) is _quit_early:

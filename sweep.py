@@ -393,7 +393,6 @@ def _discard_stale(resolved, out: Path) -> None:
                 worker_path(out, spec["id"]).unlink(missing_ok=True)
 
 
-
 def _started() -> None:
     """Python's own signal handling from here on (main() handles the signals)."""
     if signal.getsignal(signal.SIGINT) is _quit_early:

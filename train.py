@@ -100,7 +100,6 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-
 def _started() -> None:
     """Python's own signal handling from here on (main() handles the signals)."""
     if signal.getsignal(signal.SIGINT) is _quit_early:
