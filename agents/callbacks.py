@@ -109,9 +109,11 @@ class SuccessEvalCallback(BaseCallback):
         self._last = int(self.history[-1]["timesteps"]) if self.history else 0
 
     def catch_up(self, model: Any) -> None:
-        """Before a resumed run trains on: the evaluation due at the checkpoint it resumes
-        from (the run was killed between the two), on the model as loaded (its statistics
-        before the env's first reset moves them), as the uninterrupted run made it."""
+        """Before a run resumed from a checkpoint without a resume state (an older
+        version's, taken before its evaluation) trains on: the evaluation due at that
+        checkpoint if the run was killed between the two, on the model as loaded (its
+        statistics before the env's first reset moves them). An exact resume needs none:
+        the evaluation at a timestep is written before the checkpoint of that timestep."""
         self.load_history(model.num_timesteps)
         if model.num_timesteps > 0 and model.num_timesteps - self._last >= self.eval_freq:
             self._last = model.num_timesteps

@@ -64,9 +64,13 @@ def restore(model: Any, data: bytes) -> None:
     ``force_reset=False``) and its training env.
 
     Raises:
-        ValueError: the state is of another format or timestep, or does not fit the env.
+        ValueError: the state cannot be read, is of another format or timestep, or does
+            not fit the env.
     """
-    state = pickle.loads(data)
+    try:
+        state = pickle.loads(data)
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError) as exc:
+        raise ValueError(f"resume state cannot be read ({type(exc).__name__}: {exc})") from None
     if not isinstance(state, dict) or state.get("format") != _FORMAT:
         raise ValueError("resume state of an unknown format")
     if state["timesteps"] != model.num_timesteps:

@@ -14,7 +14,6 @@ start and ends the run (:class:`TrainingInterrupted`); a second signal ends it a
 
 from __future__ import annotations
 
-import pickle
 import shlex
 import shutil
 import signal
@@ -326,7 +325,7 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     if RESUME_STATE in info["files"]:
         try:
             restore(model, (checkpoint / RESUME_STATE).read_bytes())
-        except (ValueError, TypeError, pickle.UnpicklingError, EOFError) as exc:
+        except (ValueError, TypeError) as exc:
             raise OptionError("resume", f"{checkpoint / RESUME_STATE}: {exc}") from None
         return model, True
     model._last_obs = None  # a checkpoint of an older version: the env must be reset
