@@ -1,39 +1,107 @@
 """The training algorithms, by name, in one place (no heavy import until one is asked for).
 
-``train.py --algo``, the policy registry's learned policies (:mod:`baselines.registry`)
-and model loading all read :data:`ALGORITHM_NAMES`.
+``train.py --algo``, the policy registry's learned policies (:mod:`baselines.registry`),
+the sweep and model loading all read :data:`ALGORITHMS`.
+
+Two backends learn here: PyTorch (stable-baselines3 and sb3-contrib, the ``train`` extra)
+and JAX (sbx, stable-baselines3's algorithms in JAX with the same API, the ``jax`` extra).
+The same algorithm on the two backends has two names, the JAX one ending in ``_jax``
+(``sac`` and ``sac_jax``), so that a run folder, a model folder and a sweep's table say
+which learner made them.
 """
 
 from __future__ import annotations
 
+import os
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-__all__ = ["ALGORITHMS", "ALGORITHM_NAMES", "algorithm_class"]
+__all__ = ["Algorithm", "ALGORITHMS", "ALGORITHM_NAMES", "BACKENDS", "algorithm_class",
+           "backend_of", "JAX_ENV"]
 
-#: Algorithm name (lower case, as in rl-baselines3-zoo) -> (package, class name):
-#: stable-baselines3's PPO and SAC, sb3-contrib's TQC and CrossQ.
-ALGORITHMS: dict[str, tuple[str, str]] = {
-    "ppo": ("stable_baselines3", "PPO"),
-    "sac": ("stable_baselines3", "SAC"),
-    "tqc": ("sb3_contrib", "TQC"),
-    "crossq": ("sb3_contrib", "CrossQ"),
+
+@dataclass(frozen=True)
+class Algorithm:
+    """One row of the table.
+
+    Attributes:
+        package: the module that holds the class (``stable_baselines3``, ``sb3_contrib``,
+            ``sbx``).
+        class_name: the algorithm class in it.
+        backend: ``"torch"`` or ``"jax"``.
+        extra: the install extra that brings the package (:mod:`hauq_env.extras`).
+        off_policy: whether it learns from a replay buffer.
+    """
+
+    package: str
+    class_name: str
+    backend: str
+    extra: str
+    off_policy: bool
+
+
+#: Algorithm name (lower case, as in rl-baselines3-zoo) -> its row.
+ALGORITHMS: dict[str, Algorithm] = {
+    "ppo": Algorithm("stable_baselines3", "PPO", "torch", "train", False),
+    "sac": Algorithm("stable_baselines3", "SAC", "torch", "train", True),
+    "tqc": Algorithm("sb3_contrib", "TQC", "torch", "train", True),
+    "crossq": Algorithm("sb3_contrib", "CrossQ", "torch", "train", True),
+    "sac_jax": Algorithm("sbx", "SAC", "jax", "jax", True),
+    "tqc_jax": Algorithm("sbx", "TQC", "jax", "jax", True),
+    "crossq_jax": Algorithm("sbx", "CrossQ", "jax", "jax", True),
 }
 #: Algorithm names, in the order they are listed.
 ALGORITHM_NAMES: tuple[str, ...] = tuple(ALGORITHMS)
+#: Backend -> what it is, for messages.
+BACKENDS: dict[str, str] = {"torch": "PyTorch (stable-baselines3 / sb3-contrib)",
+                            "jax": "JAX (sbx)"}
+
+#: What the JAX backend is given before it starts, unless the environment sets it: the CPU
+#: platform only (no probing for accelerators) and XLA's CPU code on one thread per
+#: process, like ``torch.set_num_threads(1)`` (docs/performance.md has what it buys).
+JAX_ENV: dict[str, str] = {
+    "JAX_PLATFORMS": "cpu",
+    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
+}
 
 
-def algorithm_class(name: str) -> type[BaseAlgorithm]:
-    """The class of algorithm ``name`` (imports its package and torch).
+def backend_of(name: str) -> str:
+    """The backend of algorithm ``name`` (``"torch"`` or ``"jax"``).
 
     Raises:
         ValueError: for an unknown name, listing the valid ones.
     """
+    return _row(name).backend
+
+
+def _row(name: str) -> Algorithm:
     if name not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {name!r}; valid: {', '.join(ALGORITHM_NAMES)}")
+    return ALGORITHMS[name]
+
+
+def configure_jax() -> None:
+    """Set :data:`JAX_ENV` in the environment where it is not set (before JAX starts)."""
+    for key, value in JAX_ENV.items():
+        os.environ.setdefault(key, value)
+
+
+def algorithm_class(name: str) -> type[BaseAlgorithm]:
+    """The class of algorithm ``name`` (imports its package, and torch or JAX).
+
+    Raises:
+        ValueError: for an unknown name, listing the valid ones.
+        hauq_env.extras.MissingExtraError: its extra is not installed.
+    """
     import importlib
 
-    package, cls = ALGORITHMS[name]
-    return getattr(importlib.import_module(package), cls)
+    from hauq_env.extras import require
+
+    row = _row(name)
+    if row.backend == "jax":
+        configure_jax()
+    require(row.extra, f"the algorithm {name!r}")
+    return getattr(importlib.import_module(row.package), row.class_name)

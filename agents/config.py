@@ -19,7 +19,7 @@ import yaml
 
 from agents.algorithms import ALGORITHM_NAMES
 from agents.options import OptionError
-from agents.zoo_syntax import activation_class, parse_kwargs
+from agents.zoo_syntax import activation_class, jax_activation, parse_kwargs
 
 __all__ = ["ALGOS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
            "split_hyperparams", "check_hyperparams", "check_policy", "HYPERPARAM_RANGES",
@@ -113,8 +113,14 @@ def apply_overrides(params: dict[str, Any], overrides: list[str]) -> dict[str, A
     return out
 
 
-def split_hyperparams(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+def split_hyperparams(params: dict[str, Any], backend: str = "torch"
+                      ) -> tuple[dict[str, Any], dict[str, Any]]:
     """(zoo settings, algorithm kwargs with ``policy_kwargs`` resolved to objects).
+
+    Args:
+        params: the hyperparameters (:func:`load_hyperparams`).
+        backend: ``"torch"`` resolves ``activation_fn`` to a ``torch.nn`` class, ``"jax"``
+            to its ``flax.linen`` function (:func:`agents.zoo_syntax.jax_activation`).
 
     Raises:
         ValueError: for a missing zoo key, a zoo string outside the accepted forms, or
@@ -132,7 +138,8 @@ def split_hyperparams(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str,
         raise ValueError(f"policy_kwargs={pk!r} must be a mapping or a zoo dict(...) string")
     pk = dict(pk)
     if "activation_fn" in pk:
-        pk["activation_fn"] = activation_class(pk["activation_fn"])
+        resolve = jax_activation if backend == "jax" else activation_class
+        pk["activation_fn"] = resolve(pk["activation_fn"])
     if pk:
         kwargs["policy_kwargs"] = pk
     norm = zoo["normalize"]
@@ -214,10 +221,11 @@ def check_policy(algo: str, params: dict[str, Any]) -> None:
     """
     import gymnasium as gym
 
-    from agents.algorithms import algorithm_class
+    from agents.algorithms import algorithm_class, backend_of
     from hauq_env import ENV_ID
 
-    zoo, kwargs = split_hyperparams(params)
+    backend = backend_of(algo)
+    zoo, kwargs = split_hyperparams(params, backend)
     cls = algorithm_class(algo)
     policy = zoo["policy"]
     policy_cls = cls.policy_aliases.get(policy) if isinstance(policy, str) else None
@@ -231,8 +239,12 @@ def check_policy(algo: str, params: dict[str, Any]) -> None:
                          f"whole numbers >= 1, got {bad[0]!r}")
     env = gym.make(ENV_ID)
     try:
-        policy_cls(env.observation_space, env.action_space, lambda _: 1e-3,
-                   **kwargs.get("policy_kwargs", {}))
+        built = policy_cls(env.observation_space, env.action_space, lambda _: 1e-3,
+                            **kwargs.get("policy_kwargs", {}))
+        if backend == "jax":  # an sbx policy makes its networks in build()
+            import jax
+
+            built.build(jax.random.PRNGKey(0), lambda _: 1e-3, 1e-3)
     except Exception as exc:  # whatever the policy class raises on these arguments
         raise ValueError(f"policy_kwargs={params.get('policy_kwargs')!r}: {policy} "
                          f"refuses it ({type(exc).__name__}: {exc})".splitlines()[0]) from None

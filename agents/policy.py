@@ -13,7 +13,10 @@ What can be loaded (:func:`resolve_model`):
 ``model.zip`` is stable-baselines3's format, which holds pickled objects: loading a model
 runs code from the file, so load only models you trust. ``safe=True`` replaces every
 pickled entry of the zip by a known value first (``custom_objects``), so that no pickle in
-it is loaded; the policy weights are read with ``torch.load(weights_only=True)``.
+it is loaded; the policy weights are read with ``torch.load(weights_only=True)``. A JAX
+(sbx) model keeps its weights inside the pickled policy, so safe loading does not apply to
+it and is refused. A model of one backend given to the other's loader is refused by name
+(:func:`zip_backend`).
 """
 
 from __future__ import annotations
@@ -27,12 +30,12 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from agents.algorithms import ALGORITHM_NAMES, algorithm_class
+from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, BACKENDS, algorithm_class
 from agents.bundle import MANIFEST, MODEL, STATS, Normalization, newest_bundle, verify_bundle
 from hauq_env.envs import task
 
 __all__ = ["LearnedPolicy", "ModelFiles", "resolve_model", "SHIPPED_MODELS", "load_learned",
-           "check_shipped"]
+           "check_shipped", "zip_backend"]
 
 #: The models shipped with the repository, one folder per policy name.
 SHIPPED_MODELS = Path(__file__).resolve().parents[1] / "models"
@@ -98,6 +101,41 @@ def resolve_model(path: Path | str, which: str = "best") -> ModelFiles:
                          "retrain it, or load its .zip alone")
     raise ValueError(f"{path} holds no model (no {MODEL} with its manifest.json, no {which}/ "
                      "slot)")
+
+
+def zip_backend(path: Path | str) -> str | None:
+    """Which backend wrote an SB3-format ``model.zip``, read without unpickling anything:
+    ``"jax"`` (sbx: the policy is a pickled ``sbx`` object in ``data``), ``"torch"`` (the
+    weights are ``policy.pth``), or ``None`` when the file shows neither (not a model zip).
+    """
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            data = json.loads(zf.read("data")) if "data" in names else {}
+    except (OSError, zipfile.BadZipFile, ValueError):
+        return None
+    policy = data.get("policy") if isinstance(data, dict) else None
+    if isinstance(policy, dict) and str(policy.get(":type:", "")).startswith("<class 'sbx."):
+        return "jax"
+    return "torch" if "policy.pth" in names else None
+
+
+def _twin(algo: str, backend: str) -> str | None:
+    """The name of ``algo``'s algorithm on ``backend`` (``sac`` <-> ``sac_jax``)."""
+    base = algo.removesuffix("_jax")
+    name = f"{base}_jax" if backend == "jax" else base
+    return name if name in ALGORITHMS and ALGORITHMS[name].backend == backend else None
+
+
+def _check_backend(files: ModelFiles, algo: str) -> None:
+    """Refuse a model zip written by the other backend than ``algo``'s, and safe loading
+    of a JAX model (see the module docstring)."""
+    found, wanted = zip_backend(files.model), ALGORITHMS[algo].backend
+    if found is not None and found != wanted:
+        twin = _twin(algo, found)
+        hint = f"; load it as {twin}" if twin else ""
+        raise ValueError(f"{files.model} is a {BACKENDS[found]} model, not a "
+                         f"{BACKENDS[wanted]} {algo} model{hint}")
 
 
 def _bundle_files(folder: Path) -> ModelFiles:
@@ -214,6 +252,11 @@ class LearnedPolicy:
         if name not in ALGORITHM_NAMES:
             raise ValueError(f"cannot tell the algorithm of {files.model}; pass one of "
                              f"{', '.join(ALGORITHM_NAMES)}")
+        _check_backend(files, name)
+        if safe and ALGORITHMS[name].backend == "jax":
+            raise ValueError(f"safe loading does not apply to {name} models: a JAX (sbx) "
+                             f"model keeps its weights in a pickle inside {files.model.name}; "
+                             "load it without safe loading only if you trust it")
         try:
             custom = _safe_custom_objects(files, name) if safe else None
         except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:

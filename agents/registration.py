@@ -3,7 +3,7 @@ algorithm of :data:`agents.algorithms.ALGORITHMS`.
 
 Importing :mod:`agents` registers them; this module imports neither torch nor
 stable-baselines3 (a registry listing, ``evaluate.py --help`` and the sweep's suite checks
-need none), and building one asks for the ``train`` extra first
+need none), and building one asks for its algorithm's extra (``train`` or ``jax``) first
 (:func:`hauq_env.extras.require`).
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from agents.algorithms import ALGORITHM_NAMES
+from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS
 from baselines.registry import POLICIES, register_policy
 from hauq_env.extras import require
 
@@ -27,7 +27,8 @@ def make_learned(model: Any = None, *, algo: str, path: Path | str | None = None
         hauq_env.extras.MissingExtraError: the ``train`` extra is not installed.
         ValueError: as :func:`agents.policy.load_learned`.
     """
-    require("train", f"the learned policy {name or algo!r}")
+    require(ALGORITHMS[algo].extra if algo in ALGORITHMS else "train",
+            f"the learned policy {name or algo!r}")
     from agents.policy import load_learned
 
     return load_learned(model, algo=algo, path=path, name=name, safe=safe)
@@ -39,8 +40,14 @@ def register_learned_policies() -> None:
         if algo not in POLICIES:
             register_policy(algo, "agents.registration:make_learned", learned=True,
                             algo=algo,
-                            description=f"a trained {algo.upper()} model (default "
+                            description=f"a trained {_label(algo)} model (default "
                                         f"models/{algo}/)")
+
+
+def _label(algo: str) -> str:
+    """``SAC`` for ``sac``, ``SAC (JAX)`` for ``sac_jax``."""
+    row = ALGORITHMS[algo]
+    return row.class_name.upper() + (" (JAX)" if row.backend == "jax" else "")
 
 
 register_learned_policies()

@@ -2,7 +2,8 @@
 
 stable-baselines3's ``model.zip`` keeps the parameters, the optimisers and the learner's
 counters and last observation, but not the random generators (``load`` reseeds them with the
-run's seed), the environments' state or ``VecNormalize``'s running returns. A checkpoint
+run's seed), the environments' state or ``VecNormalize``'s running returns; a JAX (sbx)
+learner also draws from a JAX key on the model (``model.key``), which ``load`` reseeds. A checkpoint
 taken at the start of a rollout (the rollout buffer empty, the last update made) plus this
 state is everything that shapes the rest of the run: a run resumed from it continues as the
 uninterrupted run did, bit for bit.
@@ -55,6 +56,8 @@ def capture(model: Any) -> bytes:
         "env_seed": adapter._seed,
         "monitor": {k: getattr(monitor, k) for k in _MONITOR},
         "normalize": None if norm is None else {k: getattr(norm, k) for k in _NORMALIZE},
+        # sbx: the model's JAX key (the policy's own keys travel in model.zip)
+        "jax_key": _jax_key(model),
     }
     return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
 
@@ -80,6 +83,9 @@ def restore(model: Any, data: bytes) -> None:
     if state["env"].num_envs != adapter.num_envs or (norm is None) != (state["normalize"]
                                                                       is None):
         raise ValueError("resume state of another env (number of envs or normalisation)")
+    if (state.get("jax_key") is None) != (_jax_key(model) is None):
+        raise ValueError("resume state of another backend (a JAX key where none is, or "
+                         "the reverse)")
     adapter.venv, adapter._seed = state["env"], state["env_seed"]
     for k, v in state["monitor"].items():
         setattr(monitor, k, v)
@@ -90,3 +96,13 @@ def restore(model: Any, data: bytes) -> None:
     np.random.set_state(state["numpy"])  # noqa: NPY002
     random.setstate(state["random"])
     model.action_space.np_random.bit_generator.state = state["action_space"]
+    if state.get("jax_key") is not None:
+        import jax.numpy as jnp
+
+        model.key = jnp.asarray(state["jax_key"])
+
+
+def _jax_key(model: Any) -> np.ndarray | None:
+    """A JAX learner's key as a plain array (``None`` for a torch learner)."""
+    key = getattr(model, "key", None)
+    return None if key is None else np.asarray(key).copy()

@@ -30,7 +30,7 @@ import yaml
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
-from agents.algorithms import algorithm_class
+from agents.algorithms import algorithm_class, backend_of
 from agents.bundle import (
     REPLAY_BUFFER,
     RESUME_STATE,
@@ -149,7 +149,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     _check_device(args.device)
     torch.set_num_threads(args.threads)
     check_hyperparams(args.algo, params)
-    zoo, kwargs = split_hyperparams(params)
+    zoo, kwargs = split_hyperparams(params, backend_of(args.algo))
     n_envs, total = int(zoo["n_envs"]), int(zoo["n_timesteps"])
     if args.total_timesteps is not None:
         total = args.total_timesteps

@@ -7,6 +7,13 @@ The zoo's ``train`` and ``enjoy`` take ``--gym-packages hauq_env`` and need no l
 ``record_video`` and ``record_training`` have no such option and look the env id up in
 Gymnasium's registry before they make the env, so they must run in a process that has
 imported ``hauq_env``: this one. Every argument after the script's name is the zoo's.
+
+The launcher also adds the JAX learners (``sac_jax``, ``tqc_jax``, ``crossq_jax``: sbx's
+classes) to the zoo's algorithm table when the ``jax`` extra is installed, as the zoo's own
+``train_sbx.py`` does, so that its scripts train, fly and record them:
+
+    python -m agents.zoo train --algo sac_jax --env HAUQTakeoff-v0 \
+        -conf agents/hyperparams/sac_jax.yml --gym-packages hauq_env
 """
 
 from __future__ import annotations
@@ -16,10 +23,30 @@ import sys
 
 import hauq_env  # noqa: F401  (registers HAUQTakeoff-v0)
 
-__all__ = ["SCRIPTS", "main"]
+__all__ = ["SCRIPTS", "main", "add_jax_algorithms"]
 
 #: The zoo scripts this launcher runs (modules of ``rl_zoo3``).
 SCRIPTS = ("train", "enjoy", "record_video", "record_training")
+
+
+def add_jax_algorithms() -> list[str]:
+    """Put the JAX learners of :data:`agents.algorithms.ALGORITHMS` into rl_zoo3's
+    ``ALGOS`` (which its scripts' ``--algo`` choices are made from); returns their names
+    (none without the ``jax`` extra)."""
+    from rl_zoo3.utils import ALGOS
+
+    from agents.algorithms import ALGORITHMS, algorithm_class
+    from hauq_env.extras import MissingExtraError
+
+    added = []
+    for name, row in ALGORITHMS.items():
+        if row.backend == "jax":
+            try:
+                ALGOS[name] = algorithm_class(name)
+            except MissingExtraError:
+                return added
+            added.append(name)
+    return added
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
               f"python -m agents.zoo: error: script {given!r} is not one of "
               f"{', '.join(SCRIPTS)}", file=sys.stderr)
         return 2
+    add_jax_algorithms()
     sys.argv = [f"rl_zoo3.{argv[0]}", *argv[1:]]
     runpy.run_module(f"rl_zoo3.{argv[0]}", run_name="__main__", alter_sys=True)
     return 0

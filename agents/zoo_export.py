@@ -5,7 +5,9 @@
     python -m rl_zoo3.enjoy --algo ppo --env HAUQTakeoff-v0 --gym-packages hauq_env \\
         -f zoo-models --exp-id 1 --load-best --no-render
 
-writes the folder the zoo's ``train`` would have written::
+(a JAX model, ``sac_jax`` and the like, flies through the launcher that adds the JAX
+learners to the zoo: ``python -m agents.zoo enjoy --algo sac_jax ...``) writes the folder
+the zoo's ``train`` would have written::
 
     <out>/<algo>/HAUQTakeoff-v0_<id>/
         HAUQTakeoff-v0.zip         the model (the zoo's "final" model)
@@ -121,7 +123,11 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         parser.error(str(exc))
     algo, exp = folder.parent.name, folder.name.rsplit("_", 1)[1]
-    print(f"wrote {folder}/\nfly it: python -m rl_zoo3.enjoy --algo {algo} --env {ENV_ID} "
+    from agents.algorithms import ALGORITHMS
+
+    # the zoo's own table has no JAX learners: the launcher adds them (agents.zoo)
+    enjoy = "agents.zoo enjoy" if ALGORITHMS[algo].backend == "jax" else "rl_zoo3.enjoy"
+    print(f"wrote {folder}/\nfly it: python -m {enjoy} --algo {algo} --env {ENV_ID} "
           f"--gym-packages hauq_env -f {args.out} --exp-id {exp} --load-best")
     return 0
 

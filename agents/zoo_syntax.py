@@ -21,7 +21,8 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from torch import nn
 
-__all__ = ["ACTIVATION_NAMES", "LEGACY_ACTIVATIONS", "parse_kwargs", "activation_class"]
+__all__ = ["ACTIVATION_NAMES", "LEGACY_ACTIVATIONS", "JAX_ACTIVATIONS", "parse_kwargs",
+           "activation_class", "jax_activation"]
 
 #: The ``torch.nn`` activation modules a hyperparameter file may name (those of
 #: ``torch.nn.modules.activation.__all__`` but ``MultiheadAttention``; listed here so that
@@ -34,6 +35,11 @@ ACTIVATION_NAMES: tuple[str, ...] = (
 #: Short lower-case names accepted for ``activation_fn`` in plain YAML mappings.
 LEGACY_ACTIVATIONS: dict[str, str] = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU",
                                       "leaky_relu": "LeakyReLU"}
+#: The activations a JAX (sbx) policy takes: ``torch.nn`` name -> ``flax.linen`` function.
+JAX_ACTIVATIONS: dict[str, str] = {
+    "ReLU": "relu", "Tanh": "tanh", "ELU": "elu", "GELU": "gelu", "SiLU": "silu",
+    "LeakyReLU": "leaky_relu", "Sigmoid": "sigmoid", "Softplus": "softplus", "SELU": "selu",
+    "CELU": "celu", "Hardtanh": "hard_tanh", "LogSigmoid": "log_sigmoid", "ReLU6": "relu6"}
 _ALLOWED = ("literals, lists, tuples, {...}, dict(key=value, ...) and torch.nn activations "
             "(nn.Tanh, nn.ReLU, ...)")
 
@@ -120,3 +126,22 @@ def activation_class(name: Any) -> type[nn.Module]:
         raise ValueError(f"activation_fn={name!r} is unknown; valid: nn.<Name> for Name in "
                          f"{', '.join(ACTIVATION_NAMES)} (or {', '.join(LEGACY_ACTIVATIONS)})")
     return getattr(nn, short)
+
+
+def jax_activation(name: Any) -> Any:
+    """The ``flax.linen`` function of an activation written as for torch (``nn.ReLU``,
+    ``ReLU``, ``relu``): what a JAX (sbx) policy takes as ``activation_fn``.
+
+    Raises:
+        ValueError: a name that is not a torch activation, or one without a Flax twin.
+    """
+    import flax.linen
+
+    if callable(name) and not isinstance(name, type):
+        return name  # already a function
+    text = name.__name__ if isinstance(name, type) else str(name)
+    short = LEGACY_ACTIVATIONS.get(text, text.removeprefix("torch.").removeprefix("nn."))
+    if short not in JAX_ACTIVATIONS:
+        raise ValueError(f"activation_fn={name!r} has no JAX (flax) form; valid: nn.<Name> "
+                         f"for Name in {', '.join(JAX_ACTIVATIONS)}")
+    return getattr(flax.linen, JAX_ACTIVATIONS[short])

@@ -8,6 +8,8 @@ them. The rest comes with an extra (``pip install -e ".[train]"``, ``".[all]"``)
 extra     what it brings
 ========  ==========================================================================
 train     learners: torch, stable-baselines3, sb3-contrib, TensorBoard, PyYAML
+jax       the JAX learners (``sac_jax``, ``tqc_jax``, ``crossq_jax``): sbx with JAX, Flax
+          and optax, and everything of ``train``
 sweep     ``sweep.py``: Ray, rliable, pandas, PyYAML
 video     ``evaluate.py --video``: imageio with its ffmpeg plug-in
 all       every extra above
@@ -23,6 +25,7 @@ __all__ = ["EXTRAS", "MissingExtraError", "require"]
 #: Extra name -> the modules it provides that the code imports.
 EXTRAS: dict[str, tuple[str, ...]] = {
     "train": ("torch", "stable_baselines3", "sb3_contrib", "yaml"),
+    "jax": ("torch", "stable_baselines3", "yaml", "jax", "flax", "optax", "sbx"),
     "sweep": ("ray", "rliable", "pandas", "yaml"),
     "video": ("imageio", "imageio_ffmpeg"),
 }

@@ -1,8 +1,8 @@
 """A run killed at any moment and resumed ends where the uninterrupted run ends, bit for
 bit: the same final parameters, optimiser state and normalisation statistics, and the same
-held-out curve (wall times aside), for PPO and an off-policy learner (SAC), killed by
-SIGINT (which checkpoints at the next rollout start) and by SIGKILL (which leaves the last
-periodic checkpoint)."""
+held-out curve (wall times aside), for PPO and the off-policy learners SAC (PyTorch) and
+SAC on JAX (sbx), killed by SIGINT (which checkpoints at the next rollout start) and by
+SIGKILL (which leaves the last periodic checkpoint)."""
 
 from __future__ import annotations
 
@@ -27,7 +27,11 @@ LEARNERS = {
             "n_epochs=2", "--total-timesteps", "1024"],
     "sac": ["--algo", "sac", "--n-envs", "2", "--set", "learning_starts=100",
             "batch_size=32", "buffer_size=4000", "--total-timesteps", "768"],
+    "sac_jax": ["--algo", "sac_jax", "--n-envs", "2", "--set", "learning_starts=100",
+                "batch_size=32", "buffer_size=4000", "gradient_steps=2",
+                "--total-timesteps", "768"],
 }
+HOW = {"ppo": "sigkill", "sac": "sigint", "sac_jax": "sigint"}
 
 
 def _cmd(*args: str) -> list[str]:
@@ -56,7 +60,21 @@ def _params(bundle: Path) -> dict[str, np.ndarray]:
     """Every tensor of the final model file: the policy's and the optimisers' state."""
     import zipfile
 
+    from agents.bundle import read_manifest
+
     out: dict[str, np.ndarray] = {}
+    algo = read_manifest(bundle)["algo"]
+    if algo.endswith("_jax"):  # sbx: the networks' and optimisers' states are in the policy
+        import jax
+
+        from agents.algorithms import algorithm_class
+
+        model = algorithm_class(algo).load(bundle / "model.zip")
+        states = {"actor": model.policy.actor_state, "qf": model.policy.qf_state,
+                  "ent_coef": model.ent_coef_state, "key": model.key,
+                  "policy_key": model.policy.key, "noise_key": model.policy.noise_key}
+        for path, leaf in jax.tree_util.tree_leaves_with_path(states):
+            out[jax.tree_util.keystr(path)] = np.asarray(leaf)
     with zipfile.ZipFile(bundle / "model.zip") as zf:
         for name in zf.namelist():
             if name.endswith(".pth"):
@@ -102,10 +120,10 @@ def _assert_same_run(resumed: Path, reference: Path) -> None:
 
 
 def test_a_killed_and_resumed_run_equals_the_uninterrupted_one(uninterrupted, tmp_path):
-    """PPO is killed with SIGKILL (the last periodic checkpoint is resumed from), SAC with
-    SIGINT (it checkpoints at the next rollout start and exits 130)."""
+    """PPO is killed with SIGKILL (the last periodic checkpoint is resumed from), SAC and
+    SAC on JAX with SIGINT (it checkpoints at the next rollout start and exits 130)."""
     algo, reference = uninterrupted
-    how = {"ppo": "sigkill", "sac": "sigint"}[algo]
+    how = HOW[algo]
     run = tmp_path / "run"
     proc = subprocess.Popen(_cmd(*LEARNERS[algo], *COMMON, "--run-dir", str(run)), cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -18,6 +18,10 @@ ZOO_OPTIMIZE = (ZOO_TRAIN_PPO + " -optimize --n-trials 2 --n-timesteps 20000 --h
 EXPORT = "python -m agents.zoo_export models/ppo --out zoo-models"
 ENJOY = ("python -m rl_zoo3.enjoy --algo ppo --env HAUQTakeoff-v0 --gym-packages hauq_env "
          "-f zoo-models --exp-id 1 --load-best --no-render")
+ZOO_TRAIN_JAX = ("python -m agents.zoo train --algo sac_jax --env HAUQTakeoff-v0 --gym-packages "
+                 "hauq_env --conf-file agents/hyperparams/sac_jax.yml")
+ENJOY_JAX = ("python -m agents.zoo enjoy --algo sac_jax --env HAUQTakeoff-v0 --gym-packages "
+             "hauq_env -f zoo-models --exp-id 1 --load-best --no-render")
 RECORD = ("python -m agents.zoo record_video --algo ppo --env HAUQTakeoff-v0 -f zoo-models "
           "--exp-id 1 --load-best -o videos")
 

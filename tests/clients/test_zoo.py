@@ -110,6 +110,26 @@ def test_exported_model_flies_in_the_zoo_with_its_statistics(workdir):
         assert reader.count_frames() == 201  # the reset frame and 200 steps
 
 
+def test_the_zoo_trains_a_jax_learner_and_flies_its_export(workdir):
+    """Through the launcher (which adds sbx's classes to the zoo's table): the zoo's train
+    from the shipped sac_jax file, then enjoy of that model exported from a train.py run."""
+    assert cmd.on_page(cmd.ZOO_TRAIN_JAX) and cmd.on_page(cmd.ENJOY_JAX)
+    _run(cmd.argv(cmd.ZOO_TRAIN_JAX, "-n", "600", "--hyperparams", "learning_starts:100",
+                  "--log-folder", "logs", "--eval-freq", "-1", "--seed", "0"), workdir)
+    run = workdir / "logs" / "sac_jax" / "HAUQTakeoff-v0_1"
+    assert (run / "HAUQTakeoff-v0.zip").is_file()
+    model = LearnedPolicy.load(run / "HAUQTakeoff-v0.zip", algo="sac_jax")
+    assert type(model.model).__module__ == "sbx.sac.sac"
+    ours = workdir / "ours"
+    _run([*cmd.argv("python train.py"), "--algo", "sac_jax", "--total-timesteps", "600",
+          "--n-envs", "2", "--set", "learning_starts=100", "--eval-freq", "600",
+          "--eval-episodes", "2", "--no-progress", "--run-dir", str(ours)], ROOT)
+    _run(cmd.argv(f"python -m agents.zoo_export {ours} --out zoo-models"), workdir)
+    res = _run(cmd.argv(cmd.ENJOY_JAX, "-n", "300", "--seed", "0"), workdir)
+    assert "Loading running average" in res.stdout  # with its statistics
+    assert re.search(r"Episode Reward: -?[\d.]+", res.stdout)
+
+
 def test_export_refuses_to_overwrite_and_names_the_folder(workdir, capsys, monkeypatch):
     from agents import zoo_export
 
