@@ -27,7 +27,7 @@ from typing import Any
 
 import torch
 import yaml
-from stable_baselines3.common.callbacks import CallbackList
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from agents.algorithms import algorithm_class, backend_of
@@ -124,13 +124,17 @@ def _write_yaml(path: Path, data: dict[str, Any]) -> None:
 
 
 def train(args: TrainArgs, argv: list[str] | None = None,
-          log: Callable[[str], None] | None = None) -> Path:
+          log: Callable[[str], None] | None = None,
+          callbacks: list[BaseCallback] | None = None) -> Path:
     """Run (or resume) one training; returns the run folder.
 
     Args:
         args: the settings.
         argv: the command line, for ``command.txt`` and the manifest.
         log: receives one-line progress messages (e.g. which checkpoint a resume uses).
+        callbacks: more SB3 callbacks, run after the run's own (a tuning trial's budget
+            and reports, :mod:`agents.tuning`); one that ends training early ends it as
+            ``stop_at_success`` does.
 
     Raises:
         ValueError: bad arguments, an existing run folder without ``force``, an
@@ -194,7 +198,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     if resume and not exact:
         evaluation.catch_up(model)  # an exact resume redoes every evaluation after it
     with _stop_on_signals(flag):
-        model.learn(remaining, callback=CallbackList([checkpoints, evaluation]),
+        model.learn(remaining, callback=CallbackList([checkpoints, evaluation,
+                                                      *(callbacks or [])]),
                     progress_bar=args.progress, reset_num_timesteps=not resume,
                     tb_log_name=args.algo)
     if "checkpoint" in flag:

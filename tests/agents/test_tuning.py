@@ -1,0 +1,101 @@
+"""The hyperparameter study (agents.tuning): the search space's mapping onto the learners'
+arguments, and a real two-trial study under a tiny CPU budget that is stopped, resumed and
+recorded."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import optuna
+import pytest
+import yaml
+
+from agents import tuning
+from agents.config import check_hyperparams, load_hyperparams
+from hauq_env import ENV_ID
+
+
+@pytest.mark.parametrize("algo", sorted(tuning.SPACES))
+def test_the_shipped_settings_are_a_point_of_the_space(algo):
+    """Trial 0 of every study is the shipped file: its settings map back onto it."""
+    params = tuning._shipped_params(algo)
+    assert set(params) == set(tuning.SPACES[algo])
+    again = tuning.trial_hyperparams(algo, params)
+    shipped = load_hyperparams(algo, ENV_ID)
+    for key in ("n_envs", "gradient_steps", "batch_size", "learning_rate", "gamma",
+                "learning_starts"):
+        assert again[key] == shipped[key], key
+    check_hyperparams(algo, again)
+
+
+@pytest.mark.parametrize("algo", sorted(tuning.SPACES))
+def test_a_sampled_point_maps_onto_the_learners_arguments(algo):
+    trial = optuna.trial.FixedTrial({**tuning._shipped_params(algo), "n_envs": 16,
+                                     "utd": 0.25, "width": 128, "use_sde": True})
+    params = tuning.sample(trial, algo)
+    hyper = tuning.trial_hyperparams(algo, params)
+    assert hyper["n_envs"] == 16 and hyper["train_freq"] == 1
+    assert hyper["gradient_steps"] == 4  # 0.25 gradient steps per transition, 16 envs
+    assert hyper["use_sde"] is True and hyper["policy_kwargs"]["log_std_init"] == -3
+    arch = hyper["policy_kwargs"]["net_arch"]
+    if algo == "crossq_jax":
+        assert arch == {"pi": [128, 128], "qf": [params["critic_width"]] * 2}
+    else:
+        assert arch == [128, 128]
+    check_hyperparams(algo, hyper)
+
+
+def _settings(folder, trials):
+    return tuning.StudySettings("sac_jax", folder, trials=trials, budget_s=4.0, every_s=2.0,
+                                episodes=2, startup_trials=1)
+
+
+def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
+    monkeypatch.setitem(tuning.SPACES, "sac_jax", {**tuning.SPACES["sac_jax"],
+                                                   "learning_starts": ("categorical", [200]),
+                                                   "n_envs": ("categorical", [4])})
+    folder = tmp_path / "study"
+    study = tuning.run_study(_settings(folder, 1), ["test"], log=lambda _: None)
+    (first,) = study.trials
+    assert first.params["learning_rate"] == pytest.approx(1e-3)  # the shipped file first
+    assert first.state == optuna.trial.TrialState.COMPLETE
+    curve = first.user_attrs["curve"]
+    assert [r["cpu_s"] for r in curve] == [2.0, 4.0]
+    assert all(0.0 <= r["success"] <= 1.0 and r["timesteps"] > 0 for r in curve)
+    assert first.value == pytest.approx(sum(r["success"] for r in curve) / 2)
+    # a trial left running by a killed process is failed and its parameters run again
+    left = study.ask()
+    left_params = tuning.sample(left, "sac_jax")
+    lines: list[str] = []
+    study = tuning.run_study(_settings(folder, 2), ["test"], log=lines.append)
+    assert any(f"trial {left.number} was left running" in line for line in lines)
+    states = [t.state for t in study.trials]
+    assert states == [optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL,
+                      optuna.trial.TrialState.COMPLETE]
+    assert study.trials[2].params == left_params
+    rows = list(csv.DictReader((folder / tuning.TRIALS_CSV).open()))
+    assert [r["state"] for r in rows] == ["COMPLETE", "FAIL", "COMPLETE"]
+    assert rows[0]["evaluations"] == "2" and float(rows[0]["value"]) == pytest.approx(
+        first.value, abs=1e-4)
+    best = yaml.safe_load((folder / tuning.BEST).read_text())[ENV_ID]
+    check_hyperparams("sac_jax", best)
+    described = json.loads((folder / tuning.STUDY).read_text())
+    assert described["budget_s"] == 4.0 and "learning_rate" in described["space"]
+    assert (folder / "trials" / "trial-0000" / "evaluations.csv").is_file()
+    # the same folder with other settings is refused, before any work
+    with pytest.raises(ValueError, match="holds a study with budget_s=4.0"):
+        tuning.run_study(tuning.StudySettings("sac_jax", folder, budget_s=5.0, every_s=2.0,
+                                              episodes=2), ["test"])
+
+
+def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
+    for argv, fragment in [(["--trials", "0"], "--trials 0: must be >= 1"),
+                           (["--every-s", "900"], "--every-s 900.0: must be in (0, --budget-s]"),
+                           (["--budget-s", "nan"], "--budget-s nan: must be a finite number"),
+                           (["--scenario", "moon"], "--scenario 'moon': must be")]:
+        with pytest.raises(SystemExit) as exit_:
+            tuning.main(["--algo", "sac_jax", "--out", str(tmp_path / "s"), *argv])
+        err = capsys.readouterr().err
+        assert exit_.value.code == 2 and fragment in err and "Traceback" not in err
+    assert not (tmp_path / "s").exists()
