@@ -84,7 +84,7 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     assert described["budget_s"] == 4.0 and "learning_rate" in described["space"]
     assert (folder / "trials" / "trial-0000" / "evaluations.csv").is_file()
     # the same folder with other settings is refused, before any work
-    with pytest.raises(ValueError, match="holds a study with budget_s=4.0"):
+    with pytest.raises(ValueError, match=r"holds a study with budget_s=4\.0"):
         tuning.run_study(tuning.StudySettings("sac_jax", folder, budget_s=5.0, every_s=2.0,
                                               episodes=2), ["test"])
 
