@@ -33,7 +33,7 @@ import torch
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
 import hauq_env
-from agents.algorithms import algorithm_class
+from agents.algorithms import algorithm_class, backend_of
 from agents.config import load_hyperparams, split_hyperparams
 from agents.run_folder import EVALUATIONS
 from agents.vec_env import SB3VecEnvAdapter
@@ -68,12 +68,12 @@ def _vec(kind: str, n: int):
 
 def measure(algo: str, kind: str, timesteps: int) -> tuple[float, float]:
     """(timesteps/s, share of the time in the env) of a short ``learn``."""
-    zoo, kwargs = split_hyperparams(load_hyperparams(algo, hauq_env.ENV_ID))
+    zoo, kwargs = split_hyperparams(load_hyperparams(algo, hauq_env.ENV_ID), backend_of(algo))
     timed = TimedVecEnv(_vec(kind, int(zoo["n_envs"])))
     venv = VecMonitor(timed)
     if zoo["normalize"]:
         venv = VecNormalize(venv, **zoo["normalize"])
-    if algo == "sac":
+    if "learning_starts" in kwargs:
         kwargs["learning_starts"] = min(kwargs.get("learning_starts", 0), timesteps // 4)
     model = algorithm_class(algo)(zoo["policy"], venv, seed=0, device="cpu", verbose=0, **kwargs)
     t0 = time.perf_counter()
@@ -140,8 +140,8 @@ def time_to_success(args: argparse.Namespace) -> int:
         for seed in args.seeds:
             run = (args.keep_runs or Path(tmp)) / f"{args.algo}-{seed}"
             cmd = [sys.executable, str(root / "train.py"), "--algo", args.algo, "--seed",
-                   str(seed), "--run-dir", str(run), "--no-progress", "--stop-at-success",
-                   "0.9", "--eval-freq", str(args.eval_freq), "--total-timesteps",
+                   str(seed), "--scenario", args.scenario, "--run-dir", str(run),
+                   "--no-progress", "--stop-at-success", "0.9", "--eval-freq", str(args.eval_freq), "--total-timesteps",
                    str(args.max_timesteps), "--checkpoint-freq", str(10 * args.max_timesteps)]
             if args.hyperparams:
                 cmd += ["--hyperparams", str(args.hyperparams)]
@@ -158,11 +158,12 @@ def time_to_success(args: argparse.Namespace) -> int:
                   + f" (process {process:.0f} s)", flush=True)
     walls = [r["wall_s"] if r["wall_s"] is not None else float("inf") for r in rows]
     median = float(np.median(walls))
-    print(f"{args.algo}: median {median:.0f} s, worst {max(walls):.0f} s to 90 % held-out "
-          f"success over seeds {', '.join(map(str, args.seeds))}")
+    print(f"{args.algo} on {args.scenario}: median {median:.0f} s, worst {max(walls):.0f} s "
+          f"to 90 % held-out success over seeds {', '.join(map(str, args.seeds))}")
     if args.json:
         atomic_write_json(args.json, manifest(
             ["benchmarks/train_speed.py", *sys.argv[1:]], algo=args.algo, set=args.set,
+            scenario=args.scenario,
             eval_freq=args.eval_freq, seeds=rows, median_s=median,
             worst_s=max(walls)))
     return 0
@@ -178,6 +179,8 @@ def main() -> None:
     p.add_argument("--time-to-success", action="store_true",
                    help="train --seeds one after another to 90 %% held-out success")
     p.add_argument("--algo", default="ppo")
+    p.add_argument("--scenario", default="randomized", help="training scenario (time to "
+                   "success)")
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     p.add_argument("--eval-freq", type=int, default=100_000)
     p.add_argument("--max-timesteps", type=int, default=4_000_000)
