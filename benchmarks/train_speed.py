@@ -142,7 +142,8 @@ def time_to_success(args: argparse.Namespace) -> int:
             cmd = [sys.executable, str(root / "train.py"), "--algo", args.algo, "--seed",
                    str(seed), "--scenario", args.scenario, "--run-dir", str(run),
                    "--no-progress", "--stop-at-success", "0.9", "--eval-freq",
-                   str(args.eval_freq), "--total-timesteps", str(args.max_timesteps), "--checkpoint-freq", str(10 * args.max_timesteps)]
+                   str(args.eval_freq), "--total-timesteps", str(args.max_timesteps),
+                   "--checkpoint-freq", str(10 * args.max_timesteps)]
             if args.hyperparams:
                 cmd += ["--hyperparams", str(args.hyperparams)]
             if args.set:
