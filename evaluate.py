@@ -275,7 +275,8 @@ def main(argv: list[str] | None = None) -> int:
     learned = [n for n in args.policy if n in POLICIES and POLICIES[n].learned]
     if learned:
         try:
-            require("train", f"--policy {learned[0]}")
+            for name in learned:  # each learner's own extra: train, or jax for sbx's
+                require(POLICIES[name].kwargs.get("extra", "train"), f"--policy {name}")
         except MissingExtraError as exc:
             parser.error(str(exc))
         import torch

@@ -37,6 +37,7 @@ if __name__ == "__main__":  # replaced in main(); the imports below take seconds
 from rich.console import Console
 from rich.table import Table
 
+from agents.algorithms import ALGORITHMS
 from agents.options import OptionError, add_arguments, from_namespace
 from agents.run_folder import EVALUATIONS
 from hauq_env.extras import MissingExtraError, require
@@ -72,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     ns = parser.parse_args(argv)
     try:
         args = from_namespace(ns)
-        require("train", "train.py")
+        require(ALGORITHMS[args.algo].extra, f"train.py --algo {args.algo}")
     except OptionError as exc:
         parser.error(exc.render())
     except MissingExtraError as exc:

@@ -20,15 +20,15 @@ __all__ = ["make_learned", "register_learned_policies"]
 
 
 def make_learned(model: Any = None, *, algo: str, path: Path | str | None = None,
-                 name: str | None = None, safe: bool = False) -> Any:
+                 name: str | None = None, safe: bool = False, extra: str = "train") -> Any:
     """The registry's factory of learned policies (see :func:`agents.policy.load_learned`).
 
     Raises:
-        hauq_env.extras.MissingExtraError: the ``train`` extra is not installed.
+        hauq_env.extras.MissingExtraError: the algorithm's extra (``extra``: ``train``, or
+            ``jax`` for the JAX learners) is not installed.
         ValueError: as :func:`agents.policy.load_learned`.
     """
-    require(ALGORITHMS[algo].extra if algo in ALGORITHMS else "train",
-            f"the learned policy {name or algo!r}")
+    require(extra, f"the learned policy {name or algo!r}")
     from agents.policy import load_learned
 
     return load_learned(model, algo=algo, path=path, name=name, safe=safe)
@@ -39,7 +39,7 @@ def register_learned_policies() -> None:
     for algo in ALGORITHM_NAMES:
         if algo not in POLICIES:
             register_policy(algo, "agents.registration:make_learned", learned=True,
-                            algo=algo,
+                            algo=algo, extra=ALGORITHMS[algo].extra,
                             description=f"a trained {_label(algo)} model (default "
                                         f"models/{algo}/)")
 

@@ -18,9 +18,10 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Package -> the top-level modules it must not import (nor name in an entry point).
 FORBIDDEN = {
     "hauq_env": {"baselines", "agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib",
-                 "ray", "rliable", "pandas", "evaluate", "train", "sweep"},
-    "baselines": {"agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib", "ray",
-                  "evaluate", "train", "sweep"},
+                 "sbx", "jax", "flax", "optax", "optuna", "ray", "rliable", "pandas",
+                 "evaluate", "train", "sweep"},
+    "baselines": {"agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib", "sbx", "jax",
+                  "flax", "optax", "optuna", "ray", "evaluate", "train", "sweep"},
     "agents": {"sweeps", "ray", "rliable", "evaluate", "train", "sweep"},
     "sweeps": {"evaluate", "train", "sweep"},
 }
@@ -99,6 +100,7 @@ def _run_without(blocked: str, tmp_path: Path, *args: str) -> subprocess.Complet
 
 
 LEARNERS = "torch,stable_baselines3,sb3_contrib,tensorboard,yaml"
+JAX = "sbx,jax,flax,optax"
 SWEEP = "ray,rliable,pandas"
 VIDEO = "imageio,imageio_ffmpeg"
 
@@ -129,9 +131,21 @@ def test_the_core_runs_without_any_extra(tmp_path):
 ])
 def test_a_missing_extra_is_one_line_naming_it(tmp_path, args, extra):
     args = [a.replace("OUT", str(tmp_path / "out")) for a in args]
-    res = _run_without(",".join([LEARNERS, SWEEP, VIDEO]), tmp_path, str(ROOT / args[0]),
+    res = _run_without(",".join([LEARNERS, JAX, SWEEP, VIDEO]), tmp_path, str(ROOT / args[0]),
                        *[str(ROOT / a) if a.startswith("suites/") else a for a in args[1:]])
     assert res.returncode == 2, res.stderr
     last = res.stderr.strip().splitlines()[-1]
     assert f'pip install "hauq[{extra}]"' in last and "Traceback" not in res.stderr, res.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("args", [
+    ("train.py", "--algo", "sac_jax", "--total-timesteps", "10"),
+    ("evaluate.py", "--policy", "pid", "crossq_jax", "--episodes", "1"),
+])
+def test_the_jax_learners_without_the_jax_extra_are_one_line(tmp_path, args):
+    """With the train extra but not the jax one: the JAX learners name their extra."""
+    res = _run_without(JAX, tmp_path, str(ROOT / args[0]), *args[1:], "--no-progress")
+    assert res.returncode == 2, res.stderr
+    last = res.stderr.strip().splitlines()[-1]
+    assert 'pip install "hauq[jax]"' in last and "Traceback" not in res.stderr, res.stderr
