@@ -429,11 +429,18 @@ def build_parser() -> Any:
 def main(argv: list[str] | None = None) -> int:
     import sys
 
-    from agents.training import TrainingInterrupted
+    from hauq_env.extras import MissingExtraError, require
     from hauq_env.scenarios import SCENARIOS
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    try:
+        require("jax", "python -m agents.tuning")
+        import optuna  # noqa: F401
+    except (MissingExtraError, ImportError) as exc:
+        parser.error(str(exc).splitlines()[0])
+    from agents.training import TrainingInterrupted
+
     for name, value, ok, allowed in [
             ("--trials", args.trials, args.trials >= 1, ">= 1"),
             ("--budget-s", args.budget_s, math.isfinite(args.budget_s) and args.budget_s > 0,

@@ -9,7 +9,7 @@ extra     what it brings
 ========  ==========================================================================
 train     learners: torch, stable-baselines3, sb3-contrib, TensorBoard, PyYAML
 jax       the JAX learners (``sac_jax``, ``tqc_jax``, ``crossq_jax``): sbx with JAX, Flax
-          and optax, and everything of ``train``
+          and optax, Optuna for their tuning studies, and everything of ``train``
 sweep     ``sweep.py``: Ray, rliable, pandas, PyYAML
 video     ``evaluate.py --video``: imageio with its ffmpeg plug-in
 all       every extra above
