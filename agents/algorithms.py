@@ -60,12 +60,11 @@ BACKENDS: dict[str, str] = {"torch": "PyTorch (stable-baselines3 / sb3-contrib)"
                             "jax": "JAX (sbx)"}
 
 #: What the JAX backend is given before it starts, unless the environment sets it: the CPU
-#: platform only (no probing for accelerators) and XLA's CPU code on one thread per
-#: process, like ``torch.set_num_threads(1)`` (docs/performance.md has what it buys).
-JAX_ENV: dict[str, str] = {
-    "JAX_PLATFORMS": "cpu",
-    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
-}
+#: platform only (no probing for accelerators). Its threads are XLA's: the XLA thread flags
+#: do not bound them (a wide CrossQ critic still keeps two cores busy), and the one bound
+#: that works, CPU affinity, is the user's (``taskset``; benchmarks/jax_threads.py and
+#: docs/performance.md have what it buys and costs).
+JAX_ENV: dict[str, str] = {"JAX_PLATFORMS": "cpu"}
 
 
 def backend_of(name: str) -> str:

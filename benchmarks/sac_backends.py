@@ -8,9 +8,8 @@ run; prints timesteps/s per repeat and the ratio sbx / SB3.
 Each model first learns ``--warmup`` timesteps past ``learning_starts`` (sbx compiles its
 update on the first call; SB3 fills its caches), then the timed ``learn`` of ``--steps``
 more: one gradient step of batch 512 per env step of 4 envs, so the figure is dominated by
-the updates. One thread each: ``torch.set_num_threads(1)``; XLA's CPU client with
-``--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1`` (set before JAX is
-imported; ``XLA_FLAGS=""`` runs without them: the same figures at this size, 2026-12-18).
+the updates. One torch thread (``torch.set_num_threads(1)``); XLA's CPU client as it comes
+(its thread flags bound nothing: ``benchmarks/jax_threads.py``).
 The floor: one update (actor on the next and the sampled observations, two critics and
 their targets, forward and backward) is about 1.05e5 multiply-adds per sample (actor
 22-64-64-8: 6.0e3; critic 26-64-64-1: 5.8e3), 1.1e8 FLOPs for a batch of 512: 1-10 ms on
@@ -21,11 +20,7 @@ one core at 10-100 GFLOP/s, so 100-1000 updates/s, i.e. 400-4000 timesteps/s wit
 from __future__ import annotations
 
 import argparse
-import os
 import time
-
-os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false "
-                                   "intra_op_parallelism_threads=1")
 
 import torch
 
