@@ -17,12 +17,16 @@ A *study folder* holds::
 A trial trains for ``budget_s`` seconds of the training process's CPU time (the clock is
 ``time.process_time``: what the learner computes, not what other processes on the machine
 take from it; evaluations are not counted) and flies the 20 held-out episodes of
-:func:`agents.callbacks.evaluate_success` every ``every_s`` seconds of it. Its value is the
-mean held-out success over those evaluations: the area under the success curve over the
-budget, so that a configuration that reaches 90 % sooner, or holds it, scores higher. The
-running mean is reported at each evaluation, for the pruner. A study stopped by a signal or
-a kill leaves the journal complete up to the last finished trial; the next start marks a
-trial left running as failed and runs its parameters again first.
+:func:`agents.callbacks.evaluate_success` every ``every_s`` seconds of it. Each evaluation
+scores its success rate plus a tie-breaker worth at most two episodes' success,
+``PRECISION_WEIGHT * (1 - crash rate) * exp(-steady-state error / PRECISION_SCALE_M)``, so
+that among trials that do not succeed yet, those that fly and end closer to the target
+rank higher (without it most early trials tie at 0 and the sampler learns nothing from
+them). The trial's value is the mean score over its evaluations: the area under the curve
+over the budget, so that a configuration that reaches 90 % sooner, or holds it, scores
+higher. The running mean is reported at each evaluation, for the pruner. A study stopped
+by a signal or a kill leaves the journal complete up to the last finished trial; the next
+start marks a trial left running as failed and runs its parameters again first.
 """
 
 from __future__ import annotations
@@ -51,6 +55,11 @@ __all__ = ["SPACES", "StudySettings", "sample", "trial_hyperparams", "run_study"
 STUDY, JOURNAL, TRIALS_CSV, BEST, TRIALS = ("study.json", "journal.log", "trials.csv",
                                             "best.yml", "trials")
 _LOCK = "study.lock"
+#: The evaluation score's tie-breaker (see the module docstring): its weight and the
+#: steady-state error at which it has fallen to 1/e of it [m].
+PRECISION_WEIGHT, PRECISION_SCALE_M = 0.1, 0.1
+#: The pruner compares a trial with the others from its evaluation PRUNE_AFTER + 1 on.
+PRUNE_AFTER = 3
 
 # The search space, one entry a parameter: name -> ("categorical", choices) or
 # ("log", low, high). The update-to-data ratio ("utd": gradient steps per transition) and
@@ -193,8 +202,11 @@ def _budget_callback(trial: Any, settings: StudySettings,
             self.spent_eval += clock() - e0
             self.curve.append({"cpu_s": round(mark, 1), "timesteps": self.num_timesteps,
                                "wall_s": round(time.time() - self.wall0, 1),
-                               "success": result["success_rate"]})
-            running = sum(r["success"] for r in self.curve) / len(self.curve)
+                               "success": result["success_rate"],
+                               "crash_rate": result["crash_rate"],
+                               "steady_state_error_m": result["steady_state_error_m"],
+                               "score": evaluation_score(result)})
+            running = sum(r["score"] for r in self.curve) / len(self.curve)
             trial.report(running, step=len(self.curve))
             if trial.should_prune():
                 self.pruned = True
@@ -202,6 +214,16 @@ def _budget_callback(trial: Any, settings: StudySettings,
             return mark + 1e-9 < settings.budget_s
 
     return Budget()
+
+
+def evaluation_score(result: dict[str, float]) -> float:
+    """One evaluation's score: its success rate plus the precision tie-breaker (module
+    docstring); an undefined error (every episode crashed) adds nothing."""
+    sse = float(result["steady_state_error_m"])
+    bonus = 0.0 if not math.isfinite(sse) else (
+        PRECISION_WEIGHT * (1.0 - float(result["crash_rate"]))
+        * math.exp(-sse / PRECISION_SCALE_M))
+    return float(result["success_rate"]) + bonus
 
 
 def _objective(settings: StudySettings) -> Callable[[Any], float]:
@@ -231,7 +253,7 @@ def _objective(settings: StudySettings) -> Callable[[Any], float]:
                             None if reached is None else reached["timesteps"])
         if budget.pruned:
             raise optuna.TrialPruned()
-        return sum(r["success"] for r in curve) / max(1, len(curve))
+        return sum(r["score"] for r in curve) / max(1, len(curve))
 
     return objective
 
@@ -246,7 +268,7 @@ def _open_study(settings: StudySettings) -> Any:
                                          n_startup_trials=settings.startup_trials,
                                          multivariate=True)
     pruner = optuna.pruners.MedianPruner(n_startup_trials=settings.startup_trials,
-                                         n_warmup_steps=2)
+                                         n_warmup_steps=PRUNE_AFTER)
     return optuna.create_study(study_name=settings.algo, storage=storage, sampler=sampler,
                                pruner=pruner, direction="maximize", load_if_exists=True)
 
@@ -274,7 +296,8 @@ def run_study(settings: StudySettings, argv: list[str],
     described = _describe(settings, argv)
     if (folder / STUDY).is_file():
         old = json.loads((folder / STUDY).read_text())
-        for key in ("algo", "budget_s", "every_s", "episodes", "scenario", "space"):
+        for key in ("algo", "budget_s", "every_s", "episodes", "scenario", "space",
+                    "objective", "precision_weight", "precision_scale_m", "pruner"):
             if old.get(key) != described[key]:
                 raise ValueError(f"{folder} holds a study with {key}={old.get(key)!r}, not "
                                  f"{described[key]!r}; give another folder")
@@ -368,14 +391,16 @@ def _describe(settings: StudySettings, argv: list[str]) -> dict[str, Any]:
             "sampler": {"name": "TPESampler", "seed": settings.seed, "multivariate": True,
                         "n_startup_trials": settings.startup_trials},
             "pruner": {"name": "MedianPruner", "n_startup_trials": settings.startup_trials,
-                       "n_warmup_steps": 2},
-            "objective": "mean held-out success over the evaluations every every_s CPU "
-                         "seconds of a budget_s training",
+                       "n_warmup_steps": PRUNE_AFTER},
+            "objective": "mean over the evaluations every every_s CPU seconds of a budget_s "
+                         "training of: held-out success + precision_weight * (1 - crash "
+                         "rate) * exp(-steady-state error / precision_scale_m)",
+            "precision_weight": PRECISION_WEIGHT, "precision_scale_m": PRECISION_SCALE_M,
             "manifest": manifest(argv, algo=settings.algo, scenario=settings.scenario)}
 
 
 #: trials.csv's columns before the parameters.
-CSV_COLUMNS = ("number", "state", "value", "cpu_s_to_90", "timesteps_to_90",
+CSV_COLUMNS = ("number", "state", "value", "success_auc", "cpu_s_to_90", "timesteps_to_90",
                "final_success", "evaluations", "started", "duration_s")
 
 
@@ -389,8 +414,9 @@ def write_trials_csv(study: Any, path: Path) -> None:
         curve = t.user_attrs.get("curve") or []
         duration = (t.datetime_complete - t.datetime_start).total_seconds() if (
             t.datetime_complete and t.datetime_start) else ""
+        auc = sum(r["success"] for r in curve) / len(curve) if curve else ""
         w.writerow([t.number, t.state.name, "" if t.value is None else f"{t.value:.4f}",
-                    _blank(t.user_attrs.get("cpu_s_to_90")),
+                    f"{auc:.4f}" if curve else "", _blank(t.user_attrs.get("cpu_s_to_90")),
                     _blank(t.user_attrs.get("timesteps_to_90")),
                     curve[-1]["success"] if curve else "", len(curve),
                     t.datetime_start.isoformat(timespec="seconds") if t.datetime_start else "",

@@ -46,6 +46,19 @@ def test_a_sampled_point_maps_onto_the_learners_arguments(algo):
     check_hyperparams(algo, hyper)
 
 
+def test_the_score_is_success_with_a_tie_breaker_below_two_episodes():
+    score = tuning.evaluation_score
+    assert score({"success_rate": 0.0, "crash_rate": 1.0,
+                  "steady_state_error_m": float("nan")}) == 0.0
+    near = score({"success_rate": 0.0, "crash_rate": 0.0, "steady_state_error_m": 0.05})
+    far = score({"success_rate": 0.0, "crash_rate": 0.0, "steady_state_error_m": 0.5})
+    crashing = score({"success_rate": 0.0, "crash_rate": 0.5, "steady_state_error_m": 0.05})
+    assert 0.0 < far < crashing < near <= tuning.PRECISION_WEIGHT
+    one_more = score({"success_rate": 0.05, "crash_rate": 0.0, "steady_state_error_m": 0.5})
+    assert near < one_more + tuning.PRECISION_WEIGHT  # never more than two episodes' worth
+    assert tuning.PRECISION_WEIGHT <= 2 / 20
+
+
 def _settings(folder, trials):
     return tuning.StudySettings("sac_jax", folder, trials=trials, budget_s=4.0, every_s=2.0,
                                 episodes=2, startup_trials=1)
@@ -63,7 +76,10 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     curve = first.user_attrs["curve"]
     assert [r["cpu_s"] for r in curve] == [2.0, 4.0]
     assert all(0.0 <= r["success"] <= 1.0 and r["timesteps"] > 0 for r in curve)
-    assert first.value == pytest.approx(sum(r["success"] for r in curve) / 2)
+    assert first.value == pytest.approx(sum(r["score"] for r in curve) / 2)
+    assert all(r["score"] == tuning.evaluation_score(
+        {"success_rate": r["success"], "crash_rate": r["crash_rate"],
+         "steady_state_error_m": r["steady_state_error_m"]}) for r in curve)
     # a trial left running by a killed process is failed and its parameters run again
     left = study.ask()
     left_params = tuning.sample(left, "sac_jax")
