@@ -13,13 +13,14 @@ import yaml
 
 from agents import tuning
 from agents.config import check_hyperparams, load_hyperparams
+from agents.tuning.cli import main
 from hauq_env import ENV_ID
 
 
 @pytest.mark.parametrize("algo", sorted(tuning.SPACES))
 def test_the_shipped_settings_are_a_point_of_the_space(algo):
     """Trial 0 of every study is the shipped file: its settings map back onto it."""
-    params = tuning._shipped_params(algo)
+    params = tuning.shipped_params(algo)
     assert set(params) == set(tuning.SPACES[algo])
     again = tuning.trial_hyperparams(algo, params)
     shipped = load_hyperparams(algo, ENV_ID)
@@ -31,7 +32,7 @@ def test_the_shipped_settings_are_a_point_of_the_space(algo):
 
 @pytest.mark.parametrize("algo", sorted(tuning.SPACES))
 def test_a_sampled_point_maps_onto_the_learners_arguments(algo):
-    trial = optuna.trial.FixedTrial({**tuning._shipped_params(algo), "n_envs": 16,
+    trial = optuna.trial.FixedTrial({**tuning.shipped_params(algo), "n_envs": 16,
                                      "utd": 0.25, "width": 128, "use_sde": True})
     params = tuning.sample(trial, algo)
     hyper = tuning.trial_hyperparams(algo, params)
@@ -99,6 +100,12 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     described = json.loads((folder / tuning.STUDY).read_text())
     assert described["budget_s"] == 4.0 and "learning_rate" in described["space"]
     assert (folder / "trials" / "trial-0000" / "evaluations.csv").is_file()
+    # the report: trials.csv again and the figure, from the journal alone
+    (folder / tuning.TRIALS_CSV).unlink()
+    assert main(["--algo", "sac_jax", "--out", str(folder), "--report"]) == 0
+    assert (folder / tuning.TRIALS_CSV).read_text().count("\n") == 4
+    png = (folder / tuning.FIGURE).read_bytes()
+    assert png.startswith(b"\x89PNG") and len(png) > 10_000
     # the same folder with other settings is refused, before any work
     with pytest.raises(ValueError, match=r"holds a study with budget_s=4\.0"):
         tuning.run_study(tuning.StudySettings("sac_jax", folder, budget_s=5.0, every_s=2.0,
@@ -111,7 +118,7 @@ def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
                            (["--budget-s", "nan"], "--budget-s nan: must be a finite number"),
                            (["--scenario", "moon"], "--scenario 'moon': must be")]:
         with pytest.raises(SystemExit) as exit_:
-            tuning.main(["--algo", "sac_jax", "--out", str(tmp_path / "s"), *argv])
+            main(["--algo", "sac_jax", "--out", str(tmp_path / "s"), *argv])
         err = capsys.readouterr().err
         assert exit_.value.code == 2 and fragment in err and "Traceback" not in err
     assert not (tmp_path / "s").exists()

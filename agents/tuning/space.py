@@ -1,0 +1,109 @@
+"""The search spaces of the tuning studies and how a point of one becomes the
+hyperparameters of a trial (plain YAML data, the zoo's format)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from agents.config import apply_overrides, load_hyperparams
+from agents.zoo_syntax import parse_kwargs
+from hauq_env import ENV_ID
+
+__all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params"]
+
+# The search space, one entry a parameter: name -> ("categorical", choices) or
+# ("log", low, high). The update-to-data ratio ("utd": gradient steps per transition) and
+# the widths are mapped onto SB3's arguments by :func:`trial_hyperparams`.
+_COMMON: dict[str, tuple] = {
+    "n_envs": ("categorical", [4, 8, 16]),
+    "utd": ("categorical", [0.25, 0.5, 1.0, 2.0]),
+    "batch_size": ("categorical", [128, 256, 512]),
+    "learning_rate": ("log", 1e-4, 3e-3),
+    "gamma": ("categorical", [0.98, 0.99, 0.995]),
+    "learning_starts": ("categorical", [1000, 5000, 10000]),
+    "target_entropy": ("categorical", [-2.0, -4.0, -8.0]),  # "auto" is -dim(action) = -4
+    "use_sde": ("categorical", [False, True]),
+}
+#: Algorithm -> its search space.
+SPACES: dict[str, dict[str, tuple]] = {
+    "sac_jax": {**_COMMON, "tau": ("log", 0.002, 0.05),
+                "width": ("categorical", [64, 128, 256])},
+    "tqc_jax": {**_COMMON, "tau": ("log", 0.002, 0.05),
+                "width": ("categorical", [64, 128, 256]),
+                "top_quantiles_to_drop_per_net": ("categorical", [0, 2, 5])},
+    "crossq_jax": {**_COMMON, "width": ("categorical", [64, 128, 256]),
+                   "critic_width": ("categorical", [256, 512, 1024]),
+                   "batch_norm_momentum": ("categorical", [0.9, 0.99]),
+                   "renorm_warmup_steps": ("categorical", [10_000, 100_000]),
+                   "policy_delay": ("categorical", [1, 3])},
+}
+
+
+def sample(trial: Any, algo: str) -> dict[str, Any]:
+    """The trial's parameters from :data:`SPACES` (Optuna's ``suggest_*``)."""
+    out: dict[str, Any] = {}
+    for name, spec in SPACES[algo].items():
+        if spec[0] == "categorical":
+            out[name] = trial.suggest_categorical(name, spec[1])
+        else:
+            out[name] = trial.suggest_float(name, spec[1], spec[2], log=True)
+    return out
+
+
+def trial_hyperparams(algo: str, params: dict[str, Any],
+                      base: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The full hyperparameters of a trial: ``base`` (default the shipped file) with the
+    sampled ``params`` put in, as plain YAML data.
+
+    ``utd`` becomes ``train_freq: 1`` and ``gradient_steps = max(1, round(utd * n_envs))``
+    (SB3 counts both in vector steps); ``width`` the two hidden layers of the actor (and
+    the critics, but for CrossQ's ``critic_width``); gSDE takes the zoo's
+    ``log_std_init: -3``.
+    """
+    base = load_hyperparams(algo, ENV_ID) if base is None else base
+    p = dict(params)
+    n_envs = int(p.pop("n_envs"))
+    utd = float(p.pop("utd"))
+    sets = [f"n_envs={n_envs}", "train_freq=1",
+            f"gradient_steps={max(1, round(utd * n_envs))}"]
+    width = p.pop("width", None)
+    critic = p.pop("critic_width", None)
+    if critic is not None:
+        sets.append(f"policy_kwargs.net_arch={{pi: [{width}, {width}], "
+                    f"qf: [{critic}, {critic}]}}")
+    elif width is not None:
+        sets.append(f"policy_kwargs.net_arch=[{width}, {width}]")
+    for key in ("batch_norm_momentum", "renorm_warmup_steps", "top_quantiles_to_drop_per_net"):
+        if key in p:
+            sets.append(f"policy_kwargs.{key}={p.pop(key)}")
+    if p.pop("use_sde", False):
+        sets += ["use_sde=true", "policy_kwargs.log_std_init=-3"]
+    sets += [f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in p.items()]
+    return apply_overrides(base, sets)
+
+
+def shipped_params(algo: str) -> dict[str, Any]:
+    """The shipped file's settings in the search space's terms (those inside the space;
+    the sampler draws the others)."""
+    h = load_hyperparams(algo, ENV_ID)
+    pk = h.get("policy_kwargs") or {}
+    pk = parse_kwargs(pk, "policy_kwargs") if isinstance(pk, str) else pk
+    arch = pk.get("net_arch", [256, 256])
+    pi = arch["pi"] if isinstance(arch, dict) else arch
+    n_envs = int(h["n_envs"])
+    out = {"n_envs": n_envs, "utd": h.get("gradient_steps", 1) / h.get("train_freq", 1) / n_envs,
+           "batch_size": h["batch_size"], "learning_rate": float(h["learning_rate"]),
+           "gamma": h["gamma"], "learning_starts": h["learning_starts"],
+           "target_entropy": -4.0, "use_sde": bool(h.get("use_sde", False)),
+           "tau": float(h.get("tau", 0.005)), "width": pi[0]}
+    if isinstance(arch, dict):
+        out["critic_width"] = arch["qf"][0]
+    for key in ("batch_norm_momentum", "renorm_warmup_steps", "top_quantiles_to_drop_per_net"):
+        if key in pk:
+            out[key] = pk[key]
+    if "policy_delay" in h:
+        out["policy_delay"] = h["policy_delay"]
+    space = SPACES[algo]
+    return {k: v for k, v in out.items() if k in space
+            and (v in space[k][1] if space[k][0] == "categorical"
+                 else space[k][1] <= v <= space[k][2])}

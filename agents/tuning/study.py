@@ -1,0 +1,190 @@
+"""A study folder: the Optuna study in its journal file, the sampler and pruner, the
+lock that keeps one process on it, resuming after a kill (see :mod:`agents.tuning`)."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from agents.tuning.records import write_trials_csv
+from agents.tuning.space import SPACES, shipped_params, trial_hyperparams
+from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, objective
+from hauq_env import ENV_ID
+from hauq_env.fileio import atomic_write_json, atomic_write_text
+
+__all__ = ["StudySettings", "run_study", "load_study", "best_hyperparams", "STUDY",
+           "JOURNAL", "TRIALS_CSV", "BEST", "TRIALS", "FIGURE"]
+
+STUDY, JOURNAL, TRIALS_CSV, BEST, TRIALS = ("study.json", "journal.log", "trials.csv",
+                                            "best.yml", "trials")
+#: The study's figure (agents.tuning.records.plot_study).
+FIGURE = "value_vs_trial.png"
+_LOCK = "study.lock"
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """One study.
+
+    Attributes:
+        algo: a key of :data:`SPACES`.
+        folder: the study folder.
+        trials: trials to have finished (complete or pruned) when it stops.
+        budget_s: CPU seconds of training per trial.
+        every_s: CPU seconds between held-out evaluations.
+        episodes: held-out episodes per evaluation.
+        scenario: the training scenario.
+        seed: the sampler's seed; every trial trains with seed 0.
+        startup_trials: random trials before TPE (and before the pruner prunes).
+    """
+
+    algo: str
+    folder: Path
+    trials: int = 30
+    budget_s: float = 480.0
+    every_s: float = 60.0
+    episodes: int = 20
+    scenario: str = "randomized"
+    seed: int = 0
+    startup_trials: int = 8
+
+
+def best_hyperparams(study: Any, algo: str) -> dict[str, Any]:
+    """The best complete trial's hyperparameters (:func:`trial_hyperparams`)."""
+    return trial_hyperparams(algo, study.best_trial.params)
+
+
+def open_study(settings: StudySettings) -> Any:
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    storage = JournalStorage(JournalFileBackend(str(settings.folder / JOURNAL)))
+    sampler = optuna.samplers.TPESampler(seed=settings.seed,
+                                         n_startup_trials=settings.startup_trials,
+                                         multivariate=True)
+    pruner = optuna.pruners.MedianPruner(n_startup_trials=settings.startup_trials,
+                                         n_warmup_steps=PRUNE_AFTER)
+    return optuna.create_study(study_name=settings.algo, storage=storage, sampler=sampler,
+                               pruner=pruner, direction="maximize", load_if_exists=True)
+
+
+def load_study(folder: Path | str, algo: str) -> Any:
+    """The study of a folder, read from its journal (no lock: for reading).
+
+    Raises:
+        ValueError: the folder holds no journal.
+    """
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    path = Path(folder) / JOURNAL
+    if not path.is_file():
+        raise ValueError(f"{folder} holds no study ({JOURNAL} is missing)")
+    return optuna.load_study(study_name=algo,
+                             storage=JournalStorage(JournalFileBackend(str(path))))
+
+
+def finished(study: Any) -> int:
+    import optuna
+
+    states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    return sum(t.state in states for t in study.trials)
+
+
+def run_study(settings: StudySettings, argv: list[str],
+              log: Callable[[str], None] = print) -> Any:
+    """Run (or resume) a study until ``settings.trials`` trials have finished.
+
+    Raises:
+        ValueError: the folder holds a study of other settings, or another process runs it.
+    """
+    import optuna
+
+    from agents.training import TrainingInterrupted
+
+    folder = settings.folder
+    folder.mkdir(parents=True, exist_ok=True)
+    described = describe(settings, argv)
+    if (folder / STUDY).is_file():
+        old = json.loads((folder / STUDY).read_text())
+        for key in ("algo", "budget_s", "every_s", "episodes", "scenario", "space",
+                    "objective", "precision_weight", "precision_scale_m", "pruner"):
+            if old.get(key) != described[key]:
+                raise ValueError(f"{folder} holds a study with {key}={old.get(key)!r}, not "
+                                 f"{described[key]!r}; give another folder")
+    else:
+        atomic_write_json(folder / STUDY, described)
+    take_lock(folder)
+    try:
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        study = open_study(settings)
+        if not study.trials:  # the shipped file's own settings first, as a reference
+            study.enqueue_trial(shipped_params(settings.algo), skip_if_exists=True)
+        for t in study.trials:  # left running by a process that was killed
+            if t.state == optuna.trial.TrialState.RUNNING:
+                study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+                study.enqueue_trial(t.params, skip_if_exists=False)
+                log(f"trial {t.number} was left running: failed, its parameters queued again")
+        while finished(study) < settings.trials:
+            t0 = time.time()
+            try:
+                study.optimize(objective(settings), n_trials=1, catch=())
+            except TrainingInterrupted:  # a signal: the trial runs again next time
+                last = study.trials[-1]
+                study.enqueue_trial(last.params, skip_if_exists=False)
+                write_trials_csv(study, folder / TRIALS_CSV)
+                log(f"trial {last.number} interrupted: its parameters are queued for the "
+                    "next start")
+                raise
+            last = study.trials[-1]
+            write_trials_csv(study, folder / TRIALS_CSV)
+            value = "pruned" if last.value is None else f"{last.value:.3f}"
+            log(f"trial {last.number}: {last.state.name.lower()} {value} "
+                f"({time.time() - t0:.0f} s; {finished(study)}/{settings.trials})")
+            if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+                atomic_write_text(folder / BEST, yaml.safe_dump(
+                    {ENV_ID: best_hyperparams(study, settings.algo)}, sort_keys=False))
+        return study
+    finally:
+        (folder / _LOCK).unlink(missing_ok=True)
+
+
+def take_lock(folder: Path) -> None:
+    lock = folder / _LOCK
+    if lock.exists():
+        pid = int(lock.read_text().strip() or "0")
+        try:
+            os.kill(pid, 0)
+        except (ProcessLookupError, PermissionError, ValueError):
+            pass  # a stale lock: its process is gone
+        else:
+            if pid != os.getpid():
+                raise ValueError(f"{folder} is being run by process {pid}")
+    atomic_write_text(lock, f"{os.getpid()}\n")
+
+
+def describe(settings: StudySettings, argv: list[str]) -> dict[str, Any]:
+    from hauq_env.provenance import manifest
+
+    return {"algo": settings.algo, "budget_s": settings.budget_s,
+            "every_s": settings.every_s, "episodes": settings.episodes,
+            "scenario": settings.scenario, "trials": settings.trials,
+            "space": {k: list(v) for k, v in SPACES[settings.algo].items()},
+            "sampler": {"name": "TPESampler", "seed": settings.seed, "multivariate": True,
+                        "n_startup_trials": settings.startup_trials},
+            "pruner": {"name": "MedianPruner", "n_startup_trials": settings.startup_trials,
+                       "n_warmup_steps": PRUNE_AFTER},
+            "objective": "mean over the evaluations every every_s CPU seconds of a budget_s "
+                         "training of: held-out success + precision_weight * (1 - crash "
+                         "rate) * exp(-steady-state error / precision_scale_m)",
+            "precision_weight": PRECISION_WEIGHT, "precision_scale_m": PRECISION_SCALE_M,
+            "manifest": manifest(argv, algo=settings.algo, scenario=settings.scenario)}

@@ -1,0 +1,121 @@
+"""One trial of a study: a ``train()`` run under a CPU-time budget, its held-out
+evaluations and its score (see :mod:`agents.tuning`)."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+from agents.tuning.space import sample, trial_hyperparams
+from hauq_env import ENV_ID
+from hauq_env.fileio import atomic_write_text
+
+if TYPE_CHECKING:
+    from agents.tuning.study import StudySettings
+
+__all__ = ["PRECISION_WEIGHT", "PRECISION_SCALE_M", "PRUNE_AFTER", "evaluation_score",
+           "budget_callback", "objective"]
+
+#: The evaluation score's tie-breaker (see :mod:`agents.tuning`): its weight and the
+#: steady-state error at which it has fallen to 1/e of it [m].
+PRECISION_WEIGHT, PRECISION_SCALE_M = 0.1, 0.1
+#: The pruner compares a trial with the others from its evaluation PRUNE_AFTER + 1 on.
+PRUNE_AFTER = 3
+
+
+def evaluation_score(result: dict[str, float]) -> float:
+    """One evaluation's score: its success rate plus the precision tie-breaker (module
+    docstring); an undefined error (every episode crashed) adds nothing."""
+    sse = float(result["steady_state_error_m"])
+    bonus = 0.0 if not math.isfinite(sse) else (
+        PRECISION_WEIGHT * (1.0 - float(result["crash_rate"]))
+        * math.exp(-sse / PRECISION_SCALE_M))
+    return float(result["success_rate"]) + bonus
+
+
+def budget_callback(trial: Any, settings: StudySettings,
+                     clock: Callable[[], float] = time.process_time) -> Any:
+    """An SB3 callback that ends training after ``budget_s`` CPU seconds, flies the
+    held-out episodes every ``every_s`` of them, reports the running mean to the trial
+    and asks its pruner."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from agents.callbacks import evaluate_success, normalization_of
+    from agents.policy import LearnedPolicy
+    from hauq_env.scenarios import make_scenario
+
+    scenario = make_scenario(settings.scenario)
+
+    class Budget(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.curve: list[dict[str, float]] = []
+            self.pruned = False
+            self.spent_eval = 0.0
+
+        def _on_training_start(self) -> None:
+            self.t0, self.wall0 = clock(), time.time()
+
+        def elapsed(self) -> float:
+            return clock() - self.t0 - self.spent_eval
+
+        def _on_step(self) -> bool:
+            mark = (len(self.curve) + 1) * settings.every_s
+            if self.elapsed() < mark:
+                return True
+            e0 = clock()
+            policy = LearnedPolicy(self.model, normalization_of(self.model))
+            result = evaluate_success(policy, scenario, settings.episodes)
+            self.spent_eval += clock() - e0
+            self.curve.append({"cpu_s": round(mark, 1), "timesteps": self.num_timesteps,
+                               "wall_s": round(time.time() - self.wall0, 1),
+                               "success": result["success_rate"],
+                               "crash_rate": result["crash_rate"],
+                               "steady_state_error_m": result["steady_state_error_m"],
+                               "score": evaluation_score(result)})
+            running = sum(r["score"] for r in self.curve) / len(self.curve)
+            trial.report(running, step=len(self.curve))
+            if trial.should_prune():
+                self.pruned = True
+                return False
+            return mark + 1e-9 < settings.budget_s
+
+    return Budget()
+
+
+def objective(settings: StudySettings) -> Callable[[Any], float]:
+    import optuna
+
+    from agents.training import TrainArgs, train
+
+    def objective(trial: Any) -> float:
+        params = sample(trial, settings.algo)
+        hyper = trial_hyperparams(settings.algo, params)
+        from agents.tuning.study import TRIALS
+
+        run = settings.folder / TRIALS / f"trial-{trial.number:04d}"
+        run.mkdir(parents=True, exist_ok=True)
+        hfile = run.parent / f"trial-{trial.number:04d}.yml"
+        atomic_write_text(hfile, yaml.safe_dump({ENV_ID: hyper}, sort_keys=False))
+        budget = budget_callback(trial, settings)
+        args = TrainArgs(settings.algo, total_timesteps=10**8, seed=0,
+                         scenario=settings.scenario, run_dir=str(run), force=True,
+                         hyperparams=str(hfile), progress=False, eval_freq=10**9,
+                         eval_episodes=settings.episodes, checkpoint_freq=10**9)
+        train(args, argv=["train.py", "--algo", settings.algo, "--hyperparams", str(hfile),
+                          "--run-dir", str(run)], callbacks=[budget])
+        curve = budget.curve
+        trial.set_user_attr("curve", curve)
+        reached = next((r for r in curve if r["success"] >= 0.9), None)
+        trial.set_user_attr("cpu_s_to_90", None if reached is None else reached["cpu_s"])
+        trial.set_user_attr("timesteps_to_90",
+                            None if reached is None else reached["timesteps"])
+        if budget.pruned:
+            raise optuna.TrialPruned()
+        return sum(r["score"] for r in curve) / max(1, len(curve))
+
+    return objective
