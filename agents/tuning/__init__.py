@@ -8,8 +8,8 @@ take-off success.
 The modules: :mod:`~agents.tuning.space` (what is searched and how a point becomes a
 hyperparameter file), :mod:`~agents.tuning.trial` (one trial: its budget, evaluations and
 score), :mod:`~agents.tuning.study` (the study folder, the sampler and pruner, resuming),
-:mod:`~agents.tuning.records` (``trials.csv`` and the figure), :mod:`~agents.tuning.cli`.
-
+:mod:`~agents.tuning.records` (``trials.csv`` and the figure), :mod:`~agents.tuning.layout`
+(the folder's file names), :mod:`~agents.tuning.cli`.
 
 A *study folder* holds::
 
@@ -38,20 +38,10 @@ by a signal or a kill leaves the journal complete up to the last finished trial;
 start marks a trial left running as failed and runs its parameters again first.
 """
 
+from agents.tuning.layout import BEST, FIGURE, JOURNAL, STUDY, TRIALS, TRIALS_CSV
 from agents.tuning.records import CSV_COLUMNS, plot_study, write_trials_csv
 from agents.tuning.space import SPACES, sample, shipped_params, trial_hyperparams
-from agents.tuning.study import (
-    BEST,
-    FIGURE,
-    JOURNAL,
-    STUDY,
-    TRIALS,
-    TRIALS_CSV,
-    StudySettings,
-    best_hyperparams,
-    load_study,
-    run_study,
-)
+from agents.tuning.study import StudySettings, best_hyperparams, load_study, run_study
 from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, evaluation_score
 
 __all__ = ["SPACES", "sample", "shipped_params", "trial_hyperparams", "StudySettings",

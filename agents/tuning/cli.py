@@ -6,8 +6,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from agents.tuning.layout import FIGURE, TRIALS_CSV
 from agents.tuning.space import SPACES
-from agents.tuning.study import FIGURE, TRIALS_CSV, StudySettings, load_study, run_study
+from agents.tuning.study import StudySettings, load_study, run_study
 
 __all__ = ["build_parser", "main"]
 

@@ -13,20 +13,15 @@ from typing import Any
 
 import yaml
 
+from agents.tuning.layout import BEST, JOURNAL, LOCK, STUDY, TRIALS_CSV
 from agents.tuning.records import write_trials_csv
 from agents.tuning.space import SPACES, shipped_params, trial_hyperparams
 from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, objective
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 
-__all__ = ["StudySettings", "run_study", "load_study", "best_hyperparams", "STUDY",
-           "JOURNAL", "TRIALS_CSV", "BEST", "TRIALS", "FIGURE"]
+__all__ = ["StudySettings", "run_study", "load_study", "best_hyperparams"]
 
-STUDY, JOURNAL, TRIALS_CSV, BEST, TRIALS = ("study.json", "journal.log", "trials.csv",
-                                            "best.yml", "trials")
-#: The study's figure (agents.tuning.records.plot_study).
-FIGURE = "value_vs_trial.png"
-_LOCK = "study.lock"
 
 
 @dataclass(frozen=True)
@@ -155,11 +150,11 @@ def run_study(settings: StudySettings, argv: list[str],
                     {ENV_ID: best_hyperparams(study, settings.algo)}, sort_keys=False))
         return study
     finally:
-        (folder / _LOCK).unlink(missing_ok=True)
+        (folder / LOCK).unlink(missing_ok=True)
 
 
 def take_lock(folder: Path) -> None:
-    lock = folder / _LOCK
+    lock = folder / LOCK
     if lock.exists():
         pid = int(lock.read_text().strip() or "0")
         try:

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
+from agents.tuning.layout import TRIALS
 from agents.tuning.space import sample, trial_hyperparams
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_text
@@ -38,7 +39,7 @@ def evaluation_score(result: dict[str, float]) -> float:
 
 
 def budget_callback(trial: Any, settings: StudySettings,
-                     clock: Callable[[], float] = time.process_time) -> Any:
+                    clock: Callable[[], float] = time.process_time) -> Any:
     """An SB3 callback that ends training after ``budget_s`` CPU seconds, flies the
     held-out episodes every ``every_s`` of them, reports the running mean to the trial
     and asks its pruner."""
@@ -88,15 +89,15 @@ def budget_callback(trial: Any, settings: StudySettings,
 
 
 def objective(settings: StudySettings) -> Callable[[Any], float]:
+    """Optuna's objective for the study ``settings`` describe: one trial (module
+    docstring); raises ``optuna.TrialPruned`` when the pruner stops it."""
     import optuna
 
     from agents.training import TrainArgs, train
 
-    def objective(trial: Any) -> float:
+    def run_trial(trial: Any) -> float:
         params = sample(trial, settings.algo)
         hyper = trial_hyperparams(settings.algo, params)
-        from agents.tuning.study import TRIALS
-
         run = settings.folder / TRIALS / f"trial-{trial.number:04d}"
         run.mkdir(parents=True, exist_ok=True)
         hfile = run.parent / f"trial-{trial.number:04d}.yml"
@@ -118,4 +119,4 @@ def objective(settings: StudySettings) -> Callable[[Any], float]:
             raise optuna.TrialPruned()
         return sum(r["score"] for r in curve) / max(1, len(curve))
 
-    return objective
+    return run_trial
