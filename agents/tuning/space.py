@@ -23,13 +23,21 @@ _COMMON: dict[str, tuple] = {
     "learning_starts": ("categorical", [1000, 5000, 10000]),
     "target_entropy": ("categorical", [-2.0, -4.0, -8.0]),  # "auto" is -dim(action) = -4
     "use_sde": ("categorical", [False, True]),
+    "n_steps": ("categorical", [1, 3]),  # n-step returns
 }
+#: Parameters of the space that are policy options (``policy_kwargs``).
+POLICY_KEYS = ("batch_norm_momentum", "renorm_warmup_steps", "top_quantiles_to_drop_per_net",
+               "layer_norm")
 #: Algorithm -> its search space.
 SPACES: dict[str, dict[str, tuple]] = {
+    # layer_norm in the critics: with a high update-to-data ratio, DroQ's half (sbx's DroQ
+    # is SAC with it and dropout)
     "sac_jax": {**_COMMON, "tau": ("log", 0.002, 0.05),
-                "width": ("categorical", [64, 128, 256])},
+                "width": ("categorical", [64, 128, 256]),
+                "layer_norm": ("categorical", [False, True])},
     "tqc_jax": {**_COMMON, "tau": ("log", 0.002, 0.05),
                 "width": ("categorical", [64, 128, 256]),
+                "layer_norm": ("categorical", [False, True]),
                 "top_quantiles_to_drop_per_net": ("categorical", [0, 2, 5])},
     "crossq_jax": {**_COMMON, "width": ("categorical", [64, 128, 256]),
                    "critic_width": ("categorical", [256, 512, 1024]),
@@ -73,7 +81,7 @@ def trial_hyperparams(algo: str, params: dict[str, Any],
                     f"qf: [{critic}, {critic}]}}")
     elif width is not None:
         sets.append(f"policy_kwargs.net_arch=[{width}, {width}]")
-    for key in ("batch_norm_momentum", "renorm_warmup_steps", "top_quantiles_to_drop_per_net"):
+    for key in POLICY_KEYS:
         if key in p:
             sets.append(f"policy_kwargs.{key}={p.pop(key)}")
     if p.pop("use_sde", False):
@@ -98,11 +106,14 @@ def shipped_params(algo: str) -> dict[str, Any]:
            "tau": float(h.get("tau", 0.005)), "width": pi[0]}
     if isinstance(arch, dict):
         out["critic_width"] = arch["qf"][0]
-    for key in ("batch_norm_momentum", "renorm_warmup_steps", "top_quantiles_to_drop_per_net"):
+    for key in POLICY_KEYS:
         if key in pk:
             out[key] = pk[key]
+    if "layer_norm" in SPACES[algo]:
+        out.setdefault("layer_norm", False)  # sbx's default
     if "policy_delay" in h:
         out["policy_delay"] = h["policy_delay"]
+    out["n_steps"] = int(h.get("n_steps", 1))
     space = SPACES[algo]
     return {k: v for k, v in out.items() if k in space
             and (v in space[k][1] if space[k][0] == "categorical"
