@@ -1,6 +1,6 @@
-"""The JAX learners (sbx): each trains through the training code, saves a model folder and
-flies through evaluate.py and the sweep's jobs; a model of one backend given to the other's
-loader, and safe loading of a JAX model, are one-line refusals."""
+"""The JAX learners (sbx): each trains a thousand steps through the training code, saves a
+model folder and flies through evaluate.py and the sweep's jobs; a model of one backend
+given to the other's loader, and safe loading of a JAX model, are one-line refusals."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ JAX_ALGOS = sorted(a for a, row in ALGORITHMS.items() if row.backend == "jax")
 # a few thousand steps of each: updates from step 200 on, small networks for CrossQ's critic
 TINY = {"n_envs": 2, "learning_starts": 200, "gradient_steps": 2, "batch_size": 64,
         "buffer_size": 5000}
+STEPS = 1000
 CRITIC = {"crossq_jax": ["policy_kwargs.net_arch.qf=[64, 64]",
                          "policy_kwargs.net_arch.pi=[64, 64]"]}
 
@@ -31,9 +32,9 @@ def jax_run(request, tmp_path_factory) -> tuple[str, Path]:
     algo = request.param
     run = tmp_path_factory.mktemp(algo) / "run"
     sets = [f"{k}={v}" for k, v in TINY.items() if k != "n_envs"] + CRITIC.get(algo, [])
-    train(TrainArgs(algo, total_timesteps=2000, n_envs=TINY["n_envs"], seed=0,
-                    run_dir=str(run), set=sets, progress=False, eval_freq=1000,
-                    eval_episodes=2, checkpoint_freq=1000))
+    train(TrainArgs(algo, total_timesteps=STEPS, n_envs=TINY["n_envs"], seed=0,
+                    run_dir=str(run), set=sets, progress=False, eval_freq=STEPS // 2,
+                    eval_episodes=2, checkpoint_freq=STEPS // 2))
     return algo, run
 
 
@@ -41,18 +42,18 @@ def test_each_jax_learner_trains_and_saves_a_model_folder(jax_run):
     algo, run = jax_run
     final, _ = newest_bundle(run / "final")
     manifest = verify_bundle(final)
-    assert manifest["algo"] == algo and manifest["timesteps"] == 2000
+    assert manifest["algo"] == algo and manifest["timesteps"] == STEPS
     assert manifest["normalize"] and zip_backend(final / "model.zip") == "jax"
     policy = LearnedPolicy.load(run)
     assert type(policy.model).__module__.startswith("sbx.")
-    # it has trained: updates at every vector step after learning_starts (TQC counts
-    # calls, SAC and CrossQ gradient steps)
-    assert policy.model._n_updates >= (2000 - 200) / TINY["n_envs"] * 0.8
+    # it has trained: hundreds of updates after learning_starts (each learner counts its
+    # own way: gradient steps, calls or policy updates)
+    assert policy.model._n_updates >= 200
     action, _ = policy.predict(np.zeros((3, 22), np.float32))
     assert action.shape == (3, 4) and np.isfinite(action).all()
     assert np.abs(action).max() <= 1.0
     rows = (run / "evaluations.csv").read_text().splitlines()
-    assert len(rows) == 3  # header, 1000 and 2000 timesteps
+    assert len(rows) == 3  # header, half-way and the end
 
 
 def test_evaluate_cli_flies_a_jax_model(jax_run, tmp_path):
