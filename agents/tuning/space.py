@@ -9,7 +9,7 @@ from agents.config import apply_overrides, load_hyperparams
 from agents.zoo_syntax import parse_kwargs
 from hauq_env import ENV_ID
 
-__all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params"]
+__all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params", "torch_twin"]
 
 # The search space, one entry a parameter: name -> ("categorical", choices) or
 # ("log", low, high). The update-to-data ratio ("utd": gradient steps per transition) and
@@ -118,3 +118,31 @@ def shipped_params(algo: str) -> dict[str, Any]:
     return {k: v for k, v in out.items() if k in space
             and (v in space[k][1] if space[k][0] == "categorical"
                  else space[k][1] <= v <= space[k][2])}
+
+
+#: Policy options that are the algorithm's own arguments on PyTorch (sb3-contrib's TQC).
+_TORCH_ALGORITHM_ARGS = ("top_quantiles_to_drop_per_net",)
+
+
+def torch_twin(algo: str, hyper: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """The PyTorch learner of a JAX learner and ``hyper`` in its terms (``sac_jax`` ->
+    ``sac``): TQC's quantiles to drop move from the policy options to the algorithm's
+    arguments; everything else reads the same in SB3 and sb3-contrib.
+
+    Raises:
+        ValueError: an option with no PyTorch form (critics with layer normalisation or
+            dropout: sbx's only).
+    """
+    twin = algo.removesuffix("_jax")
+    out = dict(hyper)
+    pk = out.get("policy_kwargs") or {}
+    pk = dict(parse_kwargs(pk, "policy_kwargs") if isinstance(pk, str) else pk)
+    for key in ("layer_norm", "dropout_rate"):
+        if pk.get(key):
+            raise ValueError(f"{algo}'s {key}={pk[key]!r} has no {twin} (PyTorch) form")
+        pk.pop(key, None)
+    for key in _TORCH_ALGORITHM_ARGS:
+        if key in pk:
+            out[key] = pk.pop(key)
+    out["policy_kwargs"] = pk
+    return twin, out

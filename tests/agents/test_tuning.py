@@ -47,6 +47,24 @@ def test_a_sampled_point_maps_onto_the_learners_arguments(algo):
     check_hyperparams(algo, hyper)
 
 
+@pytest.mark.parametrize("algo", sorted(tuning.SPACES))
+def test_a_trial_reads_the_same_on_the_pytorch_twin(algo):
+    """The settings a study chooses for a JAX learner are valid for its PyTorch twin."""
+    trial = optuna.trial.FixedTrial({**tuning.shipped_params(algo), "n_steps": 3})
+    hyper = tuning.trial_hyperparams(algo, tuning.sample(trial, algo))
+    twin, torch_hyper = tuning.torch_twin(algo, hyper)
+    assert twin == algo.removesuffix("_jax") and torch_hyper["n_steps"] == 3
+    check_hyperparams(twin, torch_hyper)  # every key an argument of the twin's class
+    if algo == "tqc_jax":
+        assert "top_quantiles_to_drop_per_net" not in torch_hyper["policy_kwargs"]
+        assert torch_hyper["top_quantiles_to_drop_per_net"] == 2
+    if "layer_norm" in tuning.SPACES[algo]:
+        with pytest.raises(ValueError, match=r"layer_norm=True has no .* \(PyTorch\) form"):
+            tuning.torch_twin(algo, tuning.trial_hyperparams(algo, tuning.sample(
+                optuna.trial.FixedTrial({**tuning.shipped_params(algo), "layer_norm": True}),
+                algo)))
+
+
 def test_the_score_is_success_with_a_tie_breaker_below_two_episodes():
     score = tuning.evaluation_score
     assert score({"success_rate": 0.0, "crash_rate": 1.0,
