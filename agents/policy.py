@@ -153,6 +153,9 @@ def check_shipped(folder: Path | str) -> None:
     from hauq_env.fileio import sha256_file
 
     folder = Path(folder).resolve()
+    if not folder.exists():
+        raise ValueError(f"no {folder.name} model ships with hauq ({folder} does not exist); "
+                         "give a model folder or run folder")
     entries = [line.split(maxsplit=1) for line in SHIPPED_SUMS.read_text().splitlines()
                if line.strip()]
     mine = [(h, SHIPPED_MODELS / name.strip().lstrip("*")) for h, name in entries

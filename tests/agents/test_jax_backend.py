@@ -126,3 +126,11 @@ def test_the_shipped_jax_files_are_checked_like_the_others(algo):
     import flax.linen
 
     assert pk["activation_fn"] is flax.linen.tanh
+
+
+def test_a_policy_without_a_shipped_model_says_so_in_one_line():
+    from agents.policy import load_learned
+
+    with pytest.raises(ValueError, match=r"^no no-such-model model ships with hauq \(.*"
+                                         r"does not exist\); give a model folder"):
+        load_learned(algo="sac_jax", name="no-such-model")
