@@ -128,8 +128,8 @@ def _twin(algo: str, backend: str) -> str | None:
 
 
 def _check_backend(files: ModelFiles, algo: str) -> None:
-    """Refuse a model zip written by the other backend than ``algo``'s, and safe loading
-    of a JAX model (see the module docstring)."""
+    """Refuse a model zip written by the other backend than ``algo``'s, naming the
+    algorithm to load it as."""
     found, wanted = zip_backend(files.model), ALGORITHMS[algo].backend
     if found is not None and found != wanted:
         twin = _twin(algo, found)

@@ -5,9 +5,7 @@
     python -m rl_zoo3.enjoy --algo ppo --env HAUQTakeoff-v0 --gym-packages hauq_env \\
         -f zoo-models --exp-id 1 --load-best --no-render
 
-(a JAX model, ``sac_jax`` and the like, flies through the launcher that adds the JAX
-learners to the zoo: ``python -m agents.zoo enjoy --algo sac_jax ...``) writes the folder
-the zoo's ``train`` would have written::
+writes the folder the zoo's ``train`` would have written::
 
     <out>/<algo>/HAUQTakeoff-v0_<id>/
         HAUQTakeoff-v0.zip         the model (the zoo's "final" model)
@@ -20,7 +18,9 @@ the zoo's ``train`` would have written::
 ``<id>`` is the next free experiment id (``--exp-id`` picks one; an existing one is
 replaced only with ``--force``). The folder is built under a temporary name and renamed
 into place. ``vecnormalize.pkl`` is a pickle, the zoo's format: the project's own model
-folders keep the statistics as plain arrays and are the form to share.
+folders keep the statistics as plain arrays and are the form to share. A JAX model
+(``sac_jax`` and the like) flies through the launcher that adds the JAX learners to the
+zoo's table: ``python -m agents.zoo enjoy --algo sac_jax ...`` (:mod:`agents.zoo`).
 """
 
 from __future__ import annotations
