@@ -13,6 +13,34 @@ from hauq_env.sim import paper
 SCENARIO_NAMES = sorted(hauq_env.SCENARIOS)
 
 
+def pytest_configure(config) -> None:
+    config.addinivalue_line(
+        "markers", "jax: imports JAX into the test process; such tests run last, since JAX "
+        "is multithreaded and a later test's fork of the process would warn of (and risk) a "
+        "deadlock")
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """Run the tests marked ``jax`` after every other test, each group in its own order."""
+    items[:] = ([i for i in items if i.get_closest_marker("jax") is None]
+                + [i for i in items if i.get_closest_marker("jax") is not None])
+
+
+_previous: list[str] = []
+
+
+def pytest_runtest_setup(item) -> None:
+    """Keep the order's promise: before a test not marked ``jax``, JAX is not loaded."""
+    import sys
+
+    if item.get_closest_marker("jax") is None and "jax" in sys.modules:
+        before = _previous[-1] if _previous else "collection"
+        pytest.fail(f"JAX is loaded in the test process before {item.nodeid}: "
+                    f"{before} (or an import at collection) loaded it without the jax mark",
+                    pytrace=False)
+    _previous[:] = [item.nodeid]
+
+
 def draw_theta(scenario: str = "paper", n: int = 1, seed: int = 0, **overrides) -> tuple:
     """(theta, state, target) for ``n`` episodes of a scenario."""
     rngs = [np.random.default_rng([seed, i]) for i in range(n)]

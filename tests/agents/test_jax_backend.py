@@ -17,6 +17,8 @@ from agents.policy import LearnedPolicy, zip_backend
 from agents.training import TrainArgs, train
 from hauq_env import ENV_ID
 
+pytestmark = pytest.mark.jax  # JAX in this process: run last (tests/conftest.py)
+
 ROOT = Path(__file__).resolve().parents[2]
 JAX_ALGOS = sorted(a for a, row in ALGORITHMS.items() if row.backend == "jax")
 # a few thousand steps of each: updates from step 200 on, small networks for CrossQ's critic

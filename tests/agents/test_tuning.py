@@ -16,6 +16,8 @@ from agents.config import check_hyperparams, load_hyperparams
 from agents.tuning.cli import main
 from hauq_env import ENV_ID
 
+pytestmark = pytest.mark.jax  # JAX in this process: run last (tests/conftest.py)
+
 
 @pytest.mark.parametrize("algo", sorted(tuning.SPACES))
 def test_the_shipped_settings_are_a_point_of_the_space(algo):

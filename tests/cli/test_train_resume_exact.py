@@ -100,7 +100,10 @@ def _flatten(prefix: str, value):
         yield prefix, np.asarray(value)
 
 
-@pytest.fixture(scope="module", params=sorted(LEARNERS))
+@pytest.fixture(scope="module", params=[
+    # the comparison loads the JAX model in this process: run last (tests/conftest.py)
+    pytest.param(a, marks=pytest.mark.jax) if a.endswith("_jax") else a
+    for a in sorted(LEARNERS)])
 def uninterrupted(request, tmp_path_factory):
     algo = request.param
     run = tmp_path_factory.mktemp(algo) / "run"

@@ -110,6 +110,7 @@ def test_exported_model_flies_in_the_zoo_with_its_statistics(workdir):
         assert reader.count_frames() == 201  # the reset frame and 200 steps
 
 
+@pytest.mark.jax  # loads the JAX model in this process: run last (tests/conftest.py)
 def test_the_zoo_trains_a_jax_learner_and_flies_its_export(workdir):
     """Through the launcher (which adds sbx's classes to the zoo's table): the zoo's train
     from the shipped sac_jax file, then enjoy of that model exported from a train.py run."""
