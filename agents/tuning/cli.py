@@ -14,6 +14,7 @@ __all__ = ["build_parser", "main"]
 
 
 def build_parser() -> Any:
+    """The command line of ``python -m agents.tuning``."""
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m agents.tuning",
@@ -38,6 +39,7 @@ def build_parser() -> Any:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Check the arguments (exit 2 with one line), then run, resume or report a study."""
     import sys
 
     from hauq_env.extras import MissingExtraError, require

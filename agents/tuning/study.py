@@ -57,6 +57,8 @@ def best_hyperparams(study: Any, algo: str) -> dict[str, Any]:
 
 
 def open_study(settings: StudySettings) -> Any:
+    """The Optuna study of ``settings`` in its folder's journal (created or resumed), with
+    the sampler and pruner of the module docstring."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
@@ -89,6 +91,7 @@ def load_study(folder: Path | str, algo: str) -> Any:
 
 
 def finished(study: Any) -> int:
+    """How many of the study's trials have finished (complete or pruned)."""
     import optuna
 
     states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
@@ -112,7 +115,7 @@ def run_study(settings: StudySettings, argv: list[str],
     if (folder / STUDY).is_file():
         old = json.loads((folder / STUDY).read_text())
         for key in ("algo", "budget_s", "every_s", "episodes", "scenario", "space",
-                    "objective", "precision_weight", "precision_scale_m", "pruner"):
+                    "objective", "precision_weight", "precision_scale_m", "sampler", "pruner"):
             if old.get(key) != described[key]:
                 raise ValueError(f"{folder} holds a study with {key}={old.get(key)!r}, not "
                                  f"{described[key]!r}; give another folder")
@@ -154,6 +157,11 @@ def run_study(settings: StudySettings, argv: list[str],
 
 
 def take_lock(folder: Path) -> None:
+    """Write this process's id into the folder's lock file.
+
+    Raises:
+        ValueError: another live process holds it (a lock whose process is gone is taken).
+    """
     lock = folder / LOCK
     if lock.exists():
         pid = int(lock.read_text().strip() or "0")
@@ -168,6 +176,7 @@ def take_lock(folder: Path) -> None:
 
 
 def describe(settings: StudySettings, argv: list[str]) -> dict[str, Any]:
+    """``study.json``: what the study is (a resume must match it) and its provenance."""
     from hauq_env.provenance import manifest
 
     return {"algo": settings.algo, "budget_s": settings.budget_s,
