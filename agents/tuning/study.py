@@ -60,10 +60,8 @@ def open_study(settings: StudySettings) -> Any:
     """The Optuna study of ``settings`` in its folder's journal (created or resumed), with
     the sampler and pruner of the module docstring."""
     import optuna
-    from optuna.storages import JournalStorage
-    from optuna.storages.journal import JournalFileBackend
 
-    storage = JournalStorage(JournalFileBackend(str(settings.folder / JOURNAL)))
+    storage = _journal(settings.folder / JOURNAL)
     sampler = optuna.samplers.TPESampler(seed=settings.seed,
                                          n_startup_trials=settings.startup_trials,
                                          multivariate=True)
@@ -80,14 +78,19 @@ def load_study(folder: Path | str, algo: str) -> Any:
         ValueError: the folder holds no journal.
     """
     import optuna
-    from optuna.storages import JournalStorage
-    from optuna.storages.journal import JournalFileBackend
 
     path = Path(folder) / JOURNAL
     if not path.is_file():
         raise ValueError(f"{folder} holds no study ({JOURNAL} is missing)")
-    return optuna.load_study(study_name=algo,
-                             storage=JournalStorage(JournalFileBackend(str(path))))
+    return optuna.load_study(study_name=algo, storage=_journal(path))
+
+
+def _journal(path: Path) -> Any:
+    """Optuna's storage on the journal file ``path``."""
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    return JournalStorage(JournalFileBackend(str(path)))
 
 
 def finished(study: Any) -> int:

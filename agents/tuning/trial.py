@@ -99,7 +99,7 @@ def objective(settings: StudySettings) -> Callable[[Any], float]:
         params = sample(trial, settings.algo)
         hyper = trial_hyperparams(settings.algo, params)
         run = settings.folder / TRIALS / f"trial-{trial.number:04d}"
-        run.mkdir(parents=True, exist_ok=True)
+        run.parent.mkdir(parents=True, exist_ok=True)
         hfile = run.parent / f"trial-{trial.number:04d}.yml"
         atomic_write_text(hfile, yaml.safe_dump({ENV_ID: hyper}, sort_keys=False))
         budget = budget_callback(trial, settings)
