@@ -1,8 +1,9 @@
 # CrossQ on the JAX learner (sbx), rl-baselines3-zoo format (see ppo.yml): no target
 # networks, batch renormalisation in wide critics, Adam beta1 0.5 (sbx's default), policy
-# delay 3, one
-# gradient step per transition (8 envs x 8 gradient steps per vector step), as in CrossQ's
-# paper.
+# delay 3, one gradient step per transition (8 envs x 8 gradient steps per vector step), as
+# in CrossQ's paper.
+# A starting point, not yet tuned: trial 0 of its study (python -m agents.tuning, see
+# docs/training.md), which will replace these settings with the study's best.
 HAUQTakeoff-v0:
   n_envs: 8
   n_timesteps: 600000

@@ -1,6 +1,8 @@
 # SAC on the JAX learner (sbx), rl-baselines3-zoo format (see ppo.yml). train_freq and
 # gradient_steps count vector steps: 8 envs x 8 gradient steps per vector step is one
 # gradient step per transition (update-to-data ratio 1).
+# A starting point, not yet tuned: trial 0 of its study (python -m agents.tuning, see
+# docs/training.md), which will replace these settings with the study's best.
 HAUQTakeoff-v0:
   n_envs: 8
   n_timesteps: 600000
