@@ -53,6 +53,9 @@ HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 #: The algorithms with a hyperparameter file (:data:`agents.algorithms.ALGORITHM_NAMES`).
 ALGOS = ALGORITHM_NAMES
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "policy")
+#: Zoo keys that may be left out, with their value when they are: ``frame_stack`` is the
+#: zoo's observation history (the env's ``history`` option, :mod:`hauq_env.envs.history`).
+ZOO_OPTIONAL: dict[str, Any] = {"frame_stack": 1}
 #: Hyperparameters that may be a zoo keyword-argument string.
 KWARGS_STRINGS = ("policy_kwargs", "normalize")
 
@@ -132,7 +135,8 @@ def split_hyperparams(params: dict[str, Any], backend: str = "torch"
     params = {k: parse_kwargs(v, k) if k in KWARGS_STRINGS and isinstance(v, str) else v
               for k, v in params.items()}
     zoo = {k: params[k] for k in ZOO_KEYS}
-    kwargs = {k: v for k, v in params.items() if k not in ZOO_KEYS}
+    zoo.update({k: params.get(k, v) for k, v in ZOO_OPTIONAL.items()})
+    kwargs = {k: v for k, v in params.items() if k not in ZOO_KEYS and k not in ZOO_OPTIONAL}
     pk = kwargs.get("policy_kwargs") or {}
     if not isinstance(pk, dict):
         raise ValueError(f"policy_kwargs={pk!r} must be a mapping or a zoo dict(...) string")
@@ -155,6 +159,7 @@ _INF = float("inf")
 HYPERPARAM_RANGES: dict[str, tuple[float, float, bool, bool, bool]] = {
     "n_envs": (1, _INF, True, True, True),
     "n_timesteps": (1, _INF, True, True, True),
+    "frame_stack": (1, _INF, True, True, True),
     "learning_rate": (0, _INF, False, True, False),
     "gamma": (0, 1, False, True, False),
     "gae_lambda": (0, 1, True, True, False),
@@ -189,10 +194,11 @@ def check_hyperparams(algo: str, params: dict[str, Any]) -> None:
     if not isinstance(params, dict):
         raise ValueError(f"hyperparameters must be a mapping, got {params!r}")
     accepted = set(inspect.signature(algorithm_class(algo).__init__).parameters) - {"self"}
+    zoo_keys = set(ZOO_KEYS) | set(ZOO_OPTIONAL)
     for key, value in params.items():
-        if key not in ZOO_KEYS and key not in accepted:
+        if key not in zoo_keys and key not in accepted:
             raise ValueError(f"hyperparameter {key!r} is not a {algo} argument or a zoo key; "
-                             f"valid: {', '.join(sorted(set(ZOO_KEYS) | accepted))}")
+                             f"valid: {', '.join(sorted(zoo_keys | accepted))}")
         if key not in HYPERPARAM_RANGES or (key == "ent_coef" and isinstance(value, str)
                                             and value.startswith("auto")):
             continue
@@ -237,7 +243,7 @@ def check_policy(algo: str, params: dict[str, Any]) -> None:
     if bad:
         raise ValueError(f"policy_kwargs={params.get('policy_kwargs')!r}: layer widths must be "
                          f"whole numbers >= 1, got {bad[0]!r}")
-    env = gym.make(ENV_ID)
+    env = gym.make(ENV_ID, history=int(zoo["frame_stack"]))
     try:
         built = policy_cls(env.observation_space, env.action_space, lambda _: 1e-3,
                             **kwargs.get("policy_kwargs", {}))

@@ -33,6 +33,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, BACKENDS, algorithm_class
 from agents.bundle import MANIFEST, MODEL, STATS, Normalization, newest_bundle, verify_bundle
 from hauq_env.envs import task
+from hauq_env.envs.history import FrameHistory
 
 __all__ = ["LearnedPolicy", "ModelFiles", "resolve_model", "SHIPPED_MODELS", "load_learned",
            "check_shipped", "zip_backend"]
@@ -67,6 +68,12 @@ class ModelFiles:
     def scenario(self) -> str | None:
         """The scenario the model was trained on (``None`` if unknown)."""
         return self.manifest.get("scenario")
+
+    @property
+    def history(self) -> int | None:
+        """The observation frames the model was trained on (``None`` if unknown)."""
+        value = self.manifest.get("history")
+        return None if value is None else int(value)
 
 
 def resolve_model(path: Path | str, which: str = "best") -> ModelFiles:
@@ -186,7 +193,7 @@ def _safe_custom_objects(files: ModelFiles, algo: str) -> dict[str, Any]:
     _, kwargs = split_hyperparams(files.manifest["hyperparams"])
     with zipfile.ZipFile(files.model) as zf:
         data = json.loads(zf.read("data"))
-    act, obs = env_spaces(TerminationParams())
+    act, obs = env_spaces(TerminationParams(), files.history or 1)
     cls = algorithm_class(algo)
     known: dict[str, Any] = {
         "observation_space": obs, "action_space": act,
@@ -225,12 +232,21 @@ class LearnedPolicy:
     """SB3's ``predict`` protocol for a trained model.
 
     Observations are normalised with the training statistics (stable-baselines3's
-    ``VecNormalize`` formula) before the model sees them.
+    ``VecNormalize`` formula) before the model sees them. A model trained with
+    observation history (``frame_stack: k``, :mod:`hauq_env.envs.history`) takes either
+    the stacked observations of an env made with ``history=k`` or the one-frame
+    observations of the plain env, which it stacks itself (one stack per batch row,
+    started anew where ``episode_start`` is true, as ``VecFrameStack`` does on a reset),
+    so controllers and learned policies fly the same env.
 
     Args:
         model: the trained algorithm.
         normalization: its statistics, or ``None`` if it was trained without.
         files: where it came from (``None`` for a model built in memory).
+
+    Raises:
+        ValueError: a model whose observations are not whole frames, or whose frames
+            contradict the ``history`` its manifest records.
     """
 
     def __init__(self, model: BaseAlgorithm, normalization: Normalization | None = None,
@@ -238,6 +254,19 @@ class LearnedPolicy:
         self.model = model
         self.normalization = normalization
         self.files = files
+        shape = tuple(model.observation_space.shape or ())
+        where = files.model if files is not None else "the model"
+        if len(shape) != 1 or shape[0] % task.OBS_DIM or not shape[0]:
+            raise ValueError(
+                f"{where} was trained on observations {shape}; HAUQTakeoff-v0 has "
+                f"({task.OBS_DIM} k,) for a history of k frames")
+        #: Observation frames the model reads (1: the plain observation).
+        self.history = shape[0] // task.OBS_DIM
+        recorded = files.history if files is not None else None
+        if recorded is not None and recorded != self.history:
+            raise ValueError(f"{where} reads {self.history} observation frames but its "
+                             f"manifest records history={recorded}: the folder is damaged")
+        self._frames: FrameHistory | None = None
 
     @classmethod
     def load(cls, path: Path | str, algo: str | None = None, which: str = "best",
@@ -269,13 +298,12 @@ class LearnedPolicy:
                                                custom_objects=custom)
         except Exception as exc:  # a corrupt or foreign zip
             raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None
-        if model.observation_space.shape != (task.OBS_DIM,) or model.action_space.shape != (4,):
-            raise ValueError(
-                f"{files.model} was trained on observations {model.observation_space.shape} "
-                f"and actions {model.action_space.shape}; HAUQTakeoff-v0 has "
-                f"({task.OBS_DIM},), (4,)")
         stats = Normalization.load(files.stats) if files.stats is not None else None
-        return cls(model, stats, files)
+        policy = cls(model, stats, files)  # checks the observations
+        if model.action_space.shape != (4,):
+            raise ValueError(f"{files.model} was trained on actions {model.action_space.shape}"
+                             "; HAUQTakeoff-v0 has (4,)")
+        return policy
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """Observations as the model saw them in training."""
@@ -283,17 +311,48 @@ class LearnedPolicy:
             return obs
         return self.normalization.normalize_obs(np.asarray(obs, dtype=np.float32))
 
+    def reset(self) -> None:
+        """Forget the stacked frames (a new rollout)."""
+        self._frames = None
+
+    def stacked(self, frames: np.ndarray, episode_start: np.ndarray | None) -> np.ndarray:
+        """The model's input for one-frame observations ``(n, OBS_DIM)``: each row's last
+        ``history`` frames (:mod:`hauq_env.envs.history`).
+
+        Raises:
+            ValueError: a batch whose rows' earlier frames are unknown (a first call, or
+                another batch size) without ``episode_start`` true on every row.
+        """
+        n = frames.shape[0]
+        start = (np.zeros(n, dtype=bool) if episode_start is None
+                 else np.asarray(episode_start, dtype=bool).reshape(n))
+        if self._frames is None or self._frames.frames.shape[0] != n:
+            if episode_start is not None and not start.all():
+                raise ValueError(f"a batch of {n} observations whose earlier frames are "
+                                 "unknown: give episode_start true on every row when their "
+                                 "episodes begin")
+            self._frames = FrameHistory(n, self.history, task.OBS_DIM)
+            return self._frames.reset(frames)
+        out = self._frames.push(frames)
+        return self._frames.reset(frames, start) if start.any() else out
+
     def predict(self, observation: np.ndarray, state: Any = None,
                 episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         obs = np.asarray(observation, dtype=np.float32)
-        if obs.shape[-1:] != (task.OBS_DIM,) or obs.ndim not in (1, 2):
-            raise ValueError(f"observation has shape {obs.shape}; expected ({task.OBS_DIM},) "
-                             f"or (n, {task.OBS_DIM})")
-        action, state = self.model.predict(self.normalize(obs), state=state,
+        dims = sorted({task.OBS_DIM, task.OBS_DIM * self.history})
+        if obs.shape[-1:] not in [(d,) for d in dims] or obs.ndim not in (1, 2):
+            allowed = " or ".join(f"({d},) or (n, {d})" for d in dims)
+            raise ValueError(f"observation has shape {obs.shape}; expected {allowed}")
+        single = obs.ndim == 1
+        batch = obs.reshape(1, -1) if single else obs
+        if batch.shape[1] != task.OBS_DIM * self.history:  # one frame: stack it here
+            batch = self.stacked(batch, episode_start)
+        action, state = self.model.predict(self.normalize(batch), state=state,
                                            episode_start=episode_start,
                                            deterministic=deterministic)
-        return np.asarray(action, dtype=np.float32), state  # SB3 already bounds it
+        action = np.asarray(action, dtype=np.float32)  # SB3 already bounds it
+        return (action[0] if single else action), state
 
 
 def load_learned(model: Any = None, *, algo: str, path: Path | str | None = None,

@@ -82,10 +82,11 @@ class TrainingInterrupted(RuntimeError):
 
 def make_vec_env(n_envs: int, scenario: str, seed: int | None,
                  normalize: dict[str, Any] | None,
-                 scenario_set: dict[str, Any] | None = None) -> VecEnv:
+                 scenario_set: dict[str, Any] | None = None, history: int = 1) -> VecEnv:
     """The native batched env as an SB3 ``VecEnv``, with ``VecMonitor`` and, if asked,
-    ``VecNormalize`` (``scenario_set``: field overrides as plain data)."""
-    venv: VecEnv = VecMonitor(SB3VecEnvAdapter(n_envs, scenario=scenario,
+    ``VecNormalize`` (``scenario_set``: field overrides as plain data; ``history``:
+    observation frames, the hyperparameters' ``frame_stack``)."""
+    venv: VecEnv = VecMonitor(SB3VecEnvAdapter(n_envs, scenario=scenario, history=history,
                                          **overrides_from_data(scenario_set or {})))
     venv.seed(seed)
     if normalize:
@@ -155,6 +156,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     check_hyperparams(args.algo, params)
     zoo, kwargs = split_hyperparams(params, backend_of(args.algo))
     n_envs, total = int(zoo["n_envs"]), int(zoo["n_timesteps"])
+    history = int(zoo["frame_stack"])
     if args.total_timesteps is not None:
         total = args.total_timesteps
     if n_envs < 1 or total < 1:
@@ -165,7 +167,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         for p in skipped:
             log(f"passing over the incomplete checkpoint {p}")
         log(f"resuming from {checkpoint}")
-        model, exact = _resumed_model(algo_cls, args, checkpoint, n_envs, log)
+        model, exact = _resumed_model(algo_cls, args, checkpoint, n_envs, history, log)
         remaining = total - model.num_timesteps
         finished = (run_dir / FINAL / bundle_name(model.num_timesteps)).exists()
         if remaining < 0 or (remaining == 0 and finished):
@@ -180,13 +182,15 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         norm = dict(zoo["normalize"])
         if norm and "gamma" in kwargs:  # as the zoo does: returns discounted like the agent
             norm["gamma"] = kwargs["gamma"]
-        venv = make_vec_env(n_envs, args.scenario, args.seed, norm or None, args.scenario_set)
+        venv = make_vec_env(n_envs, args.scenario, args.seed, norm or None, args.scenario_set,
+                            history)
         model = algo_cls(zoo["policy"], venv, seed=args.seed, device=args.device,
                          tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
         remaining = total
         _write_run_files(args, run_dir, params, argv)
     start = time.time()
-    info = {"hyperparams": params}  # plain YAML types: what safe loading rebuilds from
+    # plain YAML types: what safe loading rebuilds from; the history its loader builds
+    info = {"hyperparams": params, "history": history}
     flag: dict[str, Any] = {}
     checkpoints = BundleCheckpointCallback(
         run_dir / CHECKPOINTS, args.checkpoint_freq, args.algo, args.scenario,
@@ -310,13 +314,14 @@ def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
 
 
 def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int,
-                   log: Callable[[str], None]) -> tuple[Any, bool]:
+                   history: int, log: Callable[[str], None]) -> tuple[Any, bool]:
     """The model of a checkpoint bundle, with its statistics, replay buffer and, where
     the checkpoint holds it, the state that makes the continuation exact; and whether it
     does."""
     info = read_manifest(checkpoint)
     steps = int(info["timesteps"])
-    venv = make_vec_env(n_envs, args.scenario, args.seed + steps, None, args.scenario_set)
+    venv = make_vec_env(n_envs, args.scenario, args.seed + steps, None, args.scenario_set,
+                        history)
     if info.get("normalize"):
         venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
     run_dir = checkpoint.parent.parent

@@ -14,6 +14,7 @@ writes the folder the zoo's ``train`` would have written::
             vecnormalize.pkl       the statistics as a pickled SB3 VecNormalize
             config.yml             the hyperparameters (``normalize`` among them)
             args.yml               env_kwargs: the scenario the model was trained on
+                                   (and its observation history, if any)
 
 ``<id>`` is the next free experiment id (``--exp-id`` picks one; an existing one is
 replaced only with ``--force``). The folder is built under a temporary name and renamed
@@ -49,10 +50,10 @@ def next_exp_id(algo_dir: Path, env_id: str = ENV_ID) -> int:
     return max(ids, default=0) + 1
 
 
-def _vecnormalize_pickle(stats: Normalization, scenario: str, path: Path) -> None:
+def _vecnormalize_pickle(stats: Normalization, env_kwargs: dict[str, Any], path: Path) -> None:
     from agents.vec_env import SB3VecEnvAdapter
 
-    venv = SB3VecEnvAdapter(1, scenario=scenario)
+    venv = SB3VecEnvAdapter(1, **env_kwargs)
     try:
         stats.to_vecnormalize(venv).save(str(path))  # pickles without the venv
     finally:
@@ -85,17 +86,22 @@ def export_zoo(source: Path | str, out: Path | str, *, exp_id: int | None = None
         raise ValueError(f"{final} exists; pass --force to replace it (or another --exp-id)")
     hyper: dict[str, Any] = dict(files.manifest.get("hyperparams") or {})
     hyper["normalize"] = hyper.get("normalize", False) if files.stats else False
+    # The history is the env's own option, not the zoo's VecFrameStack: same frames, but
+    # the model's space (each frame's bounds) is the native env's (VecFrameStack declares
+    # np.repeat-ed bounds, which SB3's load refuses as another space).
+    history = int(hyper.pop("frame_stack", files.history or 1))
+    env_kwargs = {"scenario": scenario, **({"history": history} if history > 1 else {})}
     with staged_folder(final, replace=force) as stage:
         shutil.copyfile(files.model, stage / f"{ENV_ID}.zip")
         shutil.copyfile(files.model, stage / "best_model.zip")
         params = stage / ENV_ID
         params.mkdir()
         if files.stats is not None:
-            _vecnormalize_pickle(Normalization.load(files.stats), scenario,
+            _vecnormalize_pickle(Normalization.load(files.stats), env_kwargs,
                                  params / "vecnormalize.pkl")
         (params / "config.yml").write_text(yaml.safe_dump(hyper, sort_keys=True))
         (params / "args.yml").write_text(yaml.safe_dump(
-            {"algo": algo, "env": ENV_ID, "env_kwargs": {"scenario": scenario},
+            {"algo": algo, "env": ENV_ID, "env_kwargs": env_kwargs,
              "exported_from": str(source), "timesteps": files.manifest.get("timesteps")},
             sort_keys=True))
     return final

@@ -17,6 +17,7 @@ from numba import njit
 
 from hauq_env.envs import task
 from hauq_env.envs.fused import NOISE_BLOCK, action_to_force_kernel, step_kernel
+from hauq_env.envs.history import FrameHistory, check_history
 from hauq_env.params import (
     RewardParams,
     SimParams,
@@ -133,6 +134,8 @@ class TakeoffSimulation:
         timing: Time stepping (control and physics steps).
         reward: Reward weights.
         termination: Crash limits.
+        history: Observation frames (:mod:`hauq_env.envs.history`; 1: the plain
+            ``(n_envs, OBS_DIM)`` observation).
     """
 
     def __init__(
@@ -143,8 +146,12 @@ class TakeoffSimulation:
         timing: SimParams,
         reward: RewardParams,
         termination: TerminationParams,
+        history: int = 1,
     ) -> None:
         scenario.check_vehicle(vehicle)
+        self.history = check_history(history)
+        self._frames = (FrameHistory(n_envs, self.history, task.OBS_DIM)
+                        if self.history > 1 else None)
         self.model = scenario.model
         self.n_envs = n_envs
         self.scenario = scenario
@@ -185,10 +192,13 @@ class TakeoffSimulation:
         single env with the same generator state gets.
 
         Returns:
-            ``(n_envs, OBS_DIM)`` float32 observations of all envs.
+            ``(n_envs, history * OBS_DIM)`` float32 observations of all envs (the rows
+            outside ``mask`` are not the envs' observations when ``history`` is 1).
         """
         idx = np.arange(self.n_envs) if mask is None else np.flatnonzero(mask)
         if idx.size == 0:
+            if self._frames is not None:
+                return self._frames.frames.copy()
             return task.observe(self.state, self.target, self.prev_action)
         config = self.scenario if mask is None else self.scenario.for_envs(idx)
         draw = sample_episodes(config, self.vehicle, [rngs[i] for i in idx])
@@ -206,15 +216,18 @@ class TakeoffSimulation:
         for i in idx:
             self._refill_noise(i, rngs[i])
         obs = task.observe(self.state, self.target, self.prev_action)
-        if not self.model.noisy_observation:
+        if self.model.noisy_observation:
+            # A reset observation's sensor noise is the first row of the env's fresh block
+            # (only the reset rows: the others keep their blocks; exact rows are discarded).
+            sensed = obs[idx]
+            self.model.sense(sensed, self.theta[idx], self._noise[idx, 0], self._obs_high)
+            obs[idx] = sensed
+            self._noise_pos[idx] = 1
+        if self._frames is None:
             return obs
-        # A reset observation's sensor noise is the first row of the env's fresh block
-        # (only the reset rows: the others keep their blocks and exact rows are discarded).
-        sensed = obs[idx]
-        self.model.sense(sensed, self.theta[idx], self._noise[idx, 0], self._obs_high)
-        obs[idx] = sensed
-        self._noise_pos[idx] = 1
-        return obs
+        reset = np.zeros(self.n_envs, dtype=bool)
+        reset[idx] = True
+        return self._frames.reset(obs, reset)
 
     def _refill_noise(self, i: int, rng: np.random.Generator) -> None:
         self._noise[i] = rng.standard_normal((NOISE_BLOCK, self.model.noise_dim))
@@ -255,6 +268,8 @@ class TakeoffSimulation:
         self.state = new
         self.time = time
         self.prev_action = action
+        if self._frames is not None:
+            obs = self._frames.push(obs)
         return StepResult(obs, reward, code != 0, terms, code, euler, forces,
                           dist if disturbance else None)
 
@@ -277,6 +292,7 @@ def make_simulation(
     physics_dt: float = SimParams.physics_dt,
     reward: RewardParams | dict | None = None,
     termination: TerminationParams | dict | None = None,
+    history: int = 1,
     **scenario_overrides: Any,
 ) -> TakeoffSimulation:
     """Build the batched simulation from the env's keyword arguments.
@@ -293,4 +309,5 @@ def make_simulation(
         SimParams(control_dt=control_dt, physics_dt=physics_dt),
         params_from(RewardParams, reward, "reward"),
         params_from(TerminationParams, termination, "termination"),
+        history,
     )

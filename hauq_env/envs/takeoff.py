@@ -64,6 +64,13 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     bounds (in the physical mode, also a noisy one); ``info`` always carries the
     true state.
 
+    With ``history=k`` the observation is ``Box((22 k,), float32)``: the last ``k``
+    observations above side by side, oldest first (columns ``22 j`` to ``22 j + 21``
+    are frame ``j``, frame ``k - 1`` the current one), zeros before the episode's
+    first step; stable-baselines3's ``VecFrameStack`` layout
+    (``hauq_env.envs.history``). The frames' previous actions make it a history of
+    actions too.
+
     ## Rewards
 
     Dense and bounded per step (defaults of ``RewardParams``), with ``d`` the
@@ -109,6 +116,7 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
     | physics_dt  | float                         | 0.002        | RK4 sub-step [s]         |
     | reward      | RewardParams or dict          | defaults     | reward weights           |
     | termination | TerminationParams or dict     | defaults     | crash limits             |
+    | history     | int                           | 1            | observation frames       |
     | render_mode | str or None                   | None         | "rgb_array"              |
     | **overrides | float, (low, high), ...       |              | any PaperScenarioConfig field |
 
@@ -140,7 +148,8 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self.render_mode = render_mode
         self.sim = make_simulation(1, scenario, **kwargs)
-        self.action_space, self.observation_space = env_spaces(self.sim.termination)
+        self.action_space, self.observation_space = env_spaces(self.sim.termination,
+                                                               self.sim.history)
         self._needs_reset = True
 
     def reset(

@@ -100,7 +100,7 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         self.render_mode = render_mode
         self.sim = make_simulation(self.num_envs, scenario, **kwargs)
         self.single_action_space, self.single_observation_space = env_spaces(
-            self.sim.termination
+            self.sim.termination, self.sim.history
         )
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
