@@ -74,7 +74,7 @@ from hauq_env.fileio import (
 )
 from hauq_env.interrupts import is_interrupt
 from hauq_env.provenance import manifest
-from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario
+from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario, mixture_of
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -226,7 +226,7 @@ def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace
         for line in getattr(files, "warnings", ()):
             print(f"evaluate.py: warning: --policy {name}: {line}", file=sys.stderr)
         trained = getattr(files, "scenario", None)
-        if trained is not None and trained != args.scenario:
+        if trained is not None and args.scenario not in (mixture_of(trained) or (trained,)):
             print(f"evaluate.py: warning: --policy {name} was trained on scenario {trained!r} "
                   f"and is flown on {args.scenario!r}", file=sys.stderr)
     return out, scenario, policies

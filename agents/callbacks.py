@@ -21,19 +21,26 @@ from agents.run_folder import BEST, EVALUATIONS
 from hauq_env.evaluation.results import finite_mean, fly_episodes
 from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET
 from hauq_env.fileio import atomic_write_text
-from hauq_env.scenarios import DistributionConfig, make_scenario
+from hauq_env.scenarios import DistributionConfig, make_scenarios
 
 __all__ = ["SuccessEvalCallback", "BundleCheckpointCallback",
            "evaluate_success", "score", "normalization_of"]
 
 
-def evaluate_success(policy: LearnedPolicy, scenario: DistributionConfig, episodes: int
-                     ) -> dict[str, float]:
+def evaluate_success(policy: LearnedPolicy,
+                     scenario: DistributionConfig | tuple[DistributionConfig, ...],
+                     episodes: int) -> dict[str, float]:
     """Success rate and the main metrics of ``policy`` on the held-out episodes
     ``EVAL_SEED_OFFSET + i`` (base runs only), all flown at once on one native vector
-    env."""
-    rows = fly_episodes(policy, scenario, episodes, EVAL_SEED_OFFSET, None,
-                        batch_size=max(1, episodes), quiet=False).rows
+    env. For a mixture (a tuple of configs) episode ``i`` flies scenario ``i mod m``, as
+    env ``i`` of the training envs does, and the figures are over all of them."""
+    configs = scenario if isinstance(scenario, tuple) else (scenario,)
+    rows: list[dict[str, Any]] = []
+    m = len(configs)
+    for j, config in enumerate(configs):
+        share = len(range(j, max(episodes, m), m))  # episodes j, j + m, ... (one at least)
+        rows += fly_episodes(policy, config, share, EVAL_SEED_OFFSET, None,
+                             batch_size=max(1, share), quiet=False).rows
 
     def mean(key: str) -> float:
         return finite_mean([r[key] for r in rows])
@@ -64,7 +71,7 @@ class SuccessEvalCallback(BaseCallback):
         stop_at_success: end training (``_on_step`` returns False) at the first
             evaluation whose success rate is at least this (None: never).
         env_kwargs: scenario overrides of the training envs (the evaluation flies the
-            same scenario).
+            same scenario; every scenario of a mixture, in equal shares).
     """
 
     def __init__(self, run_dir: Path, scenario: str, algo: str, eval_freq: int,
@@ -73,7 +80,8 @@ class SuccessEvalCallback(BaseCallback):
                  stop_at_success: float | None = None,
                  env_kwargs: dict[str, Any] | None = None) -> None:
         super().__init__(verbose)
-        self.config = make_scenario(scenario, **dict(env_kwargs or {}))
+        configs = make_scenarios(scenario, **dict(env_kwargs or {}))
+        self.config = configs[0] if len(configs) == 1 else configs
         self.run_dir = Path(run_dir)
         self.scenario = scenario
         self.algo = algo

@@ -19,7 +19,7 @@ from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 from agents.algorithms import ALGORITHM_NAMES
-from hauq_env.scenarios import SCENARIOS
+from hauq_env.scenarios import scenario_names
 
 __all__ = ["TrainArgs", "OptionError", "DEFAULTS", "RESUME_FIXED", "flag", "add_arguments",
            "from_namespace", "command_line"]
@@ -54,8 +54,9 @@ class TrainArgs:
         "timesteps to train (default: the hyperparameter file's n_timesteps)", low=1)
     n_envs: int | None = _option("parallel envs (default: the file's)", low=1)
     seed: int | None = _option("training seed (default 0)", low=0)
-    scenario: str | None = _option("training scenario (default randomized)",
-                                   choices=sorted(SCENARIOS))
+    scenario: str | None = _option("training scenario, or a mixture of scenarios flown by "
+                                   "the envs in turn (default randomized)",
+                                   choices=scenario_names())
     #: scenario field overrides as plain data (overrides_from_data), e.g. random force
     #: pulses drawn into the training scenario
     scenario_set: dict[str, Any] | None = _option(  # noqa: RUF009

@@ -59,7 +59,7 @@ from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_json, atomic_write_text, unwritable_reason
 from hauq_env.provenance import manifest
-from hauq_env.scenarios import make_scenario, overrides_from_data
+from hauq_env.scenarios import make_scenarios, overrides_from_data
 
 __all__ = ["TrainArgs", "TrainingInterrupted", "make_vec_env", "new_run_dir", "train",
            "latest_checkpoint", "is_run_folder"]
@@ -148,7 +148,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     run_dir, params, saved = _run_folder_and_params(args)
     args = _resolved(args, saved)
     try:
-        make_scenario(args.scenario, **overrides_from_data(args.scenario_set))
+        make_scenarios(args.scenario, **overrides_from_data(args.scenario_set))
     except (TypeError, ValueError) as exc:
         raise OptionError("scenario_set", str(exc)) from None
     _check_device(args.device)

@@ -20,7 +20,7 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from hauq_env import MAX_EPISODE_STEPS
-from hauq_env.envs.vector import HAUQTakeoffVectorEnv
+from hauq_env.envs.mixed import make_vector_env
 
 __all__ = ["SB3VecEnvAdapter"]
 
@@ -31,13 +31,15 @@ class SB3VecEnvAdapter(VecEnv):
     Args:
         num_envs: number of envs.
         max_episode_steps: time limit (steps); the registered MAX_EPISODE_STEPS by default.
-        **env_kwargs: arguments of ``HAUQTakeoffVectorEnv`` (scenario, overrides, ...).
+        **env_kwargs: arguments of ``HAUQTakeoffVectorEnv`` (scenario, overrides, ...); a
+            mixture of scenarios (``scenario="randomized+physical"``) makes the mixed
+            vector env (:mod:`hauq_env.envs.mixed`).
     """
 
     def __init__(self, num_envs: int, max_episode_steps: int = MAX_EPISODE_STEPS,
                  **env_kwargs: Any) -> None:
-        self.venv = HAUQTakeoffVectorEnv(num_envs, max_episode_steps=max_episode_steps,
-                                         autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
+        self.venv = make_vector_env(num_envs, max_episode_steps=max_episode_steps,
+                                    autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
         super().__init__(num_envs, self.venv.single_observation_space,
                          self.venv.single_action_space)
         self._seed: int | None = None

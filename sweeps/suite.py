@@ -57,7 +57,12 @@ from agents.config import (
 )
 from hauq_env import ENV_ID
 from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET, TEST_SEED_MIN
-from hauq_env.scenarios import make_scenario, overrides_from_data
+from hauq_env.scenarios import (
+    SCENARIO_MIXES,
+    make_scenario,
+    make_scenarios,
+    overrides_from_data,
+)
 
 __all__ = ["SuiteError", "Suite", "Trial", "Evaluation", "load_suite", "parse_suite",
            "resolve", "config_hash", "TEST_SEED_MIN", "MAX_TRIALS", "MAX_EVALUATIONS"]
@@ -300,7 +305,9 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
     if not isinstance(seeds, list) or not seeds or len(set(map(str, seeds))) != len(seeds):
         raise _fail("training.seeds", seeds, "expected a non-empty list of distinct integers")
     seeds = [_int(s, "training.seeds", 0, TEST_SEED_MIN // 2) for s in seeds]
-    train_scenarios = _names(tr["scenarios"], "training.scenarios", scenarios)
+    # a training scenario may be a mixture (hauq_env.scenarios.mixtures)
+    train_scenarios = _names(tr["scenarios"], "training.scenarios",
+                             scenarios + sorted(SCENARIO_MIXES))
     raw_steps = tr["timesteps"]
     if isinstance(raw_steps, dict):  # a budget per algorithm
         _mapping(raw_steps, "training.timesteps", set(algos), set(algos))
@@ -336,7 +343,7 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
         scenario_set = v.get("scenario") or {}
         for scenario in train_scenarios:
             try:
-                make_scenario(scenario, **overrides_from_data(scenario_set))
+                make_scenarios(scenario, **overrides_from_data(scenario_set))
             except (TypeError, ValueError) as exc:
                 raise SuiteError(f"{where}.scenario (on {scenario}): {exc}".splitlines()[0]
                                  ) from None

@@ -20,10 +20,10 @@ from hauq_env.envs.takeoff import RENDER_FPS
 from hauq_env.params import MAX_EPISODE_STEPS
 from hauq_env.scenarios import DistributionConfig
 
-__all__ = ["HAUQTakeoffVectorEnv"]
+__all__ = ["HAUQTakeoffVectorEnv", "check_count"]
 
 
-def _check_count(name: str, value: Any) -> None:
+def check_count(name: str, value: Any) -> None:  # also the mixed vector env's
     """Raise unless ``value`` is a whole number >= 1 (an int, or a float that is one)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(
             value, (int, float, np.integer, np.floating)):
@@ -76,8 +76,8 @@ class HAUQTakeoffVectorEnv(VectorEnv):
         render_mode: str | None = None,
         **kwargs: Any,
     ) -> None:
-        _check_count("num_envs", num_envs)
-        _check_count("max_episode_steps", max_episode_steps)
+        check_count("num_envs", num_envs)
+        check_count("max_episode_steps", max_episode_steps)
         modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED)
         try:
             mode = AutoresetMode(autoreset_mode)

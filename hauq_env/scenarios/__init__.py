@@ -6,7 +6,8 @@
   ``paper``, ``randomized``, ``nominal`` and ``uneven-drainage`` scenarios;
 - :mod:`~hauq_env.scenarios.physical`: :class:`PhysicalScenarioConfig` and the
   ``physical-*`` scenarios;
-- :mod:`~hauq_env.scenarios.registry`: :data:`SCENARIOS` and :func:`make_scenario`.
+- :mod:`~hauq_env.scenarios.registry`: :data:`SCENARIOS` and :func:`make_scenario`;
+- :mod:`~hauq_env.scenarios.mixtures`: mixtures of scenarios (:data:`SCENARIO_MIXES`).
 """
 
 from hauq_env.scenarios.distributions import (
@@ -20,6 +21,13 @@ from hauq_env.scenarios.distributions import (
     overrides_from_data,
     vector_suffixes,
 )
+from hauq_env.scenarios.mixtures import (
+    SCENARIO_MIXES,
+    is_mixture,
+    make_scenarios,
+    mixture_of,
+    scenario_names,
+)
 from hauq_env.scenarios.paper import PAPER_VELOCITY_COUPLING, PaperScenarioConfig
 from hauq_env.scenarios.physical import PHYSICAL_VEHICLE, PhysicalScenarioConfig
 from hauq_env.scenarios.registry import (
@@ -30,6 +38,11 @@ from hauq_env.scenarios.registry import (
 )
 
 __all__ = [
+    "SCENARIO_MIXES",
+    "is_mixture",
+    "make_scenarios",
+    "mixture_of",
+    "scenario_names",
     "Uniform",
     "LogUniform",
     "UniformVector",

@@ -263,3 +263,26 @@ def test_a_checkpoint_without_resume_state_resumes_inexactly_and_says_so(tmp_pat
     assert "other random draws" in " ".join(res.stdout.split())
     again = list(csv.DictReader(path.open()))
     assert [float(r["timesteps"]) for r in again] == [256.0, 512.0, 768.0, 1024.0]
+
+
+def test_training_across_both_models_and_evaluating_on_one(tmp_path, capsys):
+    """``--scenario both-models``: the training envs alternate the paper model's
+    randomized scenario and the physical one; the held-out evaluations fly both."""
+    import evaluate
+    import train
+    from agents.callbacks import evaluate_success
+    from hauq_env.scenarios import make_scenarios
+
+    run = tmp_path / "mixed"
+    assert train.main(["--algo", "ppo", "--scenario", "both-models", "--total-timesteps",
+                       "256", "--n-envs", "4", "--set", "n_steps=64", "batch_size=64",
+                       "n_epochs=1", "--run-dir", str(run), *TINY]) == 0
+    policy = LearnedPolicy.load(run, "ppo")
+    assert policy.files.scenario == "both-models"
+    assert evaluate.main(["--policy", "ppo", "--model", str(run), "--episodes", "2",
+                          "--scenario", "physical", "--gust", "none", "--no-plots",
+                          "--no-progress", "--out", str(tmp_path / "ev")]) == 0
+    assert "was trained on scenario" not in capsys.readouterr().err  # physical is in it
+    both = evaluate_success(policy, make_scenarios("both-models"), 4)
+    one = [evaluate_success(policy, c, 2) for c in make_scenarios("both-models")]
+    assert both["crash_rate"] == pytest.approx(np.mean([r["crash_rate"] for r in one]))
