@@ -100,6 +100,9 @@ class PIDController(Controller):
         acc = ddr - self._kp * e - self._kd * de - self._ki * self._integral
         acc[:, 2] += m.gravity
         u = m.full_mass * acc
+        extra = self._extra_force(obs)
+        if extra is not None:
+            u = u + extra
         thrust, cmd = self._thrust_attitude(u, g.max_tilt, g.min_thrust_frac)
         # Anti-windup: integrate only while the thrust is not at a limit, and bound it.
         free = (thrust < 4.0 * m.max_rotor_force) & (u[:, 2] > g.min_thrust_frac * m.dry_mass
@@ -114,9 +117,21 @@ class PIDController(Controller):
         j = m.inertia
         w = obs.rates
         torque = (self._krate * (omega_d - w)) @ j.T + np.cross(w, w @ j.T)
+        extra = self._extra_torque(obs)
+        if extra is not None:
+            torque = torque + extra
         self._cmd = cmd
         self._k += 1
         return self._allocate_forces(thrust, torque)
+
+    def _extra_force(self, obs: Observation) -> np.ndarray | None:
+        """A force added to the outer loop's ``u`` (n, 3) [N, world], or ``None`` (the
+        hook of an augmenting controller, :mod:`baselines.l1`)."""
+        return None
+
+    def _extra_torque(self, obs: Observation) -> np.ndarray | None:
+        """A torque added to the rate loop's (n, 3) [N m, body], or ``None``."""
+        return None
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         return {"attitude_command": self._cmd.copy()}

@@ -174,5 +174,9 @@ register_policy("dob-step-reference", _DOB, reference_duration=0.0,
 register_policy("dob-physical", _DOB, physical=True,
                 description="the DOB redesigned for the physical mode")
 register_policy("pid", "baselines.pid:PIDController", description="cascaded PID")
+register_policy("l1-pid", "baselines.l1:make_l1",
+                description="the PID with L1-adaptive augmentation of force and torque")
+register_policy("l1-pid-physical", "baselines.l1:make_l1", physical=True,
+                description="l1-pid with the gains chosen for the physical mode")
 register_policy("zero", "baselines.floors:ZeroPolicy", description="all rotors off")
 register_policy("random", "baselines.floors:RandomPolicy", description="uniform actions")
