@@ -14,6 +14,7 @@ from agents.config import apply_overrides, load_hyperparams, split_hyperparams
 from agents.policy import LearnedPolicy
 from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
+from tests.vec_compare import assert_same_vec_envs
 
 
 @pytest.mark.parametrize("scenario", ["randomized", "paper", "physical"])
@@ -22,27 +23,15 @@ def test_adapter_behaves_like_dummy_vec_env_over_single_envs(scenario):
     ours = SB3VecEnvAdapter(n, max_episode_steps=15, scenario=scenario)
     ref = DummyVecEnv([lambda: __import__("gymnasium").make(ENV_ID, scenario=scenario,
                                                            max_episode_steps=15)] * n)
-    ours.seed(11)
-    ref.seed(11)
-    np.testing.assert_array_equal(ours.reset(), ref.reset())
     rng = np.random.default_rng(0)
-    ends = 0
-    for k in range(steps):
-        actions = rng.uniform(-1, 1, size=(n, 4)).astype(np.float32)
+
+    def actions(k):
+        a = rng.uniform(-1, 1, size=(n, 4)).astype(np.float32)
         if k == 5:
-            actions[1] = -1.0  # rotors off: this one crashes before the time limit
-        o1, r1, d1, i1 = ours.step(actions)
-        o2, r2, d2, i2 = ref.step(actions)
-        np.testing.assert_array_equal(o1, o2)
-        np.testing.assert_array_equal(r1, r2)
-        assert r1.dtype == r2.dtype
-        np.testing.assert_array_equal(d1, d2)
-        for a, b in zip(i1, i2, strict=True):
-            assert ("terminal_observation" in a) == ("terminal_observation" in b)
-            if "terminal_observation" in a:
-                ends += 1
-                np.testing.assert_array_equal(a["terminal_observation"], b["terminal_observation"])
-                assert a["TimeLimit.truncated"] == b["TimeLimit.truncated"]
+            a[1] = -1.0  # rotors off: this one crashes before the time limit
+        return a
+
+    ends = assert_same_vec_envs(ours, ref, actions, steps, seed=11)
     assert ends >= n  # every env ended at least once (time limit 15 steps)
 
 

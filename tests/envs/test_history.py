@@ -14,6 +14,7 @@ from agents.vec_env import SB3VecEnvAdapter
 from hauq_env.envs import task
 from hauq_env.envs.history import FrameHistory
 from hauq_env.envs.vector import HAUQTakeoffVectorEnv
+from tests.vec_compare import assert_same_vec_envs
 
 K = 4
 
@@ -27,24 +28,8 @@ def _actions(rng: np.random.Generator, n: int) -> np.ndarray:
 def test_adapter_history_equals_vec_frame_stack_over_the_one_frame_env(scenario):
     ours = SB3VecEnvAdapter(3, scenario=scenario, history=K)
     theirs = VecFrameStack(SB3VecEnvAdapter(3, scenario=scenario), K)
-    ours.seed(7)
-    theirs.seed(7)
-    np.testing.assert_array_equal(ours.reset(), theirs.reset())
     rng = np.random.default_rng(0)
-    ends = 0
-    for _ in range(400):
-        a = _actions(rng, 3)
-        o1, r1, d1, i1 = ours.step(a)
-        o2, r2, d2, i2 = theirs.step(a)
-        np.testing.assert_array_equal(o1, o2)
-        np.testing.assert_array_equal(r1, r2)
-        np.testing.assert_array_equal(d1, d2)
-        for x, y in zip(i1, i2, strict=True):
-            assert ("terminal_observation" in x) == ("terminal_observation" in y)
-            if "terminal_observation" in x:
-                ends += 1
-                np.testing.assert_array_equal(x["terminal_observation"],
-                                              y["terminal_observation"])
+    ends = assert_same_vec_envs(ours, theirs, lambda _: _actions(rng, 3), 400, seed=7)
     assert ends >= 3  # the comparison crossed episode ends
     assert ours.observation_space.shape == theirs.observation_space.shape == (K * 22,)
 

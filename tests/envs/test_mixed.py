@@ -15,6 +15,7 @@ from hauq_env import ENV_ID
 from hauq_env.envs.mixed import HAUQTakeoffMixedVectorEnv, make_vector_env, scatter_infos
 from hauq_env.envs.vector import HAUQTakeoffVectorEnv
 from hauq_env.scenarios import SCENARIO_MIXES, make_scenario, make_scenarios, mixture_of
+from tests.vec_compare import assert_same_vec_envs
 
 MIX = ("randomized", "physical-gusty", "nominal")
 
@@ -107,25 +108,9 @@ def test_sb3_adapter_over_a_mixture_behaves_like_dummy_vec_env():
     ours = SB3VecEnvAdapter(n, max_episode_steps=15, scenario="randomized+physical")
     ref = DummyVecEnv([lambda s=s: gym.make(ENV_ID, scenario=s, max_episode_steps=15)
                        for s in ("randomized", "physical") * 2])
-    ours.seed(11)
-    ref.seed(11)
-    np.testing.assert_array_equal(ours.reset(), ref.reset())
     rng = np.random.default_rng(0)
-    ends = 0
-    for _ in range(40):
-        actions = rng.uniform(-1, 1, size=(n, 4)).astype(np.float32)
-        o1, r1, d1, i1 = ours.step(actions)
-        o2, r2, d2, i2 = ref.step(actions)
-        np.testing.assert_array_equal(o1, o2)
-        np.testing.assert_array_equal(r1, r2)
-        np.testing.assert_array_equal(d1, d2)
-        for x, y in zip(i1, i2, strict=True):
-            assert ("terminal_observation" in x) == ("terminal_observation" in y)
-            if "terminal_observation" in x:
-                ends += 1
-                np.testing.assert_array_equal(x["terminal_observation"],
-                                              y["terminal_observation"])
-                assert x["TimeLimit.truncated"] == y["TimeLimit.truncated"]
+    ends = assert_same_vec_envs(
+        ours, ref, lambda _: rng.uniform(-1, 1, size=(n, 4)).astype(np.float32), 40, seed=11)
     assert ends >= n
 
 
