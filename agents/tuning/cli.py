@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     settings = StudySettings(args.algo, Path(args.out), args.trials, args.budget_s,
                              args.every_s, args.episodes, args.scenario, args.seed)
     try:
-        run_study(settings, ["python", "-m", "agents.tuning",
+        run_study(settings, ["-m", "agents.tuning",  # manifest() puts "python" in front
                              *(sys.argv[1:] if argv is None else argv)])
     except TrainingInterrupted as exc:
         print(f"python -m agents.tuning: {exc}", file=sys.stderr)

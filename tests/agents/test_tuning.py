@@ -142,3 +142,15 @@ def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
         err = capsys.readouterr().err
         assert exit_.value.code == 2 and fragment in err and "Traceback" not in err
     assert not (tmp_path / "s").exists()
+
+
+def test_the_study_records_the_command_as_typed(tmp_path, monkeypatch):
+    """study.json's manifest names the command a user typed, once ``python``."""
+    import agents.tuning.cli as cli
+    from hauq_env.provenance import manifest
+
+    seen: list[list[str]] = []
+    monkeypatch.setattr(cli, "run_study", lambda settings, argv: seen.append(argv))
+    args = ["--algo", "sac_jax", "--out", str(tmp_path / "s"), "--trials", "2"]
+    assert cli.main(args) == 0
+    assert manifest(seen[0])["command"] == "python -m agents.tuning " + " ".join(args)
