@@ -136,7 +136,7 @@ class HAUQTakeoffMixedVectorEnv(VectorEnv):
         """:meth:`HAUQTakeoffVectorEnv.advance` over the parts (the SB3 adapter's fast
         path with ``with_info=False``)."""
         a = np.asarray(actions)
-        if a.shape[:1] != (self.num_envs,):
+        if a.shape != (self.num_envs, 4):  # each part checks its rows' values
             raise ValueError(f"action has shape {a.shape}; expected ({self.num_envs}, 4) "
                              "(values in [-1, 1])")
         n = self.num_envs

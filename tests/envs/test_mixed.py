@@ -137,6 +137,12 @@ def test_mixture_names_and_their_errors():
         mixture_of("physical+physical")
     with pytest.raises(ValueError, match="at least the 3 scenarios"):
         HAUQTakeoffMixedVectorEnv(2, MIX)
+    env = HAUQTakeoffMixedVectorEnv(4, ("randomized", "physical"))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action has shape \(4, 3\); expected \(4, 4\)"):
+        env.step(np.zeros((4, 3), dtype=np.float32))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.full((4, 4), np.nan, dtype=np.float32))
     assert isinstance(make_vector_env(2, "randomized"), HAUQTakeoffVectorEnv)
     assert isinstance(make_vector_env(2, "both-models"), HAUQTakeoffMixedVectorEnv)
 
