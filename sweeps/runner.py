@@ -95,7 +95,10 @@ def warm_kernels(scenarios: set[str]) -> None:
     import numpy as np
 
     import hauq_env
+    from hauq_env.scenarios import mixture_of
 
+    # a mixture's kernels are its scenarios'
+    scenarios = {name for s in scenarios for name in (mixture_of(s) or (s,))}
     for scenario in sorted(scenarios):
         for n in (1, 64):  # the serial and the threaded integrator
             envs = gym.make_vec(hauq_env.ENV_ID, num_envs=n,
