@@ -231,3 +231,21 @@ def test_a_trial_records_the_train_py_command_that_makes_it(tmp_path):
     assert a.set == ["n_envs=4"] and a.run_dir == str(tmp_path / "t")
     assert a.scenario_set == ["gust_pulse_amplitude=[0, 40]",
                               'gust_pulse_direction={"unit_vector": 0.5}']
+
+
+def test_a_mixture_trains_in_a_suite_and_warms_its_scenarios_kernels(monkeypatch):
+    """A training scenario may be a mixture; the runner's warm-up builds its scenarios."""
+    from sweeps.runner import warm_kernels
+
+    raw = _with("training.scenarios", ["both-models"])
+    raw["training"]["set"] = {"ppo": ["frame_stack=3"]}
+    (trial,) = {t.id: t for t in parse_suite(raw).trials if t.seed == 0}.values()
+    assert trial.scenario == "both-models" and trial.hyperparams["frame_stack"] == 3
+    built: list[str] = []
+    import gymnasium as gym
+
+    real = gym.make_vec
+    monkeypatch.setattr(gym, "make_vec", lambda *a, **k: built.append(k["scenario"])
+                        or real(*a, **k))
+    warm_kernels({"both-models"})
+    assert sorted(set(built)) == ["physical", "randomized"]
