@@ -92,7 +92,8 @@ def plot_study(study: Any, path: Path | str, title: str = "") -> Path:
     bx.set_xlabel("training CPU time [s]")
     bx.set_ylabel("held-out take-off success")
     bx.set_ylim(-0.02, 1.02)
-    bx.legend(fontsize=8)
+    if shown:  # no complete trial yet: no curve to name
+        bx.legend(fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
