@@ -107,3 +107,18 @@ def test_a_shipped_folder_given_by_path_is_checked_against_the_sums(tmp_path, mo
     manifest.write_text(manifest.read_text().replace('"timesteps"', '"timesteps" ', 1))
     with pytest.raises(ValueError, match=r"manifest.json does not match .*SHA256SUMS"):
         load_learned(algo="ppo", path=copy / "ppo")
+
+
+def test_shipped_generalist_flies_both_models_with_its_history():
+    """models/ppo-all-scenarios: trained once on every scenario with 4 frames of history;
+    loaded from its folder (history and statistics) it takes off on both models."""
+    folder = MODELS / "ppo-all-scenarios"
+    check_shipped(folder)
+    policy = load_learned(algo="ppo", path=folder)
+    assert policy.history == 4 and policy.files.scenario == "all-scenarios"
+    assert "--scenario all-scenarios" in (folder / "command.txt").read_text()
+    for scenario in ("randomized", "physical"):
+        trajs = run_episodes(policy, lambda i, s=scenario: gym.make("HAUQTakeoff-v0",
+                                                                     scenario=s),
+                             [5000 + i for i in range(6)])
+        assert sum(metrics.episode_metrics(t)["success"] for t in trajs) >= 5, scenario
