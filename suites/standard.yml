@@ -1,8 +1,9 @@
 # The benchmark's headline sweep: five training seeds each of PPO, SAC and CrossQ on the
 # paper-mode randomized scenario and the physical mode, a PPO variant trained with the
 # rejection protocol's force pulses drawn into its scenario (random amplitude, direction and
-# start), then every model and the reference controllers on every registered scenario,
-# 100 test episodes each.
+# start), a PPO generalist (4 frames of history, trained once on all ten scenarios with
+# the pulses), then every model and the reference controllers (the L1-adaptive PID among
+# them) on every registered scenario, 100 test episodes each.
 #   python sweep.py run suites/standard.yml --out results/standard
 name: standard
 training:
@@ -23,6 +24,15 @@ training:
         gust_pulse_amplitude: [0, 40]
         gust_pulse_start: [0.5, 4.0]
         gust_pulse_direction: {unit_vector: 0.5}
+    generalist:  # models/ppo-all-scenarios' settings (0.9 held-out success at 5.6 M)
+      algorithms: [ppo]
+      scenarios: [all-scenarios]
+      timesteps: 8000000
+      set: [n_envs=40, frame_stack=4]
+      scenario:
+        gust_pulse_amplitude: [0, 40]
+        gust_pulse_start: [0.5, 4.0]
+        gust_pulse_direction: {unit_vector: 0.5}
 test:
   scenarios: [paper, randomized, nominal, uneven-drainage, physical, physical-calm,
               physical-sea-state-1, physical-sea-state-2, physical-gusty,
@@ -30,5 +40,5 @@ test:
   episodes: 100
   seed: 2000000
   gust: standard
-controllers: [dob, dob-physical, pid]
+controllers: [dob, dob-physical, pid, l1-pid, l1-pid-physical]
 retries: 2

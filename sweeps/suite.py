@@ -20,6 +20,11 @@ A suite (YAML) looks like ``suites/smoke.yml``::
           algorithms: [ppo]         # [low, high] uniform, {unit_vector: max elevation})
           scenario: {gust_pulse_amplitude: [0, 30], gust_pulse_start: [0.5, 4.0],
                      gust_pulse_direction: {unit_vector: 0.5}}
+        generalist:                 # a variant may train on its own scenarios (a mixture
+          algorithms: [ppo]         # among them) with its own budget
+          scenarios: [all-scenarios]
+          timesteps: 8000000
+          set: [frame_stack=4]
     test:
       scenarios: [randomized]
       episodes: 4
@@ -336,12 +341,25 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
         where = f"training.variants.{vname}"
         if not isinstance(vname, str) or not vname.replace("_", "").isalnum():
             raise _fail("training.variants", vname, "variant names are letters, digits, _")
-        v = _mapping(vraw or {}, where, {"algorithms", "set", "scenario"})
+        v = _mapping(vraw or {}, where, {"algorithms", "set", "scenario", "scenarios",
+                                         "timesteps"})
         v_algos = _names(v["algorithms"], f"{where}.algorithms", list(algos)) \
             if "algorithms" in v else algos
         v_set = _overrides(v.get("set"), f"{where}.set")
         scenario_set = v.get("scenario") or {}
-        for scenario in train_scenarios:
+        v_scenarios = (_names(v["scenarios"], f"{where}.scenarios",
+                              scenarios + sorted(SCENARIO_MIXES))
+                       if "scenarios" in v else train_scenarios)
+        v_budgets = dict(budgets)
+        if "timesteps" in v:
+            if isinstance(v["timesteps"], dict):
+                _mapping(v["timesteps"], f"{where}.timesteps", set(v_algos), set(v_algos))
+                v_budgets.update({a: _int(v["timesteps"][a], f"{where}.timesteps.{a}", 1)
+                                  for a in v_algos})
+            else:
+                v_budgets.update(dict.fromkeys(
+                    v_algos, _int(v["timesteps"], f"{where}.timesteps", 1)))
+        for scenario in v_scenarios:
             try:
                 make_scenarios(scenario, **overrides_from_data(scenario_set))
             except (TypeError, ValueError) as exc:
@@ -354,11 +372,17 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
                 check_hyperparams(algo, params)
             except ValueError as exc:
                 raise SuiteError(f"{where} ({algo}): {exc}") from None
-            for scenario in train_scenarios:
+            for scenario in v_scenarios:
                 for seed in seeds:
                     out.append(Trial(f"{algo}-{vname}-{scenario}-s{seed}", algo, vname,
-                                     scenario, seed, budgets[algo], eval_freq, eval_episodes,
-                                     checkpoint_freq, overrides, dict(scenario_set), params))
+                                     scenario, seed, v_budgets[algo], eval_freq,
+                                     eval_episodes, checkpoint_freq, overrides,
+                                     dict(scenario_set), params))
+        n_evaluations = (len(out) + n_controllers) * n_test  # variants' own scenarios
+        if len(out) > MAX_TRIALS or n_evaluations > MAX_EVALUATIONS:
+            raise SuiteError(f"training: the grid means {len(out)} trials or more and "
+                             f"{n_evaluations} evaluations; at most {MAX_TRIALS} trials and "
+                             f"{MAX_EVALUATIONS} evaluations a suite (split it)")
     return tuple(out)
 
 

@@ -249,3 +249,26 @@ def test_a_mixture_trains_in_a_suite_and_warms_its_scenarios_kernels(monkeypatch
                         or real(*a, **k))
     warm_kernels({"both-models"})
     assert sorted(set(built)) == ["physical", "randomized"]
+
+
+def test_a_variant_trains_on_its_own_scenarios_with_its_own_budget():
+    raw = _with("training.variants", {
+        "default": {},
+        "generalist": {"scenarios": ["all-scenarios"], "timesteps": 9000,
+                       "set": ["frame_stack=4"]}})
+    trials = {t.id: t for t in parse_suite(raw).trials}
+    assert sorted(trials) == ["ppo-default-randomized-s0", "ppo-default-randomized-s1",
+                              "ppo-generalist-all-scenarios-s0",
+                              "ppo-generalist-all-scenarios-s1"]
+    g, d = trials["ppo-generalist-all-scenarios-s0"], trials["ppo-default-randomized-s0"]
+    assert (g.timesteps, g.scenario, g.hyperparams["frame_stack"]) == (9000, "all-scenarios", 4)
+    assert d.timesteps == 4096 and "frame_stack" not in d.hyperparams
+    # the default variant's trials mean what they meant before (a resumed sweep keeps them)
+    assert d.hash == {t.id: t for t in parse_suite(BASE).trials}[d.id].hash
+    bad = copy.deepcopy(raw)
+    bad["training"]["variants"]["generalist"]["scenarios"] = ["nowhere"]
+    with pytest.raises(SuiteError, match=r"training\.variants\.generalist\.scenarios"):
+        parse_suite(bad)
+    bad["training"]["variants"]["generalist"] = {"timesteps": 0}
+    with pytest.raises(SuiteError, match=r"training\.variants\.generalist\.timesteps"):
+        parse_suite(bad)
