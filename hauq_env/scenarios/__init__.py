@@ -23,7 +23,6 @@ from hauq_env.scenarios.distributions import (
 )
 from hauq_env.scenarios.mixtures import (
     SCENARIO_MIXES,
-    is_mixture,
     make_scenarios,
     mixture_of,
     scenario_names,
@@ -39,7 +38,6 @@ from hauq_env.scenarios.registry import (
 
 __all__ = [
     "SCENARIO_MIXES",
-    "is_mixture",
     "make_scenarios",
     "mixture_of",
     "scenario_names",

@@ -10,7 +10,7 @@ from typing import Any
 from hauq_env.scenarios.distributions import DistributionConfig
 from hauq_env.scenarios.registry import SCENARIOS, make_scenario
 
-__all__ = ["SCENARIO_MIXES", "mixture_of", "is_mixture", "make_scenarios", "scenario_names"]
+__all__ = ["SCENARIO_MIXES", "mixture_of", "make_scenarios", "scenario_names"]
 
 #: Registered mixtures: name -> the scenarios, in slot order.
 SCENARIO_MIXES: dict[str, tuple[str, ...]] = {
@@ -44,11 +44,6 @@ def mixture_of(scenario: Any) -> tuple[str, ...] | None:
     if len(set(parts)) != len(parts):
         raise ValueError(f"scenario={scenario!r} names a scenario twice")
     return parts
-
-
-def is_mixture(scenario: Any) -> bool:
-    """Whether ``scenario`` names a mixture (:func:`mixture_of`)."""
-    return mixture_of(scenario) is not None
 
 
 def make_scenarios(scenario: Any, **overrides: Any) -> tuple[DistributionConfig, ...]:
