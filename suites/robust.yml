@@ -1,8 +1,9 @@
 # Robustness across both physics models (the three rows of the robustness targets):
 # PPO trained once on every registered scenario in turn (the all-scenarios mixture), with
-# the rejection protocol's force pulses drawn into its episodes, with and without an
-# observation history of 4 frames; against the reference controllers, the L1-adaptive PID
-# among them, on the ten scenarios' test episodes.
+# the rejection protocol's force pulses drawn into its episodes and an observation history
+# of 4 frames; against the reference controllers, the L1-adaptive PID among them, on the ten
+# scenarios' test episodes. (The same learner without history, on one model at a time, is
+# the standard suite's pulses variant.)
 #   python sweep.py run suites/robust.yml --out results/robust
 name: robust
 training:
@@ -16,11 +17,6 @@ training:
   set:
     ppo: [n_envs=40]
   variants:
-    pulses:
-      scenario:
-        gust_pulse_amplitude: [0, 40]
-        gust_pulse_start: [0.5, 4.0]
-        gust_pulse_direction: {unit_vector: 0.5}
     history:
       set: [frame_stack=4]
       scenario:
