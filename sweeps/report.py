@@ -206,20 +206,11 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
                              else np.array(list(per_run[g, s, m].values())), kind, reps, seed)
                 for m in metrics}
 
-    pi: dict[str, Any] = {}
-    for m in IMPROVEMENT_METRICS:
-        if m not in metrics:
-            continue
-        pi[m] = {}
-        for s in scenarios:
-            pi[m][s] = _pairwise(groups, lambda x, y, s=s, m=m: improvement(
-                _run_table(per_run, x, [s], m), _run_table(per_run, y, [s], m), m, reps,
-                seed))
-    # Over every test scenario at once: rliable's multi-task form (the mean over scenarios
-    # of the per-scenario probability), the runs being the rows of (runs, scenarios).
-    pooled = {m: _pairwise(groups, lambda x, y, m=m: improvement(
-        _run_table(per_run, x, scenarios, m), _run_table(per_run, y, scenarios, m), m,
-        reps, seed)) for m in pi}
+    pi: dict[str, Any] = {m: {s: _pairwise(groups, lambda x, y, s=s, m=m: pair_improvement(
+        per_run, per_episode, controllers, x, y, [s], m, reps, seed)) for s in scenarios}
+        for m in IMPROVEMENT_METRICS if m in metrics}
+    pooled = {m: _pairwise(groups, lambda x, y, m=m: pair_improvement(
+        per_run, per_episode, controllers, x, y, scenarios, m, reps, seed)) for m in pi}
 
     learned = [g for g in groups if g not in controllers]
     # A profile is over (run, scenario) scores: the runs evaluated on every scenario.
@@ -277,6 +268,35 @@ def _pairwise(groups: list[str], prob) -> dict[str, dict[str, dict[str, Any]]]:
             table[x][y] = r
             table[y][x] = {**r, "p": 1.0 - r["p"], "ci": [1.0 - r["ci"][1], 1.0 - r["ci"][0]]}
     return {x: {y: table[x][y] for y in groups if y != x} for x in groups}
+
+
+def pair_improvement(per_run: dict, per_episode: dict, controllers: set[str], x: str, y: str,
+                     scenarios: list[str], metric: str, reps: int, seed: int
+                     ) -> dict[str, Any]:
+    """``P(x > y)`` on ``metric`` over ``scenarios`` (one: that scenario's; several:
+    rliable's multi-task form, the mean over scenarios of the per-scenario probability).
+
+    Runs against runs, a controller being one run (its test mean), but for two
+    controllers: one run each, they are compared over their test episodes (interval over
+    episodes), and over several scenarios by the mean of those probabilities (no interval).
+
+    Args:
+        per_run: ``{(group, scenario, metric): {policy: run score}}``.
+        per_episode: ``{(group, scenario, metric): (episodes,) values}``.
+        controllers: the groups that are controllers.
+    """
+    if x in controllers and y in controllers:
+        each = [improvement(per_episode[x, s, metric][:, None],
+                            per_episode[y, s, metric][:, None], metric,
+                            reps if len(scenarios) == 1 else 0, seed, unit="episodes")
+                for s in scenarios]
+        if len(each) == 1:
+            return each[0]
+        ps = [r["p"] for r in each if r["tasks"]]
+        return {"p": float(np.mean(ps)) if ps else math.nan, "ci": [math.nan, math.nan],
+                "interval": "none", "tasks": len(ps)}
+    return improvement(_run_table(per_run, x, scenarios, metric),
+                       _run_table(per_run, y, scenarios, metric), metric, reps, seed)
 
 
 def _policies(per_run: dict, group: str, scenarios: list[str], metric: str) -> list[str]:
@@ -455,7 +475,9 @@ _SUMMARY_NOTE = ("This is a summary copy: the per-episode table (episodes.csv) a
 _PI_NOTE = ("P(row > column): the probability that a run of the row group beats a run of "
             "the column group (Mann-Whitney, ties counted 1/2; larger is better for success, "
             "smaller for every other metric), with 95 % bootstrap intervals over runs; a "
-            "controller is one run. Over all test scenarios: the mean of the per-scenario "
+            "controller is one run, and two controllers are compared over their test "
+            "episodes (the chance that an episode of the row beats one of the column, "
+            "interval over episodes). Over all test scenarios: the mean of the per-scenario "
             "probabilities over the scenarios where both have a value, their number in "
             "parentheses when it is not all of them (a policy that crashes every gust run "
             "has no gust deviation there).")

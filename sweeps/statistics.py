@@ -16,8 +16,11 @@ scenario form a *group* (``ppo-default-randomized``); their seeds are the runs.
 - **Probability of improvement** ``P(X > Y)`` (``rliable.metrics.probability_of_improvement``,
   Mann-Whitney with ties counted 1/2) on run scores, oriented so that larger means better
   (every metric but ``success`` is better when smaller). A controller enters as one run
-  (its test mean); the interval bootstraps the learned side's runs (``"runs"``), and a pair
-  of controllers gets no interval (``"none"``).
+  (its test mean); the interval bootstraps the learned side's runs (``"runs"``). Two
+  controllers, one run each, are compared on a scenario over their test episodes (the
+  chance that an episode of one beats an episode of the other, bootstrapped over episodes:
+  ``"episodes"``); over all scenarios, by the mean of those per-scenario probabilities
+  (no interval, ``"none"``).
 - **Performance profiles** of the success rate: the fraction of runs whose success rate
   on a test scenario exceeds tau, pooled over test scenarios, with bootstrap bands.
 - **Sample-efficiency curves**: the IQM over a group's runs of the training-time held-out
@@ -152,17 +155,21 @@ def aggregate(values: np.ndarray, kind: str, reps: int = 2000, seed: int = 0
     return out
 
 
-def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, seed: int = 0
-                ) -> dict[str, Any]:
+def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, seed: int = 0,
+                unit: str = "runs") -> dict[str, Any]:
     """``P(X > Y)`` on ``metric`` from run scores ``x`` and ``y`` (``(runs, tasks)``; one
     row for a controller), oriented so that larger is better.
+
+    The rows are the samples that are compared and bootstrapped: runs, or, for two
+    controllers, their test episodes (``unit="episodes"``, one task: see
+    :mod:`sweeps.statistics`). ``reps=0``: the probability alone, no interval.
 
     A task (test scenario) enters only if both sides have a value on it (some run not
     NaN: a metric such as the gust deviation has none for a policy that crashes every
     gust run); then runs without a value on an entering task are left out.
 
     Returns:
-        ``{"p": value, "ci": [lo, hi], "interval": "runs" | "none", "tasks": the number
+        ``{"p": value, "ci": [lo, hi], "interval": unit | "none", "tasks": the number
         of tasks that entered}``.
     """
     from rliable import library
@@ -178,14 +185,14 @@ def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, see
     if x.size == 0 or y.size == 0:
         return {**none, "tasks": 0}
     p = improvement_probability(x, y)
-    if x.shape[0] == 1 and y.shape[0] == 1:
+    if (x.shape[0] == 1 and y.shape[0] == 1) or reps == 0:
         return {**none, "p": p}
     with _seeded(seed):
         _, ci = library.get_interval_estimates(
             {"xy": [x, y]}, improvement_probability, reps=reps,
             random_state=np.random.RandomState(seed))
     lo, hi = np.ravel(ci["xy"])
-    return {"p": p, "ci": [float(lo), float(hi)], "interval": "runs", "tasks": none["tasks"]}
+    return {"p": p, "ci": [float(lo), float(hi)], "interval": unit, "tasks": none["tasks"]}
 
 
 def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: int = 2000,

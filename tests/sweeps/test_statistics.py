@@ -102,3 +102,37 @@ def test_a_controllers_table_cell_is_its_mean_over_episodes_a_learned_groups_its
                "scenarios": {"s": {"success": runs}}}
     assert _group_cell(learned, "s", "success").startswith(f"{runs['iqm']:.3g} [")
     assert runs["iqm"] != pytest.approx(runs["mean"])
+
+
+def test_two_controllers_are_compared_over_their_episodes():
+    """A controller is one run: against a learned group it enters as its test mean, but two
+    controllers are compared episode against episode (with an interval over episodes),
+    and over several scenarios by the mean of those probabilities."""
+    from sweeps.report import pair_improvement
+
+    rng = np.random.default_rng(3)
+    gust = "gust_peak_deviation_m"  # smaller is better
+    a = {"s1": rng.normal(0.08, 0.01, 50), "s2": rng.normal(0.10, 0.01, 50)}
+    b = {"s1": rng.normal(0.10, 0.01, 50), "s2": rng.normal(0.10, 0.01, 50)}
+    b["s2"][:10] = np.nan  # episodes without a value (crashed before the gust)
+    per_episode = {(g, s, gust): v[s] for g, v in (("a", a), ("b", b)) for s in a}
+    per_run = {(g, s, gust): {g: float(np.nanmean(v[s]))} for g, v in (("a", a), ("b", b))
+               for s in a}
+    per_run.update({("ppo", s, gust): {f"ppo-s{i}": 0.09 + 0.01 * i for i in range(3)}
+                    for s in a})
+    controllers = {"a", "b"}
+    one = pair_improvement(per_run, per_episode, controllers, "a", "b", ["s1"], gust, 200, 0)
+    expected = improvement_probability(-a["s1"][:, None], -b["s1"][:, None])
+    assert one["interval"] == "episodes" and one["p"] == pytest.approx(expected)
+    assert one["ci"][0] <= one["p"] <= one["ci"][1] and one["p"] > 0.8
+    s2 = improvement_probability(-a["s2"][:, None], -b["s2"][10:, None])
+    both = pair_improvement(per_run, per_episode, controllers, "a", "b", ["s1", "s2"], gust,
+                            200, 0)
+    assert both["interval"] == "none" and both["tasks"] == 2
+    assert both["p"] == pytest.approx((expected + s2) / 2)
+    # against a learned group, a controller is one run: its test mean
+    learned = pair_improvement(per_run, per_episode, controllers, "ppo", "a", ["s1"], gust,
+                               200, 0)
+    assert learned["interval"] == "runs"
+    assert learned["p"] == pytest.approx(improvement_probability(
+        -np.array([[0.09], [0.10], [0.11]]), -np.array([[np.nanmean(a["s1"])]])))
