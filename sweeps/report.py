@@ -10,9 +10,12 @@ Writes, beside the trials and evaluations (each file atomically)::
     results.json    the aggregates below, schema "hauq-sweep-results/1" (docs/scaling.md);
                     a value that does not exist (no finite episode, no interval) is null
     figures/        sample_efficiency.png, success_profile.png
-    report.md       headline table, control metrics per test scenario, probability-of-
-                    improvement matrices, figures
-    report.html     the same, self-contained (figures embedded), links to the run folders
+    report.md       the control comparison, success on every test scenario, control metrics
+                    per test scenario, probability-of-improvement matrices, figures
+                    (tables: :mod:`sweeps.tables`)
+    report.html     the same, self-contained (figures embedded), with a table of contents,
+                    cells coloured by value and links to the run folders
+                    (:mod:`sweeps.html_report`)
 
 A summary copy for elsewhere (``sweep.py report DIR --to DEST``) holds the same report
 computed from ``DIR`` without its bulky parts: no ``episodes.csv`` and no links to run
@@ -23,9 +26,7 @@ Statistics: :mod:`sweeps.statistics` (rliable).
 
 from __future__ import annotations
 
-import base64
 import csv
-import html
 import io
 import json
 import math
@@ -35,8 +36,8 @@ from typing import Any
 import numpy as np
 
 from agents.run_folder import EVALUATIONS
-from hauq_env.evaluation.metrics import METRIC_UNITS
 from hauq_env.fileio import atomic_write_json, atomic_write_text
+from sweeps.html_report import render
 from sweeps.layout import (
     EPISODES,
     StaleResultError,
@@ -55,8 +56,9 @@ from sweeps.statistics import (
     sample_efficiency,
     success_profiles,
 )
+from sweeps.tables import markdown
 
-__all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report", "markdown_table"]
+__all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report", "pair_improvement"]
 
 SCHEMA = "hauq-sweep-results/1"
 #: Metrics aggregated in results.json (those an episode table has).
@@ -249,11 +251,13 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     else:
         _write_table(dest / EPISODES, episodes)
     atomic_write_json(dest / "results.json", results, allow_nan=False)
-    md = _markdown(results, groups, summary)
-    atomic_write_text(dest / "report.md", md + "".join(
+    atomic_write_text(dest / "report.md", markdown(results, groups, summary) + "".join(
         f"\n![{p.stem}](figures/{p.name})\n" for p in figures))
-    atomic_write_text(dest / "report.html", _html(results, groups, controllers, resolved,
-                                                  done["trials"], figures, summary))
+    links = {} if summary else {
+        g: [(f"s{spec['seed']}", f"trials/{t}/") for t, spec in resolved["trials"].items()
+            if group_of(spec) == g and t in done["trials"]]
+        for g in groups if g not in controllers}
+    atomic_write_text(dest / "report.html", render(results, groups, links, figures, summary))
     return results
 
 
@@ -393,207 +397,3 @@ def _figures(folder: Path, profiles: dict, efficiency: dict, controllers: set[st
         ax.legend(**legend)
         paths.append(save_figure(fig, folder / "success_profile.png", dpi=100))
     return paths
-
-
-def _cell(stats: dict[str, Any], stat: str = "iqm") -> str:
-    """``stat [lo, hi]`` of one aggregate (``iqm``, ``median`` or ``mean``)."""
-    if stats["n"] == 0 or stats[stat] is None:
-        return "n/a"
-    if stats["interval"] == "none" or None in stats[f"{stat}_ci"]:
-        return f"{stats[stat]:.3g} (one value, no interval)"
-    lo, hi = stats[f"{stat}_ci"]
-    return f"{stats[stat]:.3g} [{lo:.3g}, {hi:.3g}]"
-
-
-def _group_cell(agg: dict[str, Any], scenario: str, metric: str) -> str:
-    """A group's cell on one scenario: a learned group's IQM over runs, a controller's
-    mean over test episodes (its one run's score: the IQM of episodes would trim a binary
-    outcome's failures away); ``not evaluated`` if no run of it was flown there (yet)."""
-    if agg["runs_per_scenario"][scenario] == 0:
-        return "not evaluated"
-    return _cell(agg["scenarios"][scenario][metric],
-                 "mean" if agg["kind"] == "controller" else "iqm")
-
-
-def _runs_cell(agg: dict[str, Any]) -> str:
-    """``runs``, or ``runs of planned`` while the group is short of its trials."""
-    if agg["runs"] == agg["runs_planned"]:
-        return str(agg["runs"])
-    return f"{agg['runs']} of {agg['runs_planned']}"
-
-
-def _headline(results: dict, groups: list[str]) -> list[list[str]]:
-    """Success rate: a row per group, a column per test scenario."""
-    rows = [["policy", "kind", "runs", *results["scenarios"]]]
-    for g in groups:
-        agg = results["groups"][g]
-        rows.append([g, agg["kind"], _runs_cell(agg), *[
-            _group_cell(agg, s, "success") for s in results["scenarios"]]])
-    return rows
-
-
-def _metric_rows(results: dict, scenario: str, groups: list[str]) -> list[list[str]]:
-    """Every control metric but success on one test scenario: a row per group."""
-    metrics = [m for m in results["metrics"] if m != "success"]
-    rows = [["policy", *(f"{m} [{METRIC_UNITS.get(m, '-')}]" for m in metrics)]]
-    for g in groups:
-        agg = results["groups"][g]
-        rows.append([g, *(_group_cell(agg, scenario, m) for m in metrics)])
-    return rows
-
-
-def _pi_rows(table: dict, metric: str, groups: list[str], n_tasks: int = 1
-             ) -> list[list[str]]:
-    rows = [[f"P(row > column), {metric}", *groups]]
-    for x in groups:
-        cells = []
-        for y in groups:
-            if x == y:
-                cells.append("—")
-                continue
-            r = table[x][y]
-            if r["p"] is None:
-                cells.append("n/a")
-                continue
-            ci = ("" if r["interval"] == "none" or None in r["ci"]
-                  else f" [{r['ci'][0]:.2f}, {r['ci'][1]:.2f}]")
-            part = "" if r["tasks"] == n_tasks else f" ({r['tasks']})"
-            cells.append(f"{r['p']:.2f}{ci}{part}")
-        rows.append([x, *cells])
-    return rows
-
-
-_NOTE = ("IQM over training seeds with 95 % stratified bootstrap intervals (rliable) for "
-         "learned policies (a run's score: its mean over the test episodes); controllers "
-         "have no training seeds: a controller is one run, its figure the mean over the "
-         "test episodes with an episode bootstrap (kind 'controller'). The two kinds of "
-         "interval are not comparable one to one. A learned group is "
-         "<algorithm>-<variant>-<training scenario>; n/a: no episode had a value (a "
-         "take-off that never settles has no settle time).")
-_SUMMARY_NOTE = ("This is a summary copy: the per-episode table (episodes.csv) and the run "
-                 "folders stay in the sweep folder it was computed from.")
-_PI_NOTE = ("P(row > column): the probability that a run of the row group beats a run of "
-            "the column group (Mann-Whitney, ties counted 1/2; larger is better for success, "
-            "smaller for every other metric), with 95 % bootstrap intervals over runs; a "
-            "controller is one run, and two controllers are compared over their test "
-            "episodes (the chance that an episode of the row beats one of the column, "
-            "interval over episodes). Over all test scenarios: the mean of the per-scenario "
-            "probabilities over the scenarios where both have a value, their number in "
-            "parentheses when it is not all of them (a policy that crashes every gust run "
-            "has no gust deviation there).")
-
-
-def _sections(results: dict, groups: list[str]
-              ) -> list[tuple[int, str, str, list[list[str]]]]:
-    """The report's tables in order: ``(heading level, title, note, rows)``."""
-    out = [(2, "Take-off success on each test scenario", "", _headline(results, groups))]
-    for i, (m, table) in enumerate(
-            results["probability_of_improvement_all_scenarios"].items()):
-        out.append((2, f"Probability of improvement over all test scenarios: {m}",
-                    _PI_NOTE if i == 0 else "",
-                    _pi_rows(table, m, groups, len(results["scenarios"]))))
-    for s in results["scenarios"]:
-        out.append((2, f"Control metrics on {s}", "", _metric_rows(results, s, groups)))
-    for m, by_scenario in results["probability_of_improvement"].items():
-        for s, table in by_scenario.items():
-            out.append((3, f"Probability of improvement on {s}: {m}", "",
-                        _pi_rows(table, m, groups)))
-    return out
-
-
-def markdown_table(rows: list[list[str]]) -> str:
-    """A GitHub-flavoured markdown table of ``rows`` (the first is the header)."""
-    head, *body = rows
-    return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
-                      *("| " + " | ".join(r) + " |" for r in body)]) + "\n"
-
-
-def _provenance_note(prov: dict[str, Any]) -> str:
-    def listed(counts: dict[str, int]) -> str:
-        return ", ".join(f"{k} ({n})" for k, n in counts.items())
-
-    when = (f"finished between {prov['finished_utc'][0]} and {prov['finished_utc'][1]}"
-            if prov["finished_utc"] else "finishing times unrecorded")
-    return (f"{prov['tasks']} tasks (trials and evaluations), {when}; hosts: "
-            f"{listed(prov['hosts'])}; processors: {listed(prov['processors'])}; CPUs of "
-            f"the Ray cluster: {listed(prov['cluster_cpus'])}; code (git commit): "
-            f"{listed(prov['git_commits'])}. Wall times of training depend on the machine "
-            "and on what else it ran.")
-
-
-def _progress_note(results: dict, groups: list[str]) -> str:
-    """Empty for a complete sweep; else what the report does not hold yet."""
-    prog = results["progress"]
-    if prog["complete"]:
-        return ""
-    t, e = prog["trials"], prog["evaluations"]
-    short = [f"{g} ({_runs_cell(results['groups'][g])} runs)" for g in groups
-             if results["groups"][g]["runs"] != results["groups"][g]["runs_planned"]]
-    stale = t["stale"] + e["stale"]
-    return (f"Partial report: {t['done']} of {t['planned']} trials and {e['done']} of "
-            f"{e['planned']} evaluations are finished"
-            + (f" ({stale} made by another configuration are left out)" if stale else "")
-            + (f"; short of their runs: {', '.join(short)}" if short else "")
-            + (f"; absent (no finished evaluation): {', '.join(prog['absent_groups'])}"
-               if prog["absent_groups"] else "")
-            + ". Every figure covers the finished runs only.")
-
-
-def _markdown(results: dict, groups: list[str], summary: bool) -> str:
-    parts = [f"# Sweep {results['suite']!r}\n"]
-    if note := _progress_note(results, groups):
-        parts.append(f"**{note}**\n")
-    parts += [_NOTE + "\n", _provenance_note(results["provenance"]) + "\n"]
-    if summary:
-        parts.append(_SUMMARY_NOTE + "\n")
-    for level, title, note, rows in _sections(results, groups):
-        parts.append(f"{'#' * level} {title}\n")
-        if note:
-            parts.append(note + "\n")
-        parts.append(markdown_table(rows))
-    return "\n".join(parts)
-
-
-def _html(results: dict, groups: list[str], controllers: set[str], resolved: dict,
-          finished: set[str], figures: list[Path], summary: bool) -> str:
-    def table(rows: list[list[str]]) -> str:
-        head, *body = rows  # cells are HTML already
-        th = "".join(f"<th>{c}</th>" for c in head)
-        trs = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in body)
-        return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>"
-
-    links = {g: [t for t, spec in resolved["trials"].items() if group_of(spec) == g
-                 and t in finished]
-             for g in groups if g not in controllers and not summary}
-    body = [f"<h1>Sweep {html.escape(results['suite'])}</h1>"]
-    if note := _progress_note(results, groups):
-        body.append(f"<p><strong>{html.escape(note)}</strong></p>")
-    body += [f"<p>{html.escape(_NOTE)}</p>",
-            f"<p>{html.escape(_provenance_note(results['provenance']))}</p>"]
-    if summary:
-        body.append(f"<p>{html.escape(_SUMMARY_NOTE)}</p>")
-    for i, (level, title, note, rows) in enumerate(_sections(results, groups)):
-        rows = [[html.escape(c) for c in r] for r in rows]
-        if i == 0:  # the headline: each group with links to its run folders
-            for row, g in zip(rows[1:], groups, strict=True):
-                row[0] += "".join(
-                    f' <a href="trials/{html.escape(t)}/">s{resolved["trials"][t]["seed"]}</a>'
-                    for t in links.get(g, []))
-        body.append(f"<h{level}>{html.escape(title)}</h{level}>")
-        if note:
-            body.append(f"<p>{html.escape(note)}</p>")
-        body.append(table(rows))
-    for p in figures:
-        data = base64.b64encode(p.read_bytes()).decode()
-        body.append(f'<h2>{html.escape(p.stem.replace("_", " "))}</h2>'
-                    f'<img alt="{html.escape(p.stem)}" src="data:image/png;base64,{data}">')
-    files = ["runs.csv", "results.json"] + ([] if summary else ["episodes.csv"])
-    body.append("<p>Tables for any other tool: " + ", ".join(
-        f'<a href="{f}">{f}</a>' for f in files) + ".</p>")
-    style = ("body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em}"
-             "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
-             "td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
-             "td:first-child,th:first-child{text-align:left}img{max-width:100%}")
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<title>Sweep {html.escape(results['suite'])}</title><style>{style}</style>"
-            "</head><body>\n" + "\n".join(body) + "\n</body></html>\n")

@@ -88,19 +88,19 @@ def test_a_scenario_enters_only_where_both_sides_have_a_value():
 def test_a_controllers_table_cell_is_its_mean_over_episodes_a_learned_groups_its_iqm():
     """95 take-offs of 100: the episodes' IQM is 1, the success rate 0.95. A controller
     is one run whose score is that rate; a learned group's cell is the IQM of its runs."""
-    from sweeps.report import _group_cell
+    from sweeps.tables import group_cell
 
     episodes = aggregate(np.array([1.0] * 95 + [0.0] * 5), "episodes", reps=200)
     assert episodes["iqm"] == 1.0 and episodes["mean"] == pytest.approx(0.95)
     controller = {"kind": "controller", "runs_per_scenario": {"s": 1},
                   "scenarios": {"s": {"success": episodes}}}
     lo, hi = episodes["mean_ci"]
-    assert _group_cell(controller, "s", "success") == f"0.95 [{lo:.3g}, {hi:.3g}]"
+    assert str(group_cell(controller, "s", "success")) == f"0.95 [{lo:.3g}, {hi:.3g}]"
     assert lo < 0.95 < hi
     runs = aggregate(np.array([0.0, 0.2, 0.9, 1.0, 1.0]), "runs", reps=200)
     learned = {"kind": "learned", "runs_per_scenario": {"s": 5},
                "scenarios": {"s": {"success": runs}}}
-    assert _group_cell(learned, "s", "success").startswith(f"{runs['iqm']:.3g} [")
+    assert str(group_cell(learned, "s", "success")).startswith(f"{runs['iqm']:.3g} [")
     assert runs["iqm"] != pytest.approx(runs["mean"])
 
 

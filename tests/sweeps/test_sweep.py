@@ -262,7 +262,7 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
         "figures", "report.html", "report.md", "results.json", "runs.csv", "suite.yml"]
     assert (dest / "results.json").read_bytes() == (out / "results.json").read_bytes()
     assert (dest / "runs.csv").read_bytes() == (out / "runs.csv").read_bytes()
-    links = re.findall(r'href="([^"]+)"', (dest / "report.html").read_text())
+    links = re.findall(r'href="([^#"][^"]*)"', (dest / "report.html").read_text())
     assert links and all((dest / href).exists() for href in links), links
     assert "trials/" not in (dest / "report.html").read_text()
 
@@ -387,8 +387,10 @@ def test_a_partial_sweep_reports_the_finished_runs_and_says_what_is_missing(smok
 
 
 def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
-    """Headless Chromium (Debian's chromium + chromium-driver): no console errors, every
-    figure loads, every link to a run folder points at one."""
+    """Headless Chromium (Debian's chromium + chromium-driver) at 1280 px: no console
+    errors, every figure loads with a size, every link of the contents reaches its
+    section and every other link a file, the cells are coloured, and the page does not
+    scroll sideways (wide tables scroll in their own box)."""
     from selenium import webdriver
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
@@ -399,7 +401,7 @@ def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync",
-                 f"--user-data-dir={tmp_path / 'profile'}"):
+                 "--window-size=1280,900", f"--user-data-dir={tmp_path / 'profile'}"):
         options.add_argument(flag)
     options.binary_location = "/usr/bin/chromium"
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
@@ -410,6 +412,16 @@ def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
             "return Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth])")
         links = driver.execute_script(
             "return Array.from(document.links).map(a => a.getAttribute('href'))")
+        contents = driver.execute_script(
+            "return Array.from(document.querySelectorAll('nav a')).map(a => "
+            "[a.getAttribute('href'), !!document.getElementById(a.hash.slice(1))])")
+        headings = driver.execute_script(
+            "return Array.from(document.querySelectorAll('h2[id], h3[id]')).map(h => h.id)")
+        coloured = driver.execute_script(
+            "return Array.from(document.querySelectorAll('td[data-scale]')).map(td => "
+            "[td.dataset.scale, getComputedStyle(td).backgroundColor])")
+        widths = driver.execute_script(
+            "return [document.documentElement.scrollWidth, window.innerWidth]")
         errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
         title = driver.title
     finally:
@@ -418,7 +430,15 @@ def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
     assert sorted(alt for alt, _, _ in images) == ["sample_efficiency", "success_profile"]
     assert all(done and width > 0 for _, done, width in images), images
     assert errors == []
-    assert links and all((out / href).exists() for href in links), links
+    assert [h for h, _ in contents] == [f"#{h}" for h in headings if h != "contents"]
+    assert all(found for _, found in contents), contents
+    assert contents[0][0] == "#control-comparison-on-randomized"  # the comparison first
+    files = [h for h in links if not h.startswith("#")]
+    assert files and all((out / href).exists() for href in files), files
+    scales = {scale for scale, _ in coloured}
+    assert {"success", "probability", "rms_position_error_m"} <= scales, scales
+    assert all(bg not in ("", "rgba(0, 0, 0, 0)") for _, bg in coloured)
+    assert widths[0] <= widths[1], widths
 
 
 def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(smoke, tmp_path):

@@ -1,0 +1,64 @@
+"""The report's tables and page (``sweeps/tables.py``, ``sweeps/html_report.py``): the
+control comparison leads, every number is coloured on its metric's one scale in the
+metric's direction, and the markdown keeps the same text."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from sweeps.html_report import ColourScale, colour_scales, slug
+from sweeps.tables import COMPARISON_METRICS, Cell, Section, sections
+
+
+def test_a_scale_is_green_at_the_best_end_in_the_metrics_direction():
+    success = ColourScale("success", 0.0, 1.0, higher_is_better=True)
+    assert success.colour(1.0) == "hsl(120, 70%, 80%)"
+    assert success.colour(0.0) == "hsl(0, 70%, 80%)"
+    error = ColourScale("rms_position_error_m", 0.01, 1.0, higher_is_better=False, log=True)
+    assert error.goodness(0.01) == 1.0 and error.goodness(1.0) == 0.0
+    assert error.goodness(0.1) == pytest.approx(0.5)  # half way on the log scale
+    assert error.goodness(5.0) == 0.0  # outside: clamped
+    flat = ColourScale("overshoot_pct", 2.0, 2.0, higher_is_better=False)
+    assert flat.goodness(2.0) == 0.5
+
+
+def test_one_scale_per_metric_spans_every_table_of_the_page():
+    secs = [Section(2, "a", "", [["h", "x"], ["g", Cell("0.5 [0.4, 0.6]", 0.5, "success")],
+                                 ["h", Cell("0.02", 0.02, "rms_position_error_m")]]),
+            Section(2, "b", "", [["h", "x"], ["g", Cell("0.9", 0.9, "rms_position_error_m")],
+                                 ["h", Cell("n/a")], ["i", Cell("0.7", 0.7, "probability")]])]
+    scales = colour_scales(secs)
+    assert set(scales) == {"success", "rms_position_error_m", "probability"}
+    assert (scales["success"].lo, scales["success"].hi) == (0.0, 1.0)  # a rate: fixed
+    rms = scales["rms_position_error_m"]
+    assert (rms.lo, rms.hi, rms.higher_is_better, rms.log) == (0.02, 0.9, False, True)
+    assert scales["probability"].higher_is_better
+    assert slug("Probability of improvement on physical: gust_peak_deviation_m") == (
+        "probability-of-improvement-on-physical-gust-peak-deviation-m")
+
+
+def test_the_comparison_leads_the_report_and_the_markdown_is_the_same_text(smoke):
+    out, first = smoke
+    assert first.returncode == 0
+    results = json.loads((out / "results.json").read_text())
+    groups = list(results["groups"])
+    secs = sections(results, groups)
+    comparison = secs[0]
+    assert comparison.title == "Control comparison on randomized"  # the smoke's one scenario
+    head, *body = comparison.rows
+    assert head[3:] == [f"randomized: {m}" if m == "success" else
+                        f"randomized: {m} [{u}]" for m, u in zip(
+                            COMPARISON_METRICS, ["-", "s", "%", "m", "m", "s"], strict=True)]
+    assert [r[0] for r in body] == groups
+    pid = body[groups.index("pid")]
+    assert pid[3].value == results["groups"]["pid"]["scenarios"]["randomized"]["success"][
+        "mean"] and pid[3].scale == "success"
+    md = (out / "report.md").read_text()
+    assert md.index("## Control comparison on randomized") < md.index(
+        "## Take-off success on each test scenario")
+    assert "| pid | controller | 1 | " + " | ".join(str(c) for c in pid[3:]) + " |" in md
+    page = (out / "report.html").read_text()
+    assert len(re.findall(r'<td data-scale="', page)) > len(groups)
