@@ -9,7 +9,8 @@ Writes, beside the trials and evaluations (each file atomically)::
                     the score is the mean over the run's test episodes (NaN episodes out)
     results.json    the aggregates below, schema "hauq-sweep-results/1" (docs/scaling.md);
                     a value that does not exist (no finite episode, no interval) is null
-    figures/        sample_efficiency.png, success_profile.png
+    figures/        aggregate_success.png, improvement_<metric>.png, success_profile.png,
+                    sample_efficiency.png (:mod:`sweeps.figures`, from results.json)
     report.md       the control comparison, success on every test scenario, control metrics
                     per test scenario, probability-of-improvement matrices, figures
                     (tables: :mod:`sweeps.tables`)
@@ -37,6 +38,7 @@ import numpy as np
 
 from agents.run_folder import EVALUATIONS
 from hauq_env.fileio import atomic_write_json, atomic_write_text
+from sweeps.figures import write_figures
 from sweeps.html_report import render
 from sweeps.layout import (
     EPISODES,
@@ -55,6 +57,7 @@ from sweeps.statistics import (
     run_score,
     sample_efficiency,
     success_profiles,
+    task_aggregates,
 )
 from sweeps.tables import markdown
 
@@ -223,6 +226,9 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     profiles = success_profiles(
         {g: np.array(rows) for g, rows in complete_rows.items() if rows},
         _TAUS, reps, seed) if complete_rows else {}
+    # rliable's aggregates over (run, scenario) success scores, as the profiles
+    over_scenarios = {g: task_aggregates(np.array(rows), reps, seed)
+                      for g, rows in complete_rows.items() if rows}
     efficiency = {g: sample_efficiency(curves[g], reps, seed) for g in learned if g in curves}
     efficiency = {g: v for g, v in efficiency.items() if v is not None}
 
@@ -234,6 +240,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
         "groups": aggregates,
         "probability_of_improvement": pi,
         "probability_of_improvement_all_scenarios": pooled,
+        "aggregate_success": over_scenarios,
         "success_profiles": {g: {"tau": _TAUS.tolist(), **{k: v.tolist() for k, v in p.items()}}
                              for g, p in profiles.items()},
         "sample_efficiency": {g: {k: np.asarray(v).tolist() for k, v in c.items()}
@@ -244,7 +251,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     }
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)
-    figures = _figures(dest / "figures", profiles, efficiency, controllers)
+    figures = write_figures(dest / "figures", results, groups, controllers)
     _write_table(dest / "runs.csv", runs)
     if summary:
         atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
@@ -348,52 +355,3 @@ def _write_table(path: Path, rows: list[dict[str, Any]]) -> None:
     w.writeheader()
     w.writerows(rows)
     atomic_write_text(path, buf.getvalue())
-
-
-def _styles(groups: list[str], controllers: set[str]) -> dict[str, dict[str, Any]]:
-    """One colour per learned group across both figures (tab10, tab20 beyond ten);
-    controllers in black, each with its own dash pattern."""
-    import matplotlib
-
-    learned = [g for g in groups if g not in controllers]
-    cmap = matplotlib.colormaps["tab10" if len(learned) <= 10 else "tab20"]
-    style = {g: {"color": cmap(i % cmap.N), "linestyle": "-"} for i, g in enumerate(learned)}
-    dashes = ["--", ":", "-.", (0, (5, 1, 1, 1, 1, 1))]
-    style.update({g: {"color": "black", "linestyle": dashes[i % len(dashes)]}
-                  for i, g in enumerate(g for g in groups if g in controllers)})
-    return style
-
-
-def _figures(folder: Path, profiles: dict, efficiency: dict, controllers: set[str]
-             ) -> list[Path]:
-    import matplotlib.pyplot as plt
-
-    from hauq_env.evaluation.plots import save_figure  # (selects the Agg backend)
-
-    folder.mkdir(parents=True, exist_ok=True)
-    style = _styles(list(dict.fromkeys([*efficiency, *profiles])), controllers)
-    legend = {"loc": "center left", "bbox_to_anchor": (1.02, 0.5), "fontsize": 8,
-              "frameon": False}  # beside the axes: no line hidden under it
-    paths = []
-    if efficiency:
-        fig, axes = plt.subplots(1, 2, figsize=(12, 3.8), sharey=True)
-        for g, c in efficiency.items():
-            for ax, x in zip(axes, (c["timesteps"], c["wall_time_s"]), strict=True):
-                ax.plot(x, c["iqm"], label=g, **style[g])
-                ax.fill_between(x, c["lo"], c["hi"], alpha=0.2, color=style[g]["color"])
-        axes[0].set_xlabel("timesteps")
-        axes[1].set_xscale("log")  # minutes for PPO beside hours for the off-policy learners
-        axes[1].set_xlabel("wall-clock time of training [s] (log scale)")
-        axes[0].set_ylabel("held-out success (IQM over seeds)")
-        axes[1].legend(**legend)
-        paths.append(save_figure(fig, folder / "sample_efficiency.png", dpi=100))
-    if profiles:
-        fig, ax = plt.subplots(figsize=(8, 3.8))
-        for g, p in profiles.items():
-            ax.plot(_TAUS, p["profile"], label=g, **style[g])
-            ax.fill_between(_TAUS, p["lo"], p["hi"], alpha=0.2, color=style[g]["color"])
-        ax.set_xlabel("success rate tau")
-        ax.set_ylabel("fraction of runs x scenarios > tau")
-        ax.legend(**legend)
-        paths.append(save_figure(fig, folder / "success_profile.png", dpi=100))
-    return paths

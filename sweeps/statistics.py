@@ -195,6 +195,43 @@ def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, see
     return {"p": p, "ci": [float(lo), float(hi)], "interval": unit, "tasks": none["tasks"]}
 
 
+#: rliable's aggregate metrics over (runs, tasks) scores, in this order.
+AGGREGATE_METRICS = ("iqm", "median", "mean", "optimality_gap")
+
+
+def _four(scores: np.ndarray) -> np.ndarray:
+    """rliable's IQM (of every score), median and mean (over tasks of the per-task mean)
+    and optimality gap (at 1) of ``(runs, tasks)`` scores."""
+    from rliable import metrics
+
+    return np.array([metrics.aggregate_iqm(scores), metrics.aggregate_median(scores),
+                     metrics.aggregate_mean(scores), metrics.aggregate_optimality_gap(scores)])
+
+
+def task_aggregates(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> dict[str, Any]:
+    """rliable's aggregate metrics of ``(runs, tasks)`` scores (a success rate per run and
+    test scenario) with 95 % stratified bootstrap intervals over runs.
+
+    Returns:
+        ``{stat: value, "<stat>_ci": [lo, hi], "runs", "tasks": int, "interval": "runs" |
+        "none"}`` for each of :data:`AGGREGATE_METRICS`; one run (a controller) has no
+        interval.
+    """
+    from rliable import library
+
+    scores = np.asarray(scores, dtype=float)
+    with _seeded(seed):
+        point, ci = library.get_interval_estimates(
+            {"x": scores}, _four, reps=reps, random_state=np.random.RandomState(seed))
+    one = scores.shape[0] == 1
+    out: dict[str, Any] = {"runs": int(scores.shape[0]), "tasks": int(scores.shape[1]),
+                           "interval": "none" if one else "runs"}
+    for i, s in enumerate(AGGREGATE_METRICS):
+        out[s] = float(point["x"][i])
+        out[f"{s}_ci"] = [math.nan, math.nan] if one else [float(v) for v in ci["x"][:, i]]
+    return out
+
+
 def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: int = 2000,
                      seed: int = 0) -> dict[str, dict[str, np.ndarray]]:
     """Performance profiles of run success rates ``{group: (runs, tasks)}``: for each tau,

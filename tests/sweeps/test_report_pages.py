@@ -62,3 +62,32 @@ def test_the_comparison_leads_the_report_and_the_markdown_is_the_same_text(smoke
     assert "| pid | controller | 1 | " + " | ".join(str(c) for c in pid[3:]) + " |" in md
     page = (out / "report.html").read_text()
     assert len(re.findall(r'<td data-scale="', page)) > len(groups)
+
+
+def test_the_figures_are_drawn_from_results_json_alone(smoke, tmp_path):
+    """Every figure of the report is what results.json draws, byte for byte; the
+    aggregates it draws are rliable's on the runs' success rates."""
+    import numpy as np
+    from rliable import metrics
+
+    from sweeps.figures import write_figures
+
+    out, first = smoke
+    assert first.returncode == 0
+    results = json.loads((out / "results.json").read_text())
+    groups = list(results["groups"])
+    controllers = {g for g in groups if results["groups"][g]["kind"] == "controller"}
+    drawn = write_figures(tmp_path, results, groups, controllers)
+    assert sorted(p.name for p in drawn) == sorted(p.name for p in (out / "figures").iterdir())
+    for p in drawn:
+        assert p.read_bytes() == (out / "figures" / p.name).read_bytes(), p.name
+    runs = sorted(
+        (r["policy"], float(r["score"])) for r in __import__("csv").DictReader(
+            (out / "runs.csv").open()) if r["group"] == "ppo-default-randomized"
+        and r["metric"] == "success")
+    scores = np.array([[v] for _, v in runs])
+    agg = results["aggregate_success"]["ppo-default-randomized"]
+    assert agg["iqm"] == pytest.approx(metrics.aggregate_iqm(scores))
+    assert agg["optimality_gap"] == pytest.approx(metrics.aggregate_optimality_gap(scores))
+    assert (agg["runs"], agg["tasks"], agg["interval"]) == (2, 1, "runs")
+    assert results["aggregate_success"]["pid"]["interval"] == "none"

@@ -427,7 +427,10 @@ def test_report_html_renders_in_a_real_browser(smoke, tmp_path):
     finally:
         driver.quit()
     assert title == "Sweep smoke"
-    assert sorted(alt for alt, _, _ in images) == ["sample_efficiency", "success_profile"]
+    alts = sorted(alt for alt, _, _ in images)
+    assert alts == sorted(p.stem for p in (out / "figures").glob("*.png"))
+    assert {"aggregate_success", "improvement_success", "sample_efficiency",
+            "success_profile"} <= set(alts)
     assert all(done and width > 0 for _, done, width in images), images
     assert errors == []
     assert [h for h, _ in contents] == [f"#{h}" for h in headings if h != "contents"]
