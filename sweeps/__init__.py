@@ -7,6 +7,7 @@ model and reference controller on the same held-out test episodes, on Ray (``swe
 - :mod:`sweeps.runner`: the loopback-only local Ray instance, tasks, retries, failures;
 - :mod:`sweeps.status`, :mod:`sweeps.cost`: what a sweep folder says, what is left, in time;
 - :mod:`sweeps.statistics`, :mod:`sweeps.report`: rliable statistics and the report's files;
-  :mod:`sweeps.tables`, :mod:`sweeps.figures`, :mod:`sweeps.html_report`: its tables and
-  report.md, its figures, report.html.
+  :mod:`sweeps.tables`, :mod:`sweeps.figures`, :mod:`sweeps.flights`,
+  :mod:`sweeps.html_report`: its tables and report.md, its figures, its pictures of flight,
+  report.html.
 """

@@ -10,6 +10,9 @@
     sample_efficiency.png       held-out success during training against timesteps and
                                 wall-clock time
 
+(and, from the recorded flights rather than results.json, ``flight_<scenario>.png``:
+:mod:`sweeps.flights`)
+
 The two first are rliable's own plots (``rliable.plot_utils``).
 """
 
@@ -20,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["write_figures"]
+__all__ = ["styles", "write_figures"]
 
 
-def _styles(groups: list[str], controllers: set[str]) -> dict[str, dict[str, Any]]:
+def styles(groups: list[str], controllers: set[str]) -> dict[str, dict[str, Any]]:
     """One colour per learned group across every figure (tab10, tab20 beyond ten);
     controllers in greys, each with its own dash pattern."""
     import matplotlib
@@ -161,7 +164,7 @@ def write_figures(folder: Path, results: dict, groups: list[str], controllers: s
     import hauq_env.evaluation.plots  # noqa: F401 (selects the Agg backend)
 
     folder.mkdir(parents=True, exist_ok=True)
-    style = _styles(groups, controllers)
+    style = styles(groups, controllers)
     legend = {"loc": "center left", "bbox_to_anchor": (1.02, 0.5), "fontsize": 8,
               "frameon": False}  # beside the axes: no line hidden under it
     made = [_aggregate(results, groups, style, folder / "aggregate_success.png")]

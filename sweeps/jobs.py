@@ -36,6 +36,7 @@ from agents.run_folder import CHECKPOINTS, FINAL
 from hauq_env.fileio import atomic_write_json, atomic_write_text, staged_folder
 from sweeps.layout import (
     EPISODES,
+    FLIGHT,
     RECORDS,
     StaleResultError,
     attempts_path,
@@ -188,7 +189,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     from baselines import NominalModel
     from baselines.registry import policy_spec
     from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
-    from hauq_env.evaluation.results import fly_episodes, write_episodes_csv
+    from hauq_env.evaluation.results import flight_csv_text, fly_episodes, write_episodes_csv
     from hauq_env.fileio import remove_partials
     from hauq_env.scenarios import make_scenario
 
@@ -212,7 +213,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
         policy = spec(model, seed=ev["seed"])
     t0 = time.time()
     results = fly_episodes(policy, scenario, ev["episodes"], ev["seed"],
-                           GUST_PROTOCOLS[ev["gust"]], batch_size=EVAL_BATCH)
+                           GUST_PROTOCOLS[ev["gust"]], batch_size=EVAL_BATCH, keep_runs=True)
     wall = time.time() - t0
     keys = {"trial": ev["trial"] or "", "algo": ev["algo"], "scenario": ev["scenario"]}
     record = {"id": ev["id"], "hash": ev["hash"], "status": "done", "policy": ev["policy"],
@@ -221,5 +222,8 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
               "model": flown, "wall_time_s": round(wall, 2), **_provenance()}
     with staged_folder(folder, replace=True) as stage:
         write_episodes_csv(stage / EPISODES, {ev["policy"]: results}, {ev["policy"]: keys})
+        # the first test episode, without and with the gust: the report's flight pictures
+        atomic_write_text(stage / FLIGHT, flight_csv_text(
+            {r: results.runs[r] for r in ("base", "gust") if r in results.runs}))
         atomic_write_json(stage / RECORDS["evaluations"], record)
     return record

@@ -9,7 +9,9 @@ a task's record.
     trials/<trial id>/            a train.py run folder, plus trial.json (written last)
     trials/.<trial id>.attempts   how many times the trial was started
     trials/.<trial id>.worker     host and process id of its latest attempt
-    evaluations/<evaluation id>/  episodes.csv and result.json (written as a whole)
+    evaluations/<evaluation id>/  episodes.csv, flight.csv (its first test episode's
+                                  positions, without and with the gust) and result.json
+                                  (written as a whole)
     failures/<task id>.txt        why a task failed (removed when it is started again)
     report.md, report.html, results.json, runs.csv, episodes.csv, figures/   the report
 """
@@ -24,7 +26,10 @@ from typing import Any
 from agents.bundle import MANIFEST as BUNDLE_MANIFEST
 from hauq_env.evaluation.results import EPISODES
 
-__all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "StaleResultError",
+#: An evaluation's recorded flight (``hauq_env.evaluation.results.flight_csv_text``).
+FLIGHT = "flight.csv"
+
+__all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "FLIGHT", "StaleResultError",
            "task_dir", "trial_dir", "evaluation_dir", "worker_path", "attempts_path",
            "failure_path", "task_records", "read_done", "done_record", "read_resolved"]
 

@@ -38,7 +38,8 @@ import numpy as np
 
 from agents.run_folder import EVALUATIONS
 from hauq_env.fileio import atomic_write_json, atomic_write_text
-from sweeps.figures import write_figures
+from sweeps.figures import styles, write_figures
+from sweeps.flights import flight_figures, headline_evaluations
 from sweeps.html_report import render
 from sweeps.layout import (
     EPISODES,
@@ -252,6 +253,8 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)
     figures = write_figures(dest / "figures", results, groups, controllers)
+    figures += _flights(out, dest / "figures", resolved, done["evaluations"], scenarios,
+                        groups, controllers)
     _write_table(dest / "runs.csv", runs)
     if summary:
         atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
@@ -355,3 +358,20 @@ def _write_table(path: Path, rows: list[dict[str, Any]]) -> None:
     w.writeheader()
     w.writerows(rows)
     atomic_write_text(path, buf.getvalue())
+
+
+def _flights(out: Path, folder: Path, resolved: dict[str, Any], done: set[str],
+             scenarios: list[str], groups: list[str], controllers: set[str]) -> list[Path]:
+    """The flight pictures (:mod:`sweeps.flights`) of the finished evaluations."""
+    from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
+
+    evals = resolved["evaluations"]
+    group = {e: group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
+             for e, ev in evals.items()}
+    headline = headline_evaluations(out, resolved, done, group)
+    if not headline:
+        return []
+    first = evals[next(iter(headline.values()))]
+    return flight_figures(out, folder, headline, scenarios, groups,
+                          styles(groups, controllers), GUST_PROTOCOLS[first["gust"]],
+                          first["seed"])

@@ -3,7 +3,8 @@
 The one owner of "these episodes, these files" for every caller: ``evaluate.py`` (a
 results folder, :func:`write_results_folder`), a benchmark sweep's evaluation (its
 ``episodes.csv``, :func:`write_episodes_csv`) and the training-time held-out evaluation
-(:func:`fly_episodes` with the base run only, :func:`finite_mean`).
+(:func:`fly_episodes` with the base run only, :func:`finite_mean`); a sweep's evaluation
+also records one episode's flight (``flight.csv``, :func:`flight_csv_text`).
 
 ``episodes.csv`` has one row per policy and episode::
 
@@ -27,6 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hauq_env.evaluation.disturbances import GustProtocol, WindGustProtocol
 from hauq_env.evaluation.metrics import METRIC_UNITS, Trajectory
 from hauq_env.evaluation.protocol import evaluate_gust_grid, evaluate_policy
@@ -37,7 +40,8 @@ from hauq_env.scenarios import DistributionConfig
 
 __all__ = ["SUMMARY", "SUMMARY_MD", "EPISODES", "GUST_GRID_CSV", "MANIFEST", "FIGURES",
            "VIDEOS", "PolicyResults", "fly_episodes", "finite_mean", "write_episodes_csv",
-           "episodes_csv_text", "format_stat", "summary_markdown", "write_results_folder"]
+           "episodes_csv_text", "format_stat", "summary_markdown", "write_results_folder",
+           "FLIGHT_COLUMNS", "flight_csv_text", "read_flight_csv"]
 
 
 #: The files and folders of a results folder (:func:`write_results_folder`).
@@ -132,6 +136,37 @@ def write_episodes_csv(path: Path, results: Mapping[str, PolicyResults],
     """Write :func:`episodes_csv_text` to ``path`` (inside a staged folder, or a file the
     caller renames into place)."""
     Path(path).write_text(episodes_csv_text(results, keys), newline="")
+
+
+#: Columns of ``flight.csv``: one recorded episode of each run, one row per control step.
+FLIGHT_COLUMNS = ("run", "time_s", "x_m", "y_m", "z_m", "target_x_m", "target_y_m",
+                  "target_z_m")
+
+
+def flight_csv_text(runs: Mapping[str, Trajectory]) -> str:
+    """``flight.csv``: the positions of one episode in each of ``runs`` (run name ->
+    trajectory: the same seeded episode flown in the base run, the gust run, ...), with
+    the target, one row per control step (:data:`FLIGHT_COLUMNS`; positions [m] in the
+    world frame, z up, ``time_s`` after each step)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(FLIGHT_COLUMNS)
+    for name, t in runs.items():
+        for time, p in zip(t.time, t.position, strict=True):
+            w.writerow([name, repr(float(time)), *(repr(float(v)) for v in p),
+                        *(repr(float(v)) for v in t.target)])
+    return buf.getvalue()
+
+
+def read_flight_csv(path: Path) -> dict[str, dict[str, np.ndarray]]:
+    """``flight.csv`` back: run name -> column name -> ``(T,)`` values."""
+    out: dict[str, dict[str, list[float]]] = {}
+    with Path(path).open(newline="") as fh:
+        for row in csv.DictReader(fh):
+            cols = out.setdefault(row["run"], {c: [] for c in FLIGHT_COLUMNS[1:]})
+            for c in FLIGHT_COLUMNS[1:]:
+                cols[c].append(float(row[c]))
+    return {r: {c: np.asarray(v) for c, v in cols.items()} for r, cols in out.items()}
 
 
 def format_stat(stats: Mapping[str, Any], sep: str = "\n") -> str:

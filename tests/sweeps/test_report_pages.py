@@ -65,8 +65,9 @@ def test_the_comparison_leads_the_report_and_the_markdown_is_the_same_text(smoke
 
 
 def test_the_figures_are_drawn_from_results_json_alone(smoke, tmp_path):
-    """Every figure of the report is what results.json draws, byte for byte; the
-    aggregates it draws are rliable's on the runs' success rates."""
+    """Every figure of the report but the flights (drawn from the recorded flights) is what
+    results.json draws, byte for byte; the aggregates it draws are rliable's on the runs'
+    success rates."""
     import numpy as np
     from rliable import metrics
 
@@ -78,7 +79,8 @@ def test_the_figures_are_drawn_from_results_json_alone(smoke, tmp_path):
     groups = list(results["groups"])
     controllers = {g for g in groups if results["groups"][g]["kind"] == "controller"}
     drawn = write_figures(tmp_path, results, groups, controllers)
-    assert sorted(p.name for p in drawn) == sorted(p.name for p in (out / "figures").iterdir())
+    shipped = sorted(p.name for p in (out / "figures").iterdir())
+    assert sorted(p.name for p in drawn) == [n for n in shipped if not n.startswith("flight_")]
     for p in drawn:
         assert p.read_bytes() == (out / "figures" / p.name).read_bytes(), p.name
     runs = sorted(
@@ -91,3 +93,34 @@ def test_the_figures_are_drawn_from_results_json_alone(smoke, tmp_path):
     assert agg["optimality_gap"] == pytest.approx(metrics.aggregate_optimality_gap(scores))
     assert (agg["runs"], agg["tasks"], agg["interval"]) == (2, 1, "runs")
     assert results["aggregate_success"]["pid"]["interval"] == "none"
+
+
+def test_each_scenario_has_a_picture_of_the_recorded_flight(smoke):
+    """An evaluation records its first test episode (without and with the gust) as it
+    flew it: the same positions as flying that episode again; the report draws one
+    picture per test scenario from those records."""
+    import numpy as np
+
+    import hauq_env
+    from baselines import NominalModel
+    from baselines.registry import policy_spec
+    from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
+    from hauq_env.evaluation.results import fly_episodes, read_flight_csv
+    from hauq_env.scenarios import make_scenario
+
+    out, first = smoke
+    assert first.returncode == 0
+    recorded = read_flight_csv(out / "evaluations" / "pid--randomized" / "flight.csv")
+    assert sorted(recorded) == ["base", "gust"]
+    scenario = make_scenario("randomized")
+    import gymnasium as gym
+
+    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario))
+    again = fly_episodes(policy_spec("pid")(model, seed=2000000), scenario, 1, 2000000,
+                         GUST_PROTOCOLS["standard"], keep_runs=True).runs
+    for run in ("base", "gust"):
+        pos = np.stack([recorded[run][c] for c in ("x_m", "y_m", "z_m")], axis=1)
+        np.testing.assert_array_equal(pos, again[run].position)
+        np.testing.assert_array_equal(recorded[run]["time_s"], again[run].time)
+    assert (out / "figures" / "flight_randomized.png").stat().st_size > 10_000
+    assert "flight_randomized" in (out / "report.html").read_text()
