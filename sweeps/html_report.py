@@ -172,7 +172,7 @@ def render(results: dict, groups: list[str], links: dict[str, list[tuple[str, st
     scales = colour_scales(secs)
     labels = {g: "".join(f' <a href="{html.escape(h)}">{html.escape(t)}</a>' for t, h in ls)
               for g, ls in links.items()}
-    toc: list[tuple[int, str, str]] = [(2, "How to read the colours", "colours")]
+    toc: list[tuple[int, str, str]] = []
     body: list[str] = []
     for i, sec in enumerate(secs):
         anchor = slug(sec.title)
@@ -183,6 +183,7 @@ def render(results: dict, groups: list[str], links: dict[str, list[tuple[str, st
         if sec.rows:
             body.append(_table(sec, scales, labels if i == 0 else None))
         if i == 0:  # the colours explained right under the first coloured table
+            toc.append((2, "How to read the colours", "colours"))
             body.append('<h2 id="colours">How to read the colours</h2>'
                         "<p>Each number is coloured on its metric's one scale for the whole "
                         "page, from its worst value here (red) to its best (green); the "
@@ -199,8 +200,6 @@ def render(results: dict, groups: list[str], links: dict[str, list[tuple[str, st
     files = ["runs.csv", "results.json"] + ([] if summary else ["episodes.csv"])
     body.append("<p>Tables for any other tool: " + ", ".join(
         f'<a href="{f}">{f}</a>' for f in files) + ".</p>")
-    # the comparison's section first, then the colours' explanation
-    toc[0], toc[1] = toc[1], toc[0]
     head = [f"<h1>Sweep {html.escape(results['suite'])}</h1>"]
     if note := progress_note(results, groups):
         head.append(f"<p><strong>{html.escape(note)}</strong></p>")
