@@ -75,7 +75,9 @@ def fly_episodes(policy: Policy, scenario: DistributionConfig, episodes: int, se
                  on_episode_end: Callable[[], None] | None = None) -> PolicyResults:
     """The evaluation protocol (:func:`~hauq_env.evaluation.protocol.evaluate_policy`)
     on episodes ``seed .. seed + episodes - 1``, ``batch_size`` at a time (memory holds
-    one batch of trajectories; the results do not depend on it).
+    one batch of trajectories; a controller's results do not depend on it, a network's
+    may in the last bits: its batched forward pass rounds differently with the batch
+    size, and a flight can drift from there, e.g. a gust peak deviation in the 7th digit).
 
     Args:
         quiet: fly the quiet run (``disturbance_rejection_ratio``); off, the base run

@@ -3,7 +3,7 @@ env_id: HAUQTakeoff-v0
 scenario: all-scenarios
 hyperparams:
   n_envs: 40
-  n_timesteps: 4000000
+  n_timesteps: 8000000
   normalize:
     norm_obs: true
     norm_reward: true
