@@ -24,7 +24,7 @@ training:
         gust_pulse_amplitude: [0, 40]
         gust_pulse_start: [0.5, 4.0]
         gust_pulse_direction: {unit_vector: 0.5}
-    generalist:  # models/ppo-all-scenarios' settings (0.9 held-out success at 5.6 M)
+    generalist:  # the robustness suite's group (0.9 held-out success first at 5.2-6.0 M)
       algorithms: [ppo]
       scenarios: [all-scenarios]
       timesteps: 8000000
