@@ -61,9 +61,11 @@ def flight_figures(out: Path, folder: Path, headline: dict[tuple[str, str], str]
         if not shown:
             continue
         fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
+        target_z = None
         for g in shown:
             runs = read_flight_csv(evaluation_dir(out, headline[g, s]) / FLIGHT)
             base = runs["base"]
+            target_z = base["target_z_m"][0] if target_z is None else target_z
             axes[0].plot(base["time_s"], base["z_m"], label=g, **style[g])
             drift = np.hypot(base["x_m"] - base["target_x_m"], base["y_m"] - base["target_y_m"])
             axes[1].plot(base["time_s"], drift, label=g, **style[g])
@@ -73,8 +75,7 @@ def flight_figures(out: Path, folder: Path, headline: dict[tuple[str, str], str]
                 dev = np.sqrt(sum((g_run[c][:n] - base[c][:n]) ** 2
                                   for c in ("x_m", "y_m", "z_m")))
                 axes[2].plot(g_run["time_s"][:n], dev, label=g, **style[g])
-        target = read_flight_csv(evaluation_dir(out, headline[shown[0], s]) / FLIGHT)["base"]
-        axes[0].axhline(target["target_z_m"][0], color="grey", linewidth=0.8, linestyle=":")
+        axes[0].axhline(target_z, color="grey", linewidth=0.8, linestyle=":")
         if gust is not None:
             axes[2].axvspan(gust.start, gust.start + gust.duration, color="grey", alpha=0.15)
         axes[0].set_ylabel("z [m]")

@@ -80,6 +80,11 @@ def _read_csv(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(fh))
 
 
+def _evaluation_group(resolved: dict[str, Any], ev: dict[str, Any]) -> str:
+    """The group an evaluation belongs to: its trial's, or the controller's name."""
+    return group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
+
+
 def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, list[dict]],
                               dict[str, set[str]], dict[str, Any]]:
     """The resolved suite, the episodes of every finished evaluation, the held-out
@@ -99,7 +104,7 @@ def _load(out: Path) -> tuple[dict[str, Any], list[dict[str, Any]], dict[str, li
     for ev_id, ev in resolved["evaluations"].items():
         if ev_id not in done["evaluations"]:
             continue
-        group = group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
+        group = _evaluation_group(resolved, ev)
         for row in _read_csv(evaluation_dir(out, ev_id) / EPISODES):
             episodes.append({"group": group, **row})
     curves: dict[str, list[dict]] = {}
@@ -366,8 +371,7 @@ def _flights(out: Path, folder: Path, resolved: dict[str, Any], done: set[str],
     from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
 
     evals = resolved["evaluations"]
-    group = {e: group_of(resolved["trials"][ev["trial"]]) if ev["trial"] else ev["policy"]
-             for e, ev in evals.items()}
+    group = {e: _evaluation_group(resolved, ev) for e, ev in evals.items()}
     headline = headline_evaluations(out, resolved, done, group)
     if not headline:
         return []

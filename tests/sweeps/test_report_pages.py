@@ -4,6 +4,7 @@ metric's direction, and the markdown keeps the same text."""
 
 from __future__ import annotations
 
+import csv
 import json
 import re
 
@@ -83,10 +84,9 @@ def test_the_figures_are_drawn_from_results_json_alone(smoke, tmp_path):
     assert sorted(p.name for p in drawn) == [n for n in shipped if not n.startswith("flight_")]
     for p in drawn:
         assert p.read_bytes() == (out / "figures" / p.name).read_bytes(), p.name
-    runs = sorted(
-        (r["policy"], float(r["score"])) for r in __import__("csv").DictReader(
-            (out / "runs.csv").open()) if r["group"] == "ppo-default-randomized"
-        and r["metric"] == "success")
+    with (out / "runs.csv").open() as fh:
+        runs = sorted((r["policy"], float(r["score"])) for r in csv.DictReader(fh)
+                      if r["group"] == "ppo-default-randomized" and r["metric"] == "success")
     scores = np.array([[v] for _, v in runs])
     agg = results["aggregate_success"]["ppo-default-randomized"]
     assert agg["iqm"] == pytest.approx(metrics.aggregate_iqm(scores))
