@@ -21,7 +21,13 @@ def pytest_configure(config) -> None:
 
 
 def pytest_collection_modifyitems(session, config, items) -> None:
-    """Run the tests marked ``jax`` after every other test, each group in its own order."""
+    """Run the tests marked ``jax`` after every other test, each group in its own order.
+
+    Under pytest-xdist (``-n``, ``--dist load``: the project's default) the order holds in
+    every worker too: the scheduler hands tests out from the front of this collection
+    order, and a worker runs them in the order it received them, so no worker gets a test
+    not marked ``jax`` after one marked ``jax``. :func:`pytest_runtest_setup` checks it in
+    each process."""
     items[:] = ([i for i in items if i.get_closest_marker("jax") is None]
                 + [i for i in items if i.get_closest_marker("jax") is not None])
 
