@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from torch import nn
 
 __all__ = ["ACTIVATION_NAMES", "LEGACY_ACTIVATIONS", "JAX_ACTIVATIONS", "parse_kwargs",
-           "activation_class", "jax_activation"]
+           "policy_kwargs_of", "activation_class", "jax_activation"]
 
 #: The ``torch.nn`` activation modules a hyperparameter file may name (those of
 #: ``torch.nn.modules.activation.__all__`` but ``MultiheadAttention``; listed here so that
@@ -108,6 +108,13 @@ def parse_kwargs(text: str, key: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ValueError(f"{key}={text!r} must denote a mapping, e.g. dict(net_arch=[64, 64])")
     return value
+
+
+def policy_kwargs_of(params: dict[str, Any]) -> dict[str, Any]:
+    """A copy of the ``policy_kwargs`` of hyperparameters ``params`` as a mapping (a zoo
+    string parsed by :func:`parse_kwargs`; none is ``{}``)."""
+    pk = params.get("policy_kwargs") or {}
+    return dict(parse_kwargs(pk, "policy_kwargs") if isinstance(pk, str) else pk)
 
 
 def activation_class(name: Any) -> type[nn.Module]:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from agents.config import apply_overrides, load_hyperparams
-from agents.zoo_syntax import parse_kwargs
+from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
 
 __all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params", "torch_twin"]
@@ -94,8 +94,7 @@ def shipped_params(algo: str) -> dict[str, Any]:
     """The shipped file's settings in the search space's terms (those inside the space;
     the sampler draws the others)."""
     h = load_hyperparams(algo, ENV_ID)
-    pk = h.get("policy_kwargs") or {}
-    pk = parse_kwargs(pk, "policy_kwargs") if isinstance(pk, str) else pk
+    pk = policy_kwargs_of(h)
     arch = pk.get("net_arch", [256, 256])
     pi = arch["pi"] if isinstance(arch, dict) else arch
     n_envs = int(h["n_envs"])
@@ -135,8 +134,7 @@ def torch_twin(algo: str, hyper: dict[str, Any]) -> tuple[str, dict[str, Any]]:
     """
     twin = algo.removesuffix("_jax")
     out = dict(hyper)
-    pk = out.get("policy_kwargs") or {}
-    pk = dict(parse_kwargs(pk, "policy_kwargs") if isinstance(pk, str) else pk)
+    pk = policy_kwargs_of(out)
     for key in ("layer_norm", "dropout_rate"):
         if pk.get(key):
             raise ValueError(f"{algo}'s {key}={pk[key]!r} has no {twin} (PyTorch) form")
