@@ -41,10 +41,17 @@ start marks a trial left running as failed and runs its parameters again first.
 from agents.tuning.layout import BEST, FIGURE, JOURNAL, STUDY, TRIALS, TRIALS_CSV
 from agents.tuning.records import CSV_COLUMNS, plot_study, write_trials_csv
 from agents.tuning.space import SPACES, sample, shipped_params, torch_twin, trial_hyperparams
-from agents.tuning.study import StudySettings, best_hyperparams, load_study, run_study
+from agents.tuning.study import (
+    StudySettings,
+    best_hyperparams,
+    best_point_of,
+    load_study,
+    run_study,
+)
 from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, evaluation_score
 
 __all__ = ["SPACES", "sample", "shipped_params", "trial_hyperparams", "torch_twin", "StudySettings",
-           "run_study", "load_study", "best_hyperparams", "write_trials_csv", "plot_study",
+           "run_study", "load_study", "best_hyperparams", "best_point_of", "write_trials_csv",
+           "plot_study",
            "CSV_COLUMNS", "evaluation_score", "PRECISION_WEIGHT", "PRECISION_SCALE_M",
            "PRUNE_AFTER", "STUDY", "JOURNAL", "TRIALS_CSV", "BEST", "TRIALS", "FIGURE"]

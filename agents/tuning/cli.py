@@ -32,6 +32,9 @@ def build_parser() -> Any:
                    help="held-out episodes per evaluation (default 20)")
     p.add_argument("--scenario", default="randomized")
     p.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
+    p.add_argument("--enqueue-best-of", metavar="FOLDER", default=None,
+                   help="run next the best trial of the study in FOLDER (another algorithm's: "
+                        "its parameters that this space has; the others are sampled)")
     p.add_argument("--report", action="store_true",
                    help="train nothing: write the study's trials.csv and figure "
                         f"({FIGURE}) from its journal and print its best trials")
@@ -75,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
                              args.every_s, args.episodes, args.scenario, args.seed)
     try:
         run_study(settings, ["-m", "agents.tuning",  # manifest() puts "python" in front
-                             *(sys.argv[1:] if argv is None else argv)])
+                             *(sys.argv[1:] if argv is None else argv)],
+                  enqueue_best_of=args.enqueue_best_of)
     except TrainingInterrupted as exc:
         print(f"python -m agents.tuning: {exc}", file=sys.stderr)
         return 128 + int(exc.signum)

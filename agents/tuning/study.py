@@ -20,7 +20,7 @@ from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 
-__all__ = ["StudySettings", "run_study", "load_study", "best_hyperparams"]
+__all__ = ["StudySettings", "run_study", "load_study", "best_hyperparams", "best_point_of"]
 
 
 
@@ -101,12 +101,44 @@ def finished(study: Any) -> int:
     return sum(t.state in states for t in study.trials)
 
 
-def run_study(settings: StudySettings, argv: list[str],
-              log: Callable[[str], None] = print) -> Any:
-    """Run (or resume) a study until ``settings.trials`` trials have finished.
+def best_point_of(folder: Path | str, algo: str) -> tuple[dict[str, Any], str]:
+    """The best complete trial of the study in ``folder`` (of any algorithm) as a point of
+    ``algo``'s space: its parameters that the space has, with values the space allows (the
+    sampler draws the others), and where it came from, for the record.
 
     Raises:
-        ValueError: the folder holds a study of other settings, or another process runs it.
+        ValueError: the folder holds no study, or none of its trials is complete.
+    """
+    folder = Path(folder)
+    if not (folder / STUDY).is_file():
+        raise ValueError(f"--enqueue-best-of {folder}: holds no study ({STUDY} is missing)")
+    other = json.loads((folder / STUDY).read_text())["algo"]
+    study = load_study(folder, other)
+    try:
+        best = study.best_trial
+    except ValueError:
+        raise ValueError(f"--enqueue-best-of {folder}: no trial is complete") from None
+    space = SPACES[algo]
+    point = {k: v for k, v in best.params.items() if k in space and (
+        v in space[k][1] if space[k][0] == "categorical" else space[k][1] <= v <= space[k][2])}
+    return point, f"{other} trial {best.number} ({best.value:.3f}, {folder})"
+
+
+def run_study(settings: StudySettings, argv: list[str],
+              log: Callable[[str], None] = print,
+              enqueue_best_of: Path | str | None = None) -> Any:
+    """Run (or resume) a study until ``settings.trials`` trials have finished.
+
+    Args:
+        settings: the study.
+        argv: the command, for the record.
+        log: where progress lines go.
+        enqueue_best_of: a study folder whose best trial runs next (:func:`best_point_of`;
+            the trial's ``enqueued_from`` attribute says where it came from).
+
+    Raises:
+        ValueError: the folder holds a study of other settings, another process runs it,
+            or ``enqueue_best_of`` has no complete trial.
     """
     import optuna
 
@@ -124,6 +156,7 @@ def run_study(settings: StudySettings, argv: list[str],
                                  f"{described[key]!r}; give another folder")
     else:
         atomic_write_json(folder / STUDY, described)
+    seeded = None if enqueue_best_of is None else best_point_of(enqueue_best_of, settings.algo)
     take_lock(folder)
     try:
         optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -135,6 +168,9 @@ def run_study(settings: StudySettings, argv: list[str],
                 study.tell(t.number, state=optuna.trial.TrialState.FAIL)
                 study.enqueue_trial(t.params, skip_if_exists=False)
                 log(f"trial {t.number} was left running: failed, its parameters queued again")
+        if seeded is not None:
+            study.enqueue_trial(seeded[0], user_attrs={"enqueued_from": seeded[1]})
+            log(f"queued next: the best of {seeded[1]}")
         while finished(study) < settings.trials:
             t0 = time.time()
             try:

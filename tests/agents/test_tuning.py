@@ -154,3 +154,54 @@ def test_the_study_records_the_command_as_typed(tmp_path, monkeypatch):
     args = ["--algo", "sac_jax", "--out", str(tmp_path / "s"), "--trials", "2"]
     assert cli.main(args) == 0
     assert manifest(seen[0])["command"] == "python -m agents.tuning " + " ".join(args)
+
+
+def _finished_study(folder, algo: str, params: dict, value: float | None) -> None:
+    """A study folder of ``algo`` holding one trial (no training): complete with ``value``,
+    or, without one, pruned."""
+    from agents.tuning.study import _journal
+
+    folder.mkdir(parents=True)
+    (folder / tuning.STUDY).write_text(json.dumps({"algo": algo}))
+    study = optuna.create_study(study_name=algo, storage=_journal(folder / tuning.JOURNAL),
+                                direction="maximize")
+    dists = {k: optuna.distributions.CategoricalDistribution(spec[1])
+             if spec[0] == "categorical" else
+             optuna.distributions.FloatDistribution(spec[1], spec[2], log=True)
+             for k, spec in tuning.SPACES[algo].items()}
+    state = optuna.trial.TrialState.PRUNED if value is None else optuna.trial.TrialState.COMPLETE
+    study.add_trial(optuna.trial.create_trial(params=params, distributions=dists, value=value,
+                                              state=state))
+
+
+def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
+    """--enqueue-best-of: the other study's best, in this space's terms, runs next; the
+    record says where it came from; a folder without a complete trial is refused."""
+    import agents.tuning.study as study_module
+
+    tqc = {**tuning.shipped_params("tqc_jax"), "learning_rate": 2.5e-3, "width": 128,
+           "top_quantiles_to_drop_per_net": 5, "layer_norm": True, "use_sde": True}
+    _finished_study(tmp_path / "tqc", "tqc_jax", tqc, 0.4)
+    point, source = tuning.best_point_of(tmp_path / "tqc", "sac_jax")
+    assert "top_quantiles_to_drop_per_net" not in point  # not SAC's
+    assert point == {k: v for k, v in tqc.items() if k in tuning.SPACES["sac_jax"]}
+    assert source.startswith("tqc_jax trial 0 (0.400")
+    ran: list[tuple[dict, dict]] = []
+
+    def objective(settings):
+        def run(trial):
+            ran.append((tuning.sample(trial, settings.algo), dict(trial.user_attrs)))
+            return 0.0
+        return run
+
+    monkeypatch.setattr(study_module, "objective", objective)
+    tuning.run_study(_settings(tmp_path / "sac", 2), ["test"], log=lambda _: None,
+                     enqueue_best_of=tmp_path / "tqc")
+    assert ran[0][0] == tuning.shipped_params("sac_jax")  # trial 0: the shipped file
+    assert ran[1] == ({**point}, {"enqueued_from": source})
+    empty = tmp_path / "empty"
+    _finished_study(empty, "tqc_jax", tqc, None)
+    with pytest.raises(ValueError, match="no trial is complete"):
+        tuning.best_point_of(empty, "sac_jax")
+    with pytest.raises(ValueError, match="holds no study"):
+        tuning.best_point_of(tmp_path / "nowhere", "sac_jax")
