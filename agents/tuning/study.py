@@ -173,16 +173,18 @@ def run_study(settings: StudySettings, argv: list[str],
             log(f"queued next: the best of {seeded[1]}")
         while finished(study) < settings.trials:
             t0 = time.time()
+            before = {t.number for t in study.trials
+                      if t.state != optuna.trial.TrialState.WAITING}
             try:
                 study.optimize(objective(settings), n_trials=1, catch=())
             except TrainingInterrupted:  # a signal: the trial runs again next time
-                last = study.trials[-1]
+                last = _ran(study, before)
                 study.enqueue_trial(last.params, skip_if_exists=False)
                 write_trials_csv(study, folder / TRIALS_CSV)
                 log(f"trial {last.number} interrupted: its parameters are queued for the "
                     "next start")
                 raise
-            last = study.trials[-1]
+            last = _ran(study, before)
             write_trials_csv(study, folder / TRIALS_CSV)
             value = "pruned" if last.value is None else f"{last.value:.3f}"
             log(f"trial {last.number}: {last.state.name.lower()} {value} "
@@ -193,6 +195,16 @@ def run_study(settings: StudySettings, argv: list[str],
         return study
     finally:
         (folder / LOCK).unlink(missing_ok=True)
+
+
+def _ran(study: Any, before: set[int]) -> Any:
+    """The trial ``optimize`` just ran: the one neither waiting nor among ``before`` (a
+    queued trial may follow it in ``study.trials``)."""
+    import optuna
+
+    (trial,) = [t for t in study.trials if t.number not in before
+                and t.state != optuna.trial.TrialState.WAITING]
+    return trial
 
 
 def take_lock(folder: Path) -> None:

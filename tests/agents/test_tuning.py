@@ -195,9 +195,14 @@ def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
         return run
 
     monkeypatch.setattr(study_module, "objective", objective)
-    tuning.run_study(_settings(tmp_path / "sac", 2), ["test"], log=lambda _: None,
+    lines: list[str] = []
+    tuning.run_study(_settings(tmp_path / "sac", 2), ["test"], log=lines.append,
                      enqueue_best_of=tmp_path / "tqc")
     assert ran[0][0] == tuning.shipped_params("sac_jax")  # trial 0: the shipped file
+    # each line names the trial that ran, not the queued one after it
+    assert [line.split(" (")[0] for line in lines] == [
+        f"queued next: the best of {source.split(' (')[0]}", "trial 0: complete 0.000",
+        "trial 1: complete 0.000"]
     assert ran[1] == ({**point}, {"enqueued_from": source})
     empty = tmp_path / "empty"
     _finished_study(empty, "tqc_jax", tqc, None)
