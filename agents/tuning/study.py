@@ -144,6 +144,7 @@ def run_study(settings: StudySettings, argv: list[str],
 
     from agents.training import TrainingInterrupted
 
+    seeded = None if enqueue_best_of is None else best_point_of(enqueue_best_of, settings.algo)
     folder = settings.folder
     folder.mkdir(parents=True, exist_ok=True)
     described = describe(settings, argv)
@@ -156,7 +157,6 @@ def run_study(settings: StudySettings, argv: list[str],
                                  f"{described[key]!r}; give another folder")
     else:
         atomic_write_json(folder / STUDY, described)
-    seeded = None if enqueue_best_of is None else best_point_of(enqueue_best_of, settings.algo)
     take_lock(folder)
     try:
         optuna.logging.set_verbosity(optuna.logging.WARNING)

@@ -136,7 +136,9 @@ def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
     for argv, fragment in [(["--trials", "0"], "--trials 0: must be >= 1"),
                            (["--every-s", "900"], "--every-s 900.0: must be in (0, --budget-s]"),
                            (["--budget-s", "nan"], "--budget-s nan: must be a finite number"),
-                           (["--scenario", "moon"], "--scenario 'moon': must be")]:
+                           (["--scenario", "moon"], "--scenario 'moon': must be"),
+                           (["--enqueue-best-of", str(tmp_path / "nowhere")],
+                            "--enqueue-best-of " + str(tmp_path / "nowhere") + ": holds no")]:
         with pytest.raises(SystemExit) as exit_:
             main(["--algo", "sac_jax", "--out", str(tmp_path / "s"), *argv])
         err = capsys.readouterr().err
