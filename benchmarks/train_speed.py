@@ -125,8 +125,50 @@ def first_success(run: Path, threshold: float = 0.9) -> tuple[float, float] | No
     return None
 
 
+def _tts_settings(args: argparse.Namespace) -> dict:
+    """What a time-to-success record was measured with (a resume must match it)."""
+    import hashlib
+
+    hp = None
+    if args.hyperparams:
+        hp = {"path": str(args.hyperparams),
+              "sha256": hashlib.sha256(args.hyperparams.read_bytes()).hexdigest()}
+    return {"algo": args.algo, "scenario": args.scenario, "eval_freq": args.eval_freq,
+            "max_timesteps": args.max_timesteps, "hyperparams": hp, "set": list(args.set),
+            "seeds": list(args.seeds)}
+
+
+def _tts_resume(path: Path | None, settings: dict, force: bool) -> list[dict]:
+    """The seeds an earlier, interrupted run of the same settings has measured.
+
+    Raises:
+        ValueError: ``path`` holds a record of other settings (and not ``force``).
+    """
+    import json
+
+    if path is None or force or not path.exists():
+        return []
+    record = json.loads(path.read_text())
+    if record.get("settings") != settings:
+        raise ValueError(f"--json {path}: holds a time-to-success record of other settings "
+                         f"({record.get('settings')}); pass --force to measure anew")
+    return list(record.get("seeds", []))
+
+
+def _tts_report(rows: list[dict]) -> tuple[float, float]:
+    """(median, worst) wall seconds to success over ``rows`` (a seed never there: inf)."""
+    walls = [r["wall_s"] if r["wall_s"] is not None else float("inf") for r in rows]
+    return float(np.median(walls)), max(walls)
+
+
 def time_to_success(args: argparse.Namespace) -> int:
-    """Train every seed alone to 90 % held-out success; print the table and the median."""
+    """Train every seed alone to 90 % held-out success; print the table and the median.
+
+    With ``--json``, the record is written after every seed; the same command after an
+    interruption measures only the seeds not yet in it (a seed cut off is trained again
+    from the start). A complete record is reported, not measured again, without
+    ``--force``.
+    """
     import subprocess
     import sys
     import tempfile
@@ -135,15 +177,38 @@ def time_to_success(args: argparse.Namespace) -> int:
     from hauq_env.provenance import manifest
 
     root = Path(__file__).resolve().parents[1]
-    rows = []
+    settings = _tts_settings(args)
+    try:
+        rows = _tts_resume(args.json, settings, args.force)
+    except ValueError as err:
+        print(f"train_speed.py: error: {err}", file=sys.stderr)
+        return 2
+    done = {r["seed"] for r in rows}
+    for r in rows:
+        print(f"seed {r['seed']}: " + (f"90 % at {r['timesteps']:,.0f} timesteps, "
+                                       f"{r['wall_s']:.0f} s" if r["wall_s"] is not None
+                                       else "not reached") + f" (in {args.json})", flush=True)
+
+    def write(complete: bool) -> tuple[float, float]:
+        ordered = sorted(rows, key=lambda r: args.seeds.index(r["seed"]))
+        median, worst = _tts_report(ordered)
+        if args.json:
+            atomic_write_json(args.json, manifest(
+                ["benchmarks/train_speed.py", *sys.argv[1:]], algo=args.algo, set=args.set,
+                scenario=args.scenario, eval_freq=args.eval_freq, settings=settings,
+                complete=complete, seeds=ordered, median_s=median, worst_s=worst))
+        return median, worst
+
     with tempfile.TemporaryDirectory() as tmp:
         for seed in args.seeds:
+            if seed in done:
+                continue
             run = (args.keep_runs or Path(tmp)) / f"{args.algo}-{seed}"
             cmd = [sys.executable, str(root / "train.py"), "--algo", args.algo, "--seed",
                    str(seed), "--scenario", args.scenario, "--run-dir", str(run),
                    "--no-progress", "--stop-at-success", "0.9", "--eval-freq",
                    str(args.eval_freq), "--total-timesteps", str(args.max_timesteps),
-                   "--checkpoint-freq", str(10 * args.max_timesteps)]
+                   "--checkpoint-freq", str(10 * args.max_timesteps), "--force"]
             if args.hyperparams:
                 cmd += ["--hyperparams", str(args.hyperparams)]
             if args.set:
@@ -157,16 +222,10 @@ def time_to_success(args: argparse.Namespace) -> int:
             print(f"seed {seed}: " + (f"90 % at {hit[0]:,.0f} timesteps, {hit[1]:.0f} s"
                                       if hit else f"not reached in {args.max_timesteps:,}")
                   + f" (process {process:.0f} s)", flush=True)
-    walls = [r["wall_s"] if r["wall_s"] is not None else float("inf") for r in rows]
-    median = float(np.median(walls))
-    print(f"{args.algo} on {args.scenario}: median {median:.0f} s, worst {max(walls):.0f} s "
+            write(complete=False)
+    median, worst = write(complete=True) if len(done) < len(args.seeds) else _tts_report(rows)
+    print(f"{args.algo} on {args.scenario}: median {median:.0f} s, worst {worst:.0f} s "
           f"to 90 % held-out success over seeds {', '.join(map(str, args.seeds))}")
-    if args.json:
-        atomic_write_json(args.json, manifest(
-            ["benchmarks/train_speed.py", *sys.argv[1:]], algo=args.algo, set=args.set,
-            scenario=args.scenario,
-            eval_freq=args.eval_freq, seeds=rows, median_s=median,
-            worst_s=max(walls)))
     return 0
 
 
@@ -188,9 +247,13 @@ def main() -> None:
     p.add_argument("--hyperparams", type=Path, default=None)
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
     p.add_argument("--json", type=Path, default=None)
+    p.add_argument("--force", action="store_true",
+                   help="measure every seed anew even if --json holds them")
     p.add_argument("--keep-runs", type=Path, default=None,
                    help="keep the run folders here (default: a temporary folder)")
     args = p.parse_args()
+    if args.hyperparams and not args.hyperparams.is_file():
+        p.error(f"--hyperparams {args.hyperparams}: no such file")
     if args.time_to_success:
         raise SystemExit(time_to_success(args))
     if args.curve:
