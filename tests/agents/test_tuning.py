@@ -152,7 +152,7 @@ def test_the_study_records_the_command_as_typed(tmp_path, monkeypatch):
     from hauq_env.provenance import manifest
 
     seen: list[list[str]] = []
-    monkeypatch.setattr(cli, "run_study", lambda settings, argv: seen.append(argv))
+    monkeypatch.setattr(cli, "run_study", lambda settings, argv, **kw: seen.append(argv))
     args = ["--algo", "sac_jax", "--out", str(tmp_path / "s"), "--trials", "2"]
     assert cli.main(args) == 0
     assert manifest(seen[0])["command"] == "python -m agents.tuning " + " ".join(args)
