@@ -5,7 +5,6 @@ stand-in that writes the run folder's ``evaluations.csv``, so no learner runs he
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -13,16 +12,13 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.scripts import load_script
+
 _REAL_RUN = subprocess.run
 
 
 def _train_speed():
-    spec = importlib.util.spec_from_file_location("train_speed",
-                                                  ROOT / "benchmarks" / "train_speed.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/train_speed.py")
 
 
 class FakeTrain:

@@ -5,22 +5,16 @@ started trial has still to train."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.scripts import load_script
 
 
 def _cost_module():
-    spec = importlib.util.spec_from_file_location("sweep_cost",
-                                                  ROOT / "benchmarks" / "sweep_cost.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/sweep_cost.py")
 
 
 def test_makespan_replays_the_runner_order():
