@@ -8,6 +8,14 @@ taken at the start of a rollout (the rollout buffer empty, the last update made)
 state is everything that shapes the rest of the run: a run resumed from it continues as the
 uninterrupted run did, bit for bit.
 
+With gSDE (``use_sde``), SB3 draws the exploration noise (torch: a matrix from torch's
+generator; sbx: a new noise key from the policy's key) at the start of every rollout, just
+*before* the callbacks' rollout start at which the checkpoint is taken, and ``load`` draws
+once more. The checkpoint therefore keeps the noise of the rollout about to be collected
+(torch: the matrices; sbx: the policy's two keys), :func:`restore` puts it back over
+``load``'s draw and makes the resumed run's first draw a no-op, so that the same rollout is
+collected with the same noise.
+
 The state is one pickle, ``resume_state.pkl``, in the checkpoint bundle (listed with its
 SHA-256 in the bundle's manifest, as the model and the replay buffer are); like them it is
 loaded only from the run's own folder.
@@ -58,6 +66,7 @@ def capture(model: Any) -> bytes:
         "normalize": None if norm is None else {k: getattr(norm, k) for k in _NORMALIZE},
         # sbx: the model's JAX key (the policy's own keys travel in model.zip)
         "jax_key": _jax_key(model),
+        "sde": _sde_noise(model),
     }
     return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
 
@@ -100,6 +109,54 @@ def restore(model: Any, data: bytes) -> None:
         import jax.numpy as jnp
 
         model.key = jnp.asarray(state["jax_key"])
+    if getattr(model, "use_sde", False):
+        noise = state.get("sde")
+        if noise and _jax_key(model) is not None:  # sbx: the policy's keys
+            import jax.numpy as jnp
+
+            for k, v in noise.items():
+                setattr(model.policy, k, jnp.asarray(v))
+        elif noise:  # torch: the rollout's exploration matrices
+            dist = model.actor.action_dist
+            for k, v in noise.items():
+                setattr(dist, k, v.clone())
+        _skip_next_noise_draw(model.actor)
+
+
+#: Where the gSDE noise of the coming rollout is: sbx's policy keys, torch's matrices.
+_SBX_NOISE = ("key", "noise_key")
+_TORCH_NOISE = ("exploration_mat", "exploration_matrices")
+
+
+def _sde_noise(model: Any) -> dict[str, Any] | None:
+    """The gSDE noise of the rollout being started (``None`` without gSDE)."""
+    if not getattr(model, "use_sde", False):
+        return None
+    if _jax_key(model) is not None:
+        return {k: np.asarray(getattr(model.policy, k)).copy() for k in _SBX_NOISE}
+    dist = model.actor.action_dist
+    return {k: getattr(dist, k).detach().clone() for k in _TORCH_NOISE}
+
+
+def _skip_next_noise_draw(actor: Any) -> None:
+    """Make ``actor.reset_noise`` do nothing once, then be itself again.
+
+    The instance attribute is set and removed with ``object`` methods: the actor is a
+    torch module or (sbx) a frozen flax module, and sbx pickles it with the policy, so the
+    stand-in must be gone before the next save (it is: the first draw comes before any
+    callback of the resumed run)."""
+    own = actor.__dict__.get("reset_noise", _MISSING)
+
+    def once(*args: Any, **kwargs: Any) -> None:
+        if own is _MISSING:
+            object.__delattr__(actor, "reset_noise")
+        else:
+            object.__setattr__(actor, "reset_noise", own)
+
+    object.__setattr__(actor, "reset_noise", once)
+
+
+_MISSING = object()
 
 
 def _jax_key(model: Any) -> np.ndarray | None:

@@ -92,7 +92,8 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     folder = tmp_path / "study"
     study = tuning.run_study(_settings(folder, 1), ["test"], log=lambda _: None)
     (first,) = study.trials
-    assert first.params["learning_rate"] == pytest.approx(1e-3)  # the shipped file first
+    shipped = load_hyperparams("sac_jax", ENV_ID)
+    assert first.params["learning_rate"] == pytest.approx(shipped["learning_rate"])  # first
     assert first.state == optuna.trial.TrialState.COMPLETE
     curve = first.user_attrs["curve"]
     assert [r["cpu_s"] for r in curve] == [2.0, 4.0]

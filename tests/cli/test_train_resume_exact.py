@@ -1,8 +1,8 @@
 """A run killed at any moment and resumed ends where the uninterrupted run ends, bit for
 bit: the same final parameters, optimiser state and normalisation statistics, and the same
 held-out curve (wall times aside), for PPO and the off-policy learners SAC (PyTorch) and
-SAC on JAX (sbx), killed by SIGINT (which checkpoints at the next rollout start) and by
-SIGKILL (which leaves the last periodic checkpoint)."""
+SAC on JAX (sbx), both exploring with gSDE, killed by SIGINT (which checkpoints at the next
+rollout start) and by SIGKILL (which leaves the last periodic checkpoint)."""
 
 from __future__ import annotations
 
@@ -25,8 +25,10 @@ COMMON = ["--eval-freq", "256", "--eval-episodes", "2", "--checkpoint-freq", "25
 LEARNERS = {
     "ppo": ["--algo", "ppo", "--n-envs", "4", "--set", "n_steps=64", "batch_size=64",
             "n_epochs=2", "--total-timesteps", "1024"],
+    # both off-policy learners explore with gSDE (its noise is drawn at each rollout start,
+    # before the checkpoint: agents.resume_state), sac_jax as its shipped file says
     "sac": ["--algo", "sac", "--n-envs", "2", "--set", "learning_starts=100",
-            "batch_size=32", "buffer_size=4000", "--total-timesteps", "768"],
+            "batch_size=32", "buffer_size=4000", "use_sde=True", "--total-timesteps", "768"],
     "sac_jax": ["--algo", "sac_jax", "--n-envs", "2", "--set", "learning_starts=100",
                 "batch_size=32", "buffer_size=4000", "gradient_steps=2",
                 "--total-timesteps", "768"],
