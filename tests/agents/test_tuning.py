@@ -59,7 +59,8 @@ def test_a_trial_reads_the_same_on_the_pytorch_twin(algo):
     check_hyperparams(twin, torch_hyper)  # every key an argument of the twin's class
     if algo == "tqc_jax":
         assert "top_quantiles_to_drop_per_net" not in torch_hyper["policy_kwargs"]
-        assert torch_hyper["top_quantiles_to_drop_per_net"] == 2
+        assert torch_hyper["top_quantiles_to_drop_per_net"] == \
+            tuning.shipped_params(algo)["top_quantiles_to_drop_per_net"]
     if "layer_norm" in tuning.SPACES[algo]:
         with pytest.raises(ValueError, match=r"layer_norm=True has no .* \(PyTorch\) form"):
             tuning.torch_twin(algo, tuning.trial_hyperparams(algo, tuning.sample(
