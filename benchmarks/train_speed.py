@@ -129,10 +129,11 @@ def _tts_settings(args: argparse.Namespace) -> dict:
     """What a time-to-success record was measured with (a resume must match it)."""
     import hashlib
 
-    hp = None
-    if args.hyperparams:
-        hp = {"path": str(args.hyperparams),
-              "sha256": hashlib.sha256(args.hyperparams.read_bytes()).hexdigest()}
+    from agents.config import HYPERPARAMS_DIR
+
+    file = args.hyperparams or HYPERPARAMS_DIR / f"{args.algo}.yml"  # the shipped file
+    hp = {"path": str(args.hyperparams or file.relative_to(HYPERPARAMS_DIR.parents[1])),
+          "sha256": hashlib.sha256(file.read_bytes()).hexdigest()}
     return {"algo": args.algo, "scenario": args.scenario, "eval_freq": args.eval_freq,
             "max_timesteps": args.max_timesteps, "hyperparams": hp, "set": list(args.set),
             "seeds": list(args.seeds)}

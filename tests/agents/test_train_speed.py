@@ -5,6 +5,7 @@ stand-in that writes the run folder's ``evaluations.csv``, so no learner runs he
 
 from __future__ import annotations
 
+import hashlib
 import json
 import subprocess
 import sys
@@ -15,6 +16,7 @@ import pytest
 from tests.scripts import load_script
 
 _REAL_RUN = subprocess.run
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _train_speed():
@@ -85,6 +87,10 @@ def test_a_record_of_other_settings_is_refused_unless_forced(monkeypatch, tmp_pa
     record = tmp_path / "tts.json"
     assert _run(monkeypatch, module, FakeTrain(), "--seeds", "0", "--json", str(record)) == 0
     before = record.read_bytes()
+    # without --hyperparams the record names the shipped file and its content
+    hp = json.loads(before)["settings"]["hyperparams"]
+    assert hp["path"] == "agents/hyperparams/ppo.yml"
+    assert hp["sha256"] == hashlib.sha256((ROOT / hp["path"]).read_bytes()).hexdigest()
 
     other = FakeTrain()
     code = _run(monkeypatch, module, other, "--seeds", "0", "--eval-freq", "5000",
