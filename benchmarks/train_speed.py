@@ -167,8 +167,9 @@ def time_to_success(args: argparse.Namespace) -> int:
 
     With ``--json``, the record is written after every seed; the same command after an
     interruption measures only the seeds not yet in it (a seed cut off is trained again
-    from the start). A complete record is reported, not measured again, without
-    ``--force``.
+    from the start, in its ``--keep-runs`` folder too). A complete record is reported, not
+    measured again, without ``--force``; ``--keep-runs`` folders that exist are started
+    anew only then or on such a resume (otherwise ``train.py`` refuses them).
     """
     import subprocess
     import sys
@@ -185,6 +186,7 @@ def time_to_success(args: argparse.Namespace) -> int:
         print(f"train_speed.py: error: {err}", file=sys.stderr)
         return 2
     done = {r["seed"] for r in rows}
+    resuming = args.json is not None and args.json.exists()
     for r in rows:
         print(f"seed {r['seed']}: " + (f"90 % at {r['timesteps']:,.0f} timesteps, "
                                        f"{r['wall_s']:.0f} s" if r["wall_s"] is not None
@@ -209,7 +211,9 @@ def time_to_success(args: argparse.Namespace) -> int:
                    str(seed), "--scenario", args.scenario, "--run-dir", str(run),
                    "--no-progress", "--stop-at-success", "0.9", "--eval-freq",
                    str(args.eval_freq), "--total-timesteps", str(args.max_timesteps),
-                   "--checkpoint-freq", str(10 * args.max_timesteps), "--force"]
+                   "--checkpoint-freq", str(10 * args.max_timesteps)]
+            if args.force or resuming:  # a kept folder of this seed is a cut-off attempt
+                cmd.append("--force")
             if args.hyperparams:
                 cmd += ["--hyperparams", str(args.hyperparams)]
             if args.set:
