@@ -166,11 +166,18 @@ def run_study(settings: StudySettings, argv: list[str],
         for t in study.trials:  # left running by a process that was killed
             if t.state == optuna.trial.TrialState.RUNNING:
                 study.tell(t.number, state=optuna.trial.TrialState.FAIL)
-                study.enqueue_trial(t.params, skip_if_exists=False)
-                log(f"trial {t.number} was left running: failed, its parameters queued again")
+                if requeue(study, t.params):
+                    log(f"trial {t.number} was left running: failed, its parameters queued "
+                        "again")
+                else:
+                    log(f"trial {t.number} was left running: failed, its parameters are "
+                        "already queued")
         if seeded is not None:
-            study.enqueue_trial(seeded[0], user_attrs={"enqueued_from": seeded[1]})
-            log(f"queued next: the best of {seeded[1]}")
+            if any(t.user_attrs.get("enqueued_from") == seeded[1] for t in study.trials):
+                log(f"the best of {seeded[1]} was queued before: not again")
+            else:
+                study.enqueue_trial(seeded[0], user_attrs={"enqueued_from": seeded[1]})
+                log(f"queued next: the best of {seeded[1]}")
         while finished(study) < settings.trials:
             t0 = time.time()
             before = {t.number for t in study.trials
@@ -179,7 +186,7 @@ def run_study(settings: StudySettings, argv: list[str],
                 study.optimize(objective(settings), n_trials=1, catch=())
             except TrainingInterrupted:  # a signal: the trial runs again next time
                 last = _ran(study, before)
-                study.enqueue_trial(last.params, skip_if_exists=False)
+                requeue(study, last.params)
                 write_trials_csv(study, folder / TRIALS_CSV)
                 log(f"trial {last.number} interrupted: its parameters are queued for the "
                     "next start")
@@ -195,6 +202,22 @@ def run_study(settings: StudySettings, argv: list[str],
         return study
     finally:
         (folder / LOCK).unlink(missing_ok=True)
+
+
+def requeue(study: Any, params: dict[str, Any]) -> bool:
+    """Queue ``params`` to run again, unless a trial waiting to run has them already (a
+    process stopped twice before it ran its queue must not run one point twice).
+
+    Returns:
+        Whether they were queued.
+    """
+    import optuna
+
+    waiting = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.WAITING,))
+    if any(t.system_attrs.get("fixed_params") == params for t in waiting):
+        return False
+    study.enqueue_trial(params, skip_if_exists=False)
+    return True
 
 
 def _ran(study: Any, before: set[int]) -> Any:

@@ -113,8 +113,20 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     assert states == [optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL,
                       optuna.trial.TrialState.COMPLETE]
     assert study.trials[2].params == left_params
+    # stopped twice before its queue ran (queued by the interrupt, then left running):
+    # the point runs once, not twice
+    left = study.ask()
+    left_params = tuning.sample(left, "sac_jax")
+    study.enqueue_trial(left_params, skip_if_exists=False)
+    lines = []
+    study = tuning.run_study(_settings(folder, 3), ["test"], log=lines.append)
+    assert f"trial {left.number} was left running: failed, its parameters are already " \
+        "queued" in lines
+    assert [t.state for t in study.trials][3:] == [optuna.trial.TrialState.FAIL,
+                                                   optuna.trial.TrialState.COMPLETE]
+    assert study.trials[4].params == left_params
     rows = list(csv.DictReader((folder / tuning.TRIALS_CSV).open()))
-    assert [r["state"] for r in rows] == ["COMPLETE", "FAIL", "COMPLETE"]
+    assert [r["state"] for r in rows] == ["COMPLETE", "FAIL", "COMPLETE", "FAIL", "COMPLETE"]
     assert rows[0]["evaluations"] == "2" and float(rows[0]["value"]) == pytest.approx(
         first.value, abs=1e-4)
     best = yaml.safe_load((folder / tuning.BEST).read_text())[ENV_ID]
@@ -125,7 +137,7 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     # the report: trials.csv again and the figure, from the journal alone
     (folder / tuning.TRIALS_CSV).unlink()
     assert main(["--algo", "sac_jax", "--out", str(folder), "--report"]) == 0
-    assert (folder / tuning.TRIALS_CSV).read_text().count("\n") == 4
+    assert (folder / tuning.TRIALS_CSV).read_text().count("\n") == 6
     png = (folder / tuning.FIGURE).read_bytes()
     assert png.startswith(b"\x89PNG") and len(png) > 10_000
     # the same folder with other settings is refused, before any work
@@ -208,6 +220,12 @@ def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
         f"queued next: the best of {source.split(' (')[0]}", "trial 0: complete 0.000",
         "trial 1: complete 0.000"]
     assert ran[1] == ({**point}, {"enqueued_from": source})
+    # the same command again, to resume: the point it queued before is not queued again
+    lines = []
+    tuning.run_study(_settings(tmp_path / "sac", 3), ["test"], log=lines.append,
+                     enqueue_best_of=tmp_path / "tqc")
+    assert lines[0] == f"the best of {source} was queued before: not again"
+    assert len(ran) == 3 and "enqueued_from" not in ran[2][1]
     empty = tmp_path / "empty"
     _finished_study(empty, "tqc_jax", tqc, None)
     with pytest.raises(ValueError, match="no trial is complete"):
