@@ -13,14 +13,16 @@ which learner made them.
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
 __all__ = ["Algorithm", "ALGORITHMS", "ALGORITHM_NAMES", "BACKENDS", "algorithm_class",
-           "backend_of", "JAX_ENV"]
+           "backend_of", "JAX_ENV", "load_model"]
 
 
 @dataclass(frozen=True)
@@ -104,3 +106,19 @@ def algorithm_class(name: str) -> type[BaseAlgorithm]:
         configure_jax()
     require(row.extra, f"the algorithm {name!r}")
     return getattr(importlib.import_module(row.package), row.class_name)
+
+
+def load_model(algo_cls: type[BaseAlgorithm], path: Path | str, **kwargs: Any) -> BaseAlgorithm:
+    """``algo_cls.load(path, **kwargs)``, without stable-baselines3's false warning that a
+    saved model's n-step returns are ignored.
+
+    A model saved with ``n_steps > 1`` keeps its ``NStepReplayBuffer`` class and the
+    buffer's ``n_steps`` and ``gamma`` in ``replay_buffer_kwargs``; loading restores both,
+    and ``_setup_model`` (SB3 2.9) then warns, because the class is set, that ``n_steps`` is
+    ignored, though the loaded model's buffer returns ``n_steps``-step targets.
+    """
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", category=UserWarning,
+                                message=r"`n_steps=\d+` is ignored because a custom "
+                                        r"`replay_buffer_class` \(`NStepReplayBuffer`\)")
+        return algo_cls.load(path, **kwargs)

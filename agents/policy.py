@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, BACKENDS, algorithm_class
+from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, BACKENDS, algorithm_class, load_model
 from agents.bundle import MANIFEST, MODEL, STATS, Normalization, newest_bundle, verify_bundle
 from hauq_env.envs import task
 from hauq_env.envs.history import FrameHistory
@@ -294,8 +294,8 @@ class LearnedPolicy:
         except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
             raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None
         try:
-            model = algorithm_class(name).load(files.model, device=device,
-                                               custom_objects=custom)
+            model = load_model(algorithm_class(name), files.model, device=device,
+                               custom_objects=custom)
         except Exception as exc:  # a corrupt or foreign zip
             raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None
         stats = Normalization.load(files.stats) if files.stats is not None else None

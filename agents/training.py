@@ -30,7 +30,7 @@ import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
-from agents.algorithms import algorithm_class, backend_of
+from agents.algorithms import algorithm_class, backend_of, load_model
 from agents.bundle import (
     REPLAY_BUFFER,
     RESUME_STATE,
@@ -343,8 +343,8 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     if info.get("normalize"):
         venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
     run_dir = checkpoint.parent.parent
-    model = algo_cls.load(checkpoint / "model.zip", env=venv, device=args.device,
-                          tensorboard_log=str(run_dir / "tb"), force_reset=False)
+    model = load_model(algo_cls, checkpoint / "model.zip", env=venv, device=args.device,
+                       tensorboard_log=str(run_dir / "tb"), force_reset=False)
     relink_policy_modules(model)
     if REPLAY_BUFFER in info["files"]:
         model.load_replay_buffer(checkpoint / REPLAY_BUFFER)

@@ -14,6 +14,7 @@ import yaml
 from agents import tuning
 from agents.config import check_hyperparams, load_hyperparams
 from agents.tuning.cli import main
+from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
 
 pytestmark = pytest.mark.jax  # JAX in this process: run last (tests/conftest.py)
@@ -67,6 +68,14 @@ def test_a_trial_reads_the_same_on_the_pytorch_twin(algo):
                 optuna.trial.FixedTrial({**tuning.shipped_params(algo), "layer_norm": True}),
                 algo)))
 
+
+
+@pytest.mark.parametrize("algo", ["sac_jax", "tqc_jax"])
+def test_the_shipped_pytorch_file_is_the_twin_of_the_shipped_jax_file(algo):
+    """sac.yml and tqc.yml are their studies' result too: the JAX file in PyTorch terms."""
+    twin, hyper = tuning.torch_twin(algo, load_hyperparams(algo, ENV_ID))
+    shipped = load_hyperparams(twin, ENV_ID)
+    assert {**shipped, "policy_kwargs": policy_kwargs_of(shipped)} == hyper
 
 def test_the_score_is_success_with_a_tie_breaker_below_two_episodes():
     score = tuning.evaluation_score

@@ -7,6 +7,7 @@ import csv
 import json
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +78,14 @@ def test_sac_run_folder_has_a_replay_buffer_checkpoint(tmp_path):
     res = _run("evaluate.py", "--policy", "sac", "--model", str(run), "--episodes", "2",
                "--gust", "none", "--no-plots", "--out", str(tmp_path / "ev"), "--no-progress")
     assert res.returncode == 0, res.stderr
+    # the shipped file's 3-step returns survive the load, without SB3's warning that they
+    # are ignored
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = LearnedPolicy.load(run).model
+    assert not [w for w in caught if "n_steps" in str(w.message)]
+    assert model.replay_buffer_class.__name__ == "NStepReplayBuffer"
+    assert model.replay_buffer_kwargs == {"n_steps": 3, "gamma": 0.98}
 
 
 def test_evaluate_runs_a_trained_folder(ppo_run, tmp_path):

@@ -15,6 +15,7 @@ import yaml
 
 import hauq_env  # noqa: F401
 from agents.policy import LearnedPolicy
+from hauq_env import ENV_ID
 from tests.clients import commands as cmd
 from tests.clients.commands import ROOT
 
@@ -39,7 +40,7 @@ def workdir(tmp_path):
 
 @pytest.mark.parametrize("command, extra", [
     (cmd.ZOO_TRAIN_PPO, ["-n", "2000"]),
-    # learning starts at 5000 steps in the file: start at once so SAC takes gradient steps
+    # learning starts at 1000 steps in the file: start at once so SAC takes gradient steps
     (cmd.ZOO_TRAIN_SAC, ["-n", "600", "--hyperparams", "learning_starts:100"]),
 ], ids=["ppo", "sac"])
 def test_zoo_trains_from_the_shipped_file(command, extra, workdir):
@@ -53,7 +54,8 @@ def test_zoo_trains_from_the_shipped_file(command, extra, workdir):
     config = yaml.load((run / "HAUQTakeoff-v0" / "config.yml").read_text(),
                        Loader=yaml.UnsafeLoader)
     config = dict(config)
-    assert "activation_fn=nn." in config["policy_kwargs"]  # the zoo read our string
+    shipped = yaml.safe_load((ROOT / "agents" / "hyperparams" / f"{algo}.yml").read_text())
+    assert config["policy_kwargs"] == shipped[ENV_ID]["policy_kwargs"]  # our string, read
     assert "Normalization activated" in res.stdout
 
 
