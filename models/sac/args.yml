@@ -1,19 +1,18 @@
 algo: sac
-total_timesteps: 600000
+total_timesteps: null
 n_envs: null
 seed: 0
 scenario: randomized
-run_dir: runs/sac/exp5
+scenario_set: {}
+run_dir: runs/sac/tuned-s0
 resume: null
 device: cpu
 hyperparams: null
-set:
-- learning_rate=5e-4
-- tau=0.005
-- batch_size=512
+set: []
 progress: false
-force: true
+force: false
 threads: 1
-eval_freq: 25000
+eval_freq: 50000
 eval_episodes: 20
 checkpoint_freq: 200000
+stop_at_success: null

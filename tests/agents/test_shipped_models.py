@@ -34,6 +34,8 @@ def _fly(folder_name: str, algo: str, scenario: str) -> list[dict[str, float]]:
 
 @pytest.mark.parametrize(("folder", "algo", "scenario"), [
     ("ppo", "ppo", "randomized"), ("sac", "sac", "randomized"),
+    # JAX in this process: run last (tests/conftest.py)
+    pytest.param("sac_jax", "sac_jax", "randomized", marks=pytest.mark.jax),
     ("ppo-physical", "ppo", "physical")])
 def test_shipped_model_takes_off(folder, algo, scenario):
     results = _fly(folder, algo, scenario)

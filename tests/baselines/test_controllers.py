@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -54,23 +55,34 @@ def test_sanity_floors_fail():
     assert all(metrics.episode_metrics(t)["success"] == 0.0 for t in rnd)
 
 
-def test_policies_follow_the_sb3_protocol_single_and_batched():
+def _buildable() -> list[str]:
+    """Every policy that builds without arguments: learned ones need a shipped model (TQC
+    and CrossQ ship none; tests/cli/test_train.py checks theirs on trained runs)."""
+    from agents.algorithms import ALGORITHMS
+
+    models = Path(__file__).resolve().parents[2] / "models"
+    names = [n for n in POLICIES if not policy_spec(n).learned or (models / n).is_dir()]
+    # a JAX model loads JAX into the process: run last (tests/conftest.py)
+    return [pytest.param(n, marks=pytest.mark.jax)
+            if n in ALGORITHMS and ALGORITHMS[n].backend == "jax" else n for n in names]
+
+
+@pytest.mark.parametrize("name", _buildable())
+def test_policies_follow_the_sb3_protocol_single_and_batched(name):
     env = gym.make("HAUQTakeoff-v0", scenario="paper")
     obs, _ = env.reset(seed=0)
-    from agents.policy import SHIPPED_MODELS
+    policy = make_policy(name, MODEL)
+    a, state = policy.predict(obs, state=None, episode_start=np.array([True]),
+                              deterministic=True)
+    assert a.shape == (4,) and a.dtype == np.float32 and state is None
+    assert env.action_space.contains(a)
+    b, _ = policy.predict(np.stack([obs, obs]), episode_start=np.array([True, True]))
+    assert b.shape == (2, 4)
 
-    # every policy that builds without arguments: learned ones need a shipped model (TQC
-    # and CrossQ ship none; tests/cli/test_train.py checks theirs on trained runs)
-    names = [n for n in POLICIES if not policy_spec(n).learned or (SHIPPED_MODELS / n).is_dir()]
-    assert {"dob", "pid", "ppo", "sac"} <= set(names)
-    for name in names:
-        policy = make_policy(name, MODEL)
-        a, state = policy.predict(obs, state=None, episode_start=np.array([True]),
-                                  deterministic=True)
-        assert a.shape == (4,) and a.dtype == np.float32 and state is None
-        assert env.action_space.contains(a)
-        b, _ = policy.predict(np.stack([obs, obs]), episode_start=np.array([True, True]))
-        assert b.shape == (2, 4)
+
+def test_the_shipped_policies_build_and_unknown_ones_are_refused():
+    names = {getattr(n, "values", (n,))[0] for n in _buildable()}
+    assert {"dob", "pid", "ppo", "sac", "sac_jax"} <= names
     with pytest.raises(ValueError, match="unknown policy 'dqn'; registered: dob"):
         make_policy("dqn", MODEL)
     with pytest.raises(ValueError, match=r"observation has shape \(5,\)"):
