@@ -34,7 +34,15 @@ def _with(path: str, value):
     return raw
 
 
-@pytest.mark.parametrize("suite", sorted(SUITES.glob("*.yml")), ids=lambda p: p.stem)
+def _uses_jax(suite: Path) -> bool:
+    """Whether the suite trains a JAX learner (resolving it checks the learner's arguments,
+    which loads JAX: such a case runs last, tests/conftest.py)."""
+    return "_jax" in suite.read_text()
+
+
+@pytest.mark.parametrize("suite", [
+    pytest.param(p, marks=pytest.mark.jax) if _uses_jax(p) else p
+    for p in sorted(SUITES.glob("*.yml"))], ids=lambda p: p.stem)
 def test_shipped_suites_parse(suite):
     resolved = resolve(load_suite(suite))
     assert resolved["evaluations"]
