@@ -35,7 +35,10 @@ them). The trial's value is the mean score over its evaluations: the area under 
 over the budget, so that a configuration that reaches 90 % sooner, or holds it, scores
 higher. The running mean is reported at each evaluation, for the pruner. A study stopped
 by a signal or a kill leaves the journal complete up to the last finished trial; the next
-start marks a trial left running as failed and runs its parameters again first.
+start marks a trial left running as failed and runs its parameters again first. The TPE
+sampler is seeded ``seed`` at the first start and ``seed`` + the number of trials in the
+journal at each later one, so that a resumed study draws new points rather than its first
+start's random ones again.
 """
 
 from agents.tuning.layout import BEST, FIGURE, JOURNAL, STUDY, TRIALS, TRIALS_CSV

@@ -62,13 +62,25 @@ def open_study(settings: StudySettings) -> Any:
     import optuna
 
     storage = _journal(settings.folder / JOURNAL)
-    sampler = optuna.samplers.TPESampler(seed=settings.seed,
-                                         n_startup_trials=settings.startup_trials,
-                                         multivariate=True)
     pruner = optuna.pruners.MedianPruner(n_startup_trials=settings.startup_trials,
                                          n_warmup_steps=PRUNE_AFTER)
-    return optuna.create_study(study_name=settings.algo, storage=storage, sampler=sampler,
-                               pruner=pruner, direction="maximize", load_if_exists=True)
+    study = optuna.create_study(study_name=settings.algo, storage=storage,
+                                sampler=_sampler(settings, 0), pruner=pruner,
+                                direction="maximize", load_if_exists=True)
+    started = len(study.trials)
+    if started:  # a resume: seeded as at the first start, the sampler would draw that start's
+        # random points again, one per trial (the startup phase's); offset by the journal's
+        study.sampler = _sampler(settings, started)
+    return study
+
+
+def _sampler(settings: StudySettings, offset: int) -> Any:
+    """TPE with the study's settings, seeded ``settings.seed + offset``."""
+    import optuna
+
+    return optuna.samplers.TPESampler(seed=settings.seed + offset,
+                                      n_startup_trials=settings.startup_trials,
+                                      multivariate=True)
 
 
 def load_study(folder: Path | str, algo: str) -> Any:

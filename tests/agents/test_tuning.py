@@ -181,6 +181,26 @@ def test_the_study_records_the_command_as_typed(tmp_path, monkeypatch):
     assert manifest(seen[0])["command"] == "python -m agents.tuning " + " ".join(args)
 
 
+
+def test_a_resumed_study_draws_new_points(tmp_path, monkeypatch):
+    """A seeded sampler started again would replay its first start's random draws: each
+    start is seeded after the trials the journal holds."""
+    import agents.tuning.study as study_module
+
+    def objective(settings):
+        return lambda trial: float(tuning.sample(trial, settings.algo)["learning_rate"])
+
+    monkeypatch.setattr(study_module, "objective", objective)
+    settings = tuning.StudySettings("sac_jax", tmp_path / "s", trials=3, budget_s=4.0,
+                                    every_s=2.0, episodes=2, startup_trials=8)
+    tuning.run_study(settings, ["test"], log=lambda _: None)
+    more = tuning.StudySettings("sac_jax", tmp_path / "s", trials=5, budget_s=4.0,
+                                every_s=2.0, episodes=2, startup_trials=8)
+    study = tuning.run_study(more, ["test"], log=lambda _: None)
+    drawn = [t.params for t in study.trials[1:]]  # trial 0: the shipped file
+    assert len(drawn) == 4
+    assert all(a != b for i, a in enumerate(drawn) for b in drawn[i + 1:]), drawn
+
 def _finished_study(folder, algo: str, params: dict, value: float | None) -> None:
     """A study folder of ``algo`` holding one trial (no training): complete with ``value``,
     or, without one, pruned."""
