@@ -110,7 +110,8 @@ def algorithm_class(name: str) -> type[BaseAlgorithm]:
 
 def load_model(algo_cls: type[BaseAlgorithm], path: Path | str, **kwargs: Any) -> BaseAlgorithm:
     """``algo_cls.load(path, **kwargs)``, without stable-baselines3's false warning that a
-    saved model's n-step returns are ignored.
+    saved model's n-step returns are ignored, and with an sbx model's modules the policy's
+    own (:func:`relink_policy_modules`).
 
     A model saved with ``n_steps > 1`` keeps its ``NStepReplayBuffer`` class and the
     buffer's ``n_steps`` and ``gamma`` in ``replay_buffer_kwargs``; loading restores both,
@@ -121,4 +122,24 @@ def load_model(algo_cls: type[BaseAlgorithm], path: Path | str, **kwargs: Any) -
         warnings.filterwarnings("ignore", category=UserWarning,
                                 message=r"`n_steps=\d+` is ignored because a custom "
                                         r"`replay_buffer_class` \(`NStepReplayBuffer`\)")
-        return algo_cls.load(path, **kwargs)
+        model = algo_cls.load(path, **kwargs)
+    relink_policy_modules(model)
+    return model
+
+
+def relink_policy_modules(model: Any) -> None:
+    """Make a loaded sbx model's ``actor`` / ``qf`` / ``vf`` the policy's own again.
+
+    sbx sets them to ``model.policy.actor`` etc. when it builds a model, but ``save``
+    stores each attribute on its own, so after ``load`` they are copies: the learner's
+    ``self.actor.reset_noise()`` (gSDE's noise draw at every rollout start) then renews the
+    noise key of a copy of the policy, and the loaded policy would explore with one fixed
+    noise key for the rest of the run. A torch (SB3) model rebuilds them from the policy
+    and is left as it is.
+    """
+    policy = getattr(model, "policy", None)
+    if policy is None or not hasattr(model, "key"):  # not sbx
+        return
+    for name in ("actor", "qf", "vf"):
+        if hasattr(model, name) and hasattr(policy, name):
+            setattr(model, name, getattr(policy, name))

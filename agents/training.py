@@ -313,24 +313,6 @@ def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
     return TrainArgs(**values)
 
 
-def relink_policy_modules(model: Any) -> None:
-    """Make a loaded sbx model's ``actor`` / ``qf`` / ``vf`` the policy's own again.
-
-    sbx sets them to ``model.policy.actor`` etc. when it builds a model, but ``save``
-    stores each attribute on its own, so after ``load`` they are copies: the learner's
-    ``self.actor.reset_noise()`` (gSDE's noise draw at every rollout start) then renews the
-    noise key of a copy of the policy, and the loaded policy would explore with one fixed
-    noise key for the rest of the run. A torch (SB3) model rebuilds them from the policy
-    and is left as it is.
-    """
-    policy = getattr(model, "policy", None)
-    if policy is None or not hasattr(model, "key"):  # not sbx
-        return
-    for name in ("actor", "qf", "vf"):
-        if hasattr(model, name) and hasattr(policy, name):
-            setattr(model, name, getattr(policy, name))
-
-
 def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int,
                    history: int, log: Callable[[str], None]) -> tuple[Any, bool]:
     """The model of a checkpoint bundle, with its statistics, replay buffer and, where
@@ -345,7 +327,6 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     run_dir = checkpoint.parent.parent
     model = load_model(algo_cls, checkpoint / "model.zip", env=venv, device=args.device,
                        tensorboard_log=str(run_dir / "tb"), force_reset=False)
-    relink_policy_modules(model)
     if REPLAY_BUFFER in info["files"]:
         model.load_replay_buffer(checkpoint / REPLAY_BUFFER)
     elif hasattr(model, "replay_buffer"):
