@@ -126,7 +126,10 @@ _TORCH_ALGORITHM_ARGS = ("top_quantiles_to_drop_per_net",)
 def torch_twin(algo: str, hyper: dict[str, Any]) -> tuple[str, dict[str, Any]]:
     """The PyTorch learner of a JAX learner and ``hyper`` in its terms (``sac_jax`` ->
     ``sac``): TQC's quantiles to drop move from the policy options to the algorithm's
-    arguments; everything else reads the same in SB3 and sb3-contrib.
+    arguments; CrossQ's batch-renormalisation momentum is the weight of the old running
+    average in sbx (flax's rule, default 0.99) and the weight of the new batch in
+    sb3-contrib (PyTorch's rule, default 0.01), so it becomes ``1 - momentum``; everything
+    else reads the same in SB3 and sb3-contrib.
 
     Raises:
         ValueError: an option with no PyTorch form (critics with layer normalisation or
@@ -142,5 +145,7 @@ def torch_twin(algo: str, hyper: dict[str, Any]) -> tuple[str, dict[str, Any]]:
     for key in _TORCH_ALGORITHM_ARGS:
         if key in pk:
             out[key] = pk.pop(key)
+    if "batch_norm_momentum" in pk:
+        pk["batch_norm_momentum"] = round(1.0 - float(pk["batch_norm_momentum"]), 12)
     out["policy_kwargs"] = pk
     return twin, out

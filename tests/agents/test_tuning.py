@@ -261,3 +261,29 @@ def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
         tuning.best_point_of(empty, "sac_jax")
     with pytest.raises(ValueError, match="holds no study"):
         tuning.best_point_of(tmp_path / "nowhere", "sac_jax")
+
+
+@pytest.mark.jax
+@pytest.mark.parametrize("momentum", [0.9, 0.99])
+def test_the_pytorch_twin_keeps_crossqs_running_average(momentum):
+    """sbx and sb3-contrib write CrossQ's batch-renormalisation momentum by opposite rules;
+    the twin's value moves sb3-contrib's running mean exactly as sbx's moves."""
+    import jax
+    import numpy as np
+    import torch
+    from sb3_contrib.common.torch_layers import BatchRenorm1d
+    from sbx.common.jax_layers import BatchRenorm
+
+    hyper = {"n_envs": 8, "policy_kwargs": {"net_arch": {"pi": [64, 64], "qf": [256, 256]},
+                                            "batch_norm_momentum": momentum}}
+    _, twin = tuning.torch_twin("crossq_jax", hyper)
+    x = np.random.default_rng(0).normal(3.0, 2.0, size=(256, 5)).astype(np.float32)
+    layer = BatchRenorm(use_running_average=False, momentum=momentum)
+    variables = layer.init(jax.random.PRNGKey(0), x)
+    _, state = layer.apply(variables, x, mutable=["batch_stats"])
+    torch_layer = BatchRenorm1d(5, momentum=twin["policy_kwargs"]["batch_norm_momentum"])
+    torch_layer.train()
+    torch_layer(torch.from_numpy(x))
+    np.testing.assert_allclose(torch_layer.ra_mean.numpy(),
+                               np.asarray(state["batch_stats"]["mean"]), rtol=1e-5)
+    assert not np.allclose(torch_layer.ra_mean.numpy(), 0.0)
