@@ -43,7 +43,14 @@ start's random ones again.
 
 from agents.tuning.layout import BEST, FIGURE, JOURNAL, STUDY, TRIALS, TRIALS_CSV
 from agents.tuning.records import CSV_COLUMNS, plot_study, write_trials_csv
-from agents.tuning.space import SPACES, sample, shipped_params, torch_twin, trial_hyperparams
+from agents.tuning.space import (
+    SPACES,
+    parse_point,
+    sample,
+    shipped_params,
+    torch_twin,
+    trial_hyperparams,
+)
 from agents.tuning.study import (
     StudySettings,
     best_hyperparams,
@@ -53,7 +60,8 @@ from agents.tuning.study import (
 )
 from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, evaluation_score
 
-__all__ = ["SPACES", "sample", "shipped_params", "trial_hyperparams", "torch_twin", "StudySettings",
+__all__ = ["SPACES", "parse_point", "sample", "shipped_params", "trial_hyperparams", "torch_twin",
+           "StudySettings",
            "run_study", "load_study", "best_hyperparams", "best_point_of", "write_trials_csv",
            "plot_study",
            "CSV_COLUMNS", "evaluation_score", "PRECISION_WEIGHT", "PRECISION_SCALE_M",

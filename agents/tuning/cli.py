@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.tuning.layout import FIGURE, STUDY, TRIALS_CSV
-from agents.tuning.space import SPACES
+from agents.tuning.space import SPACES, parse_point
 from agents.tuning.study import StudySettings, load_study, run_study
 
 __all__ = ["build_parser", "main"]
@@ -35,6 +35,10 @@ def build_parser() -> Any:
     p.add_argument("--enqueue-best-of", metavar="FOLDER", default=None,
                    help="run next the best trial of the study in FOLDER (another algorithm's: "
                         "its parameters that this space has; the others are sampled)")
+    p.add_argument("--enqueue", nargs="+", metavar="NAME=VALUE", default=None,
+                   help="run next this point of the space (values in YAML; with "
+                        "--enqueue-best-of they replace that trial's; the others are sampled), "
+                        "e.g. critic_width=256 policy_delay=1")
     p.add_argument("--report", action="store_true",
                    help="train nothing: write the study's trials.csv and figure "
                         f"({FIGURE}) from its journal and print its best trials")
@@ -69,6 +73,10 @@ def main(argv: list[str] | None = None) -> int:
             ("--seed", args.seed, args.seed >= 0, ">= 0")]:
         if not ok:
             parser.error(f"{name} {value!r}: must be {allowed}")
+    try:
+        point = parse_point(args.algo, args.enqueue or [])
+    except ValueError as exc:
+        parser.error(str(exc))
     if args.report:
         try:
             return report(args.algo, Path(args.out))
@@ -79,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         run_study(settings, ["-m", "agents.tuning",  # manifest() puts "python" in front
                              *(sys.argv[1:] if argv is None else argv)],
-                  enqueue_best_of=args.enqueue_best_of)
+                  enqueue_best_of=args.enqueue_best_of, enqueue=point or None)
     except TrainingInterrupted as exc:
         print(f"python -m agents.tuning: {exc}", file=sys.stderr)
         return 128 + int(exc.signum)

@@ -9,7 +9,8 @@ from agents.config import apply_overrides, load_hyperparams
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
 
-__all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params", "torch_twin"]
+__all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params", "torch_twin",
+           "parse_point"]
 
 # The search space, one entry a parameter: name -> ("categorical", choices) or
 # ("log", low, high). The update-to-data ratio ("utd": gradient steps per transition) and
@@ -45,6 +46,48 @@ SPACES: dict[str, dict[str, tuple]] = {
                    "renorm_warmup_steps": ("categorical", [10_000, 100_000]),
                    "policy_delay": ("categorical", [1, 3])},
 }
+
+
+def parse_point(algo: str, items: list[str]) -> dict[str, Any]:
+    """A (partial) point of ``algo``'s space from ``name=value`` items (values in YAML), as
+    ``--enqueue`` takes them.
+
+    Raises:
+        ValueError: an item without ``=``, a name the space does not have, or a value it
+            does not allow; the message names the item and what is allowed.
+    """
+    import yaml
+
+    space: dict[str, tuple] = SPACES[algo]
+    point: dict[str, Any] = {}
+    for item in items:
+        name, sep, raw = item.partition("=")
+        if not sep:
+            raise ValueError(f"--enqueue {item!r}: must look like name=value")
+        if name not in space:
+            raise ValueError(f"--enqueue {item!r}: {algo}'s space has no {name!r} "
+                             f"(it has {', '.join(space)})")
+        try:
+            value, spec = yaml.safe_load(raw), space[name]
+        except yaml.YAMLError:
+            raise ValueError(f"--enqueue {item!r}: the value is not valid YAML") from None
+        if spec[0] == "categorical":  # True == 1 in Python: a flag is no count
+            same = [c for c in spec[1]
+                    if isinstance(c, bool) == isinstance(value, bool) and c == value]
+            if not same:
+                raise ValueError(f"--enqueue {item!r}: {name} must be one of "
+                                 + ", ".join(map(str, spec[1])))
+            value = same[0]
+        else:
+            try:
+                value = None if isinstance(value, bool) else float(value)
+            except (TypeError, ValueError):
+                value = None
+            if value is None or not spec[1] <= value <= spec[2]:
+                raise ValueError(f"--enqueue {item!r}: {name} must be a number in "
+                                 f"[{spec[1]}, {spec[2]}]")
+        point[name] = value
+    return point
 
 
 def sample(trial: Any, algo: str) -> dict[str, Any]:

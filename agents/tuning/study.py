@@ -138,7 +138,8 @@ def best_point_of(folder: Path | str, algo: str) -> tuple[dict[str, Any], str]:
 
 def run_study(settings: StudySettings, argv: list[str],
               log: Callable[[str], None] = print,
-              enqueue_best_of: Path | str | None = None) -> Any:
+              enqueue_best_of: Path | str | None = None,
+              enqueue: dict[str, Any] | None = None) -> Any:
     """Run (or resume) a study until ``settings.trials`` trials have finished.
 
     Args:
@@ -147,6 +148,9 @@ def run_study(settings: StudySettings, argv: list[str],
         log: where progress lines go.
         enqueue_best_of: a study folder whose best trial runs next (:func:`best_point_of`;
             the trial's ``enqueued_from`` attribute says where it came from).
+        enqueue: a (partial) point of the space that runs next (:func:`parse_point`; with
+            ``enqueue_best_of``, its values replace that trial's); the sampler draws the
+            parameters it lacks.
 
     Raises:
         ValueError: the folder holds a study of other settings, another process runs it,
@@ -157,6 +161,12 @@ def run_study(settings: StudySettings, argv: list[str],
     from agents.training import TrainingInterrupted
 
     seeded = None if enqueue_best_of is None else best_point_of(enqueue_best_of, settings.algo)
+    label = None if seeded is None else f"the best of {seeded[1]}"
+    if enqueue:
+        given = " ".join(f"{k}={v}" for k, v in enqueue.items())
+        seeded = ({**seeded[0], **enqueue}, f"{seeded[1]} with {given}") if seeded else \
+            (dict(enqueue), f"the command line: {given}")
+        label = f"{label} with {given}" if label else f"the point {given}"
     folder = settings.folder
     folder.mkdir(parents=True, exist_ok=True)
     described = describe(settings, argv)
@@ -186,10 +196,10 @@ def run_study(settings: StudySettings, argv: list[str],
                         "already queued")
         if seeded is not None:
             if any(t.user_attrs.get("enqueued_from") == seeded[1] for t in study.trials):
-                log(f"the best of {seeded[1]} was queued before: not again")
+                log(f"{label} was queued before: not again")
             else:
                 study.enqueue_trial(seeded[0], user_attrs={"enqueued_from": seeded[1]})
-                log(f"queued next: the best of {seeded[1]}")
+                log(f"queued next: {label}")
         while finished(study) < settings.trials:
             t0 = time.time()
             before = {t.number for t in study.trials

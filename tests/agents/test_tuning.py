@@ -161,7 +161,15 @@ def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
                            (["--budget-s", "nan"], "--budget-s nan: must be a finite number"),
                            (["--scenario", "moon"], "--scenario 'moon': must be"),
                            (["--enqueue-best-of", str(tmp_path / "nowhere")],
-                            "--enqueue-best-of " + str(tmp_path / "nowhere") + ": holds no")]:
+                            "--enqueue-best-of " + str(tmp_path / "nowhere") + ": holds no"),
+                           (["--enqueue", "width=100"],
+                            "--enqueue 'width=100': width must be one of 64, 128, 256"),
+                           (["--enqueue", "learning_rate=1"],
+                            "--enqueue 'learning_rate=1': learning_rate must be a number in"),
+                           (["--enqueue", "critic_width=256"],
+                            "sac_jax's space has no 'critic_width'"),
+                           (["--enqueue", "use_sde=1"], "use_sde must be one of False, True"),
+                           (["--enqueue", "width"], "must look like name=value")]:
         with pytest.raises(SystemExit) as exit_:
             main(["--algo", "sac_jax", "--out", str(tmp_path / "s"), *argv])
         err = capsys.readouterr().err
@@ -287,3 +295,53 @@ def test_the_pytorch_twin_keeps_crossqs_running_average(momentum):
     np.testing.assert_allclose(torch_layer.ra_mean.numpy(),
                                np.asarray(state["batch_stats"]["mean"]), rtol=1e-5)
     assert not np.allclose(torch_layer.ra_mean.numpy(), 0.0)
+
+
+def test_a_point_given_on_the_command_line_runs_next(tmp_path, monkeypatch):
+    """--enqueue: the point runs next (with --enqueue-best-of, over that trial's values), the
+    sampler draws what it lacks, the record says where it came from, and a resume does not
+    queue it again."""
+    import agents.tuning.study as study_module
+
+    point = tuning.parse_point("crossq_jax", ["critic_width=256", "policy_delay=1",
+                                              "learning_rate=2e-3", "use_sde=true"])
+    assert point == {"critic_width": 256, "policy_delay": 1, "learning_rate": 2e-3,
+                     "use_sde": True}
+    sac = {**tuning.shipped_params("sac_jax"), "learning_rate": 1e-3}
+    _finished_study(tmp_path / "sac", "sac_jax", sac, 0.5)
+    ran: list[tuple[dict, dict]] = []
+
+    def objective(settings):
+        def run(trial):
+            ran.append((tuning.sample(trial, settings.algo), dict(trial.user_attrs)))
+            return 0.0
+        return run
+
+    monkeypatch.setattr(study_module, "objective", objective)
+    settings = tuning.StudySettings("crossq_jax", tmp_path / "x", trials=2, budget_s=4.0,
+                                    every_s=2.0, episodes=2, startup_trials=1)
+    lines: list[str] = []
+    tuning.run_study(settings, ["test"], log=lines.append, enqueue_best_of=tmp_path / "sac",
+                     enqueue=point)
+    params, attrs = ran[1]
+    shared = {k: v for k, v in sac.items() if k in tuning.SPACES["crossq_jax"]}
+    assert params == {**params, **shared, **point}  # the command line wins over the best
+    assert set(params) == set(tuning.SPACES["crossq_jax"])  # the rest drawn
+    assert attrs["enqueued_from"].startswith("sac_jax trial 0 (0.500")
+    assert attrs["enqueued_from"].endswith("with critic_width=256 policy_delay=1 "
+                                           "learning_rate=0.002 use_sde=True")
+    assert lines[0].startswith("queued next: the best of sac_jax trial 0")
+    more = tuning.StudySettings("crossq_jax", tmp_path / "x", trials=3, budget_s=4.0,
+                                every_s=2.0, episodes=2, startup_trials=1)
+    lines = []
+    tuning.run_study(more, ["test"], log=lines.append, enqueue_best_of=tmp_path / "sac",
+                     enqueue=point)
+    assert lines[0].endswith("was queued before: not again")
+    assert len(ran) == 3 and "enqueued_from" not in ran[2][1]
+    # alone, the point is all there is
+    alone = tmp_path / "y"
+    tuning.run_study(tuning.StudySettings("crossq_jax", alone, trials=2, budget_s=4.0,
+                                          every_s=2.0, episodes=2, startup_trials=1),
+                     ["test"], log=lambda _: None, enqueue={"critic_width": 512})
+    assert ran[-1][0]["critic_width"] == 512
+    assert ran[-1][1]["enqueued_from"] == "the command line: critic_width=512"
