@@ -227,18 +227,11 @@ def _finished_study(folder, algo: str, params: dict, value: float | None) -> Non
                                               state=state))
 
 
-def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
-    """--enqueue-best-of: the other study's best, in this space's terms, runs next; the
-    record says where it came from; a folder without a complete trial is refused."""
+def _record_trials(monkeypatch) -> list[tuple[dict, dict]]:
+    """Trials train nothing: each appends (its parameters, its user attributes) to the list
+    returned and scores 0."""
     import agents.tuning.study as study_module
 
-    tqc = {**tuning.shipped_params("tqc_jax"), "learning_rate": 2.5e-3, "width": 128,
-           "top_quantiles_to_drop_per_net": 5, "layer_norm": True, "use_sde": True}
-    _finished_study(tmp_path / "tqc", "tqc_jax", tqc, 0.4)
-    point, source = tuning.best_point_of(tmp_path / "tqc", "sac_jax")
-    assert "top_quantiles_to_drop_per_net" not in point  # not SAC's
-    assert point == {k: v for k, v in tqc.items() if k in tuning.SPACES["sac_jax"]}
-    assert source.startswith("tqc_jax trial 0 (0.400")
     ran: list[tuple[dict, dict]] = []
 
     def objective(settings):
@@ -248,6 +241,20 @@ def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
         return run
 
     monkeypatch.setattr(study_module, "objective", objective)
+    return ran
+
+
+def test_a_study_runs_the_best_of_another_next(tmp_path, monkeypatch):
+    """--enqueue-best-of: the other study's best, in this space's terms, runs next; the
+    record says where it came from; a folder without a complete trial is refused."""
+    tqc = {**tuning.shipped_params("tqc_jax"), "learning_rate": 2.5e-3, "width": 128,
+           "top_quantiles_to_drop_per_net": 5, "layer_norm": True, "use_sde": True}
+    _finished_study(tmp_path / "tqc", "tqc_jax", tqc, 0.4)
+    point, source = tuning.best_point_of(tmp_path / "tqc", "sac_jax")
+    assert "top_quantiles_to_drop_per_net" not in point  # not SAC's
+    assert point == {k: v for k, v in tqc.items() if k in tuning.SPACES["sac_jax"]}
+    assert source.startswith("tqc_jax trial 0 (0.400")
+    ran = _record_trials(monkeypatch)
     lines: list[str] = []
     tuning.run_study(_settings(tmp_path / "sac", 2), ["test"], log=lines.append,
                      enqueue_best_of=tmp_path / "tqc")
@@ -301,23 +308,13 @@ def test_a_point_given_on_the_command_line_runs_next(tmp_path, monkeypatch):
     """--enqueue: the point runs next (with --enqueue-best-of, over that trial's values), the
     sampler draws what it lacks, the record says where it came from, and a resume does not
     queue it again."""
-    import agents.tuning.study as study_module
-
     point = tuning.parse_point("crossq_jax", ["critic_width=256", "policy_delay=1",
                                               "learning_rate=2e-3", "use_sde=true"])
     assert point == {"critic_width": 256, "policy_delay": 1, "learning_rate": 2e-3,
                      "use_sde": True}
     sac = {**tuning.shipped_params("sac_jax"), "learning_rate": 1e-3}
     _finished_study(tmp_path / "sac", "sac_jax", sac, 0.5)
-    ran: list[tuple[dict, dict]] = []
-
-    def objective(settings):
-        def run(trial):
-            ran.append((tuning.sample(trial, settings.algo), dict(trial.user_attrs)))
-            return 0.0
-        return run
-
-    monkeypatch.setattr(study_module, "objective", objective)
+    ran = _record_trials(monkeypatch)
     settings = tuning.StudySettings("crossq_jax", tmp_path / "x", trials=2, budget_s=4.0,
                                     every_s=2.0, episodes=2, startup_trials=1)
     lines: list[str] = []
