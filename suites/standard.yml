@@ -7,7 +7,7 @@
 # test episodes each.
 #   python sweep.py run suites/standard.yml --out results/standard
 # Left out (docs/scaling.md): SAC on PyTorch (the same algorithm and settings as sac_jax,
-# six times slower) and CrossQ (no configuration of its study has learned yet).
+# six times slower) and CrossQ (its tuned settings are not chosen yet).
 name: standard
 training:
   algorithms: [ppo, sac_jax, tqc_jax]
