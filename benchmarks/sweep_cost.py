@@ -7,9 +7,10 @@ Reads a sweep folder (its finished trials' ``evaluations.csv`` and ``trial.json`
 evaluations' ``result.json``) and prints, per group of trials (algorithm, variant, training
 scenario): how many are done, the mean training wall time and timesteps per second, and
 the CPU counts of the Ray instances they ran on (``cluster_cpus``; ``?`` for records that
-predate that field). Tasks not yet done are costed at the mean of the finished tasks of
-their kind: trials of their group, else of their algorithm (any variant or scenario), else
-``--assume ALGO=SECONDS``; evaluations of trained models or of controllers.
+predate that field). Tasks not yet done are costed from the finished tasks of their kind:
+a trial at the mean time of its group's, else at its own timesteps over its algorithm's
+mean timesteps per second (any variant or scenario), else ``--assume ALGO=SECONDS``;
+evaluations at the mean of those of trained models or of controllers.
 
 The projection replays the runner's order on N one-CPU workers with those durations
 (controllers' evaluations and every trial queued at the start in the suite's order, a

@@ -3,9 +3,12 @@
 Per-task durations come from a sweep folder: measured where a task is done (its record
 carries the suite's hash, as ``sweep.py status`` counts it: a trial's training wall time
 from its ``evaluations.csv``, an evaluation's ``wall_time_s``), else
-estimated as the mean of the finished tasks of their kind: trials of their group, else of
-their algorithm (any variant or scenario), else an assumed figure; evaluations of trained
-models or of controllers. :func:`makespan` replays the runner's order on N one-CPU
+estimated from the finished tasks of their kind: a trial by the mean time of its group's
+finished trials (same budget), else by its own timesteps at the mean timesteps per second
+of its algorithm's finished trials (any variant or scenario: another budget, another
+number of envs or another history change the rate, so this is the rougher estimate), else
+by an assumed figure; evaluations by the mean of those of trained models or of
+controllers. :func:`makespan` replays the runner's order on N one-CPU
 workers (controllers' evaluations and every trial queued at the start in the suite's
 order, a trial's evaluations queued when it ends; each task to the first free worker);
 :func:`time_left` does the same for the tasks not done yet, a started trial counted for
@@ -72,6 +75,7 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
         trials[tid] = {"group": group_of(spec), "algo": spec["algo"], "done": bool(measured),
                        "seconds": measured and measured[0],
                        "timesteps": measured and measured[1],
+                       "planned_timesteps": spec["timesteps"],
                        "cluster_cpus": record.get("cluster_cpus"),
                        "finished_utc": record.get("finished_utc")}
     evaluations: dict[str, dict[str, Any]] = {}
@@ -81,22 +85,27 @@ def measure(out: Path, assume: dict[str, float] | None = None) -> dict[str, Any]
                             "kind": "controller" if spec["trial"] is None else "model",
                             "cluster_cpus": record.get("cluster_cpus"),
                             "finished_utc": record.get("finished_utc")}
-    groups: dict[str, list[float]] = {}
+    groups: dict[str, list[float]] = {}  # group -> seconds of its finished trials
+    rates: dict[str, list[float]] = {}  # algorithm -> timesteps/s of its finished trials
     for t in trials.values():
         if t["seconds"] is not None:
             groups.setdefault(t["group"], []).append(t["seconds"])
-            groups.setdefault(t["algo"], []).append(t["seconds"])
-    groups.update({f"assumed {a}": [s] for a, s in assume.items()})
+            rates.setdefault(t["algo"], []).append(t["timesteps"] / t["seconds"])
     kinds: dict[str, list[float]] = {}
     for e in evaluations.values():
         if e["seconds"] is not None:
             kinds.setdefault(e["kind"], []).append(e["seconds"])
     for t in trials.values():
         t["estimated"] = None
-        if t["seconds"] is None:
-            t["estimated"] = next((k for k in (t["group"], t["algo"], f"assumed {t['algo']}")
-                                   if k in groups), None)
-            t["seconds"] = t["estimated"] and statistics.fmean(groups[t["estimated"]])
+        if t["seconds"] is not None:
+            continue
+        if t["group"] in groups:
+            t["estimated"], t["seconds"] = t["group"], statistics.fmean(groups[t["group"]])
+        elif t["algo"] in rates:
+            t["estimated"] = f"{t['algo']}'s timesteps/s"
+            t["seconds"] = t["planned_timesteps"] / statistics.fmean(rates[t["algo"]])
+        elif t["algo"] in assume:
+            t["estimated"], t["seconds"] = f"assumed {t['algo']}", assume[t["algo"]]
     for e in evaluations.values():
         e["estimated"] = e["seconds"] is None
         if e["estimated"]:

@@ -111,6 +111,29 @@ def test_a_record_of_another_configuration_counts_as_not_done(smoke, tmp_path):
     assert time_left(folder, cost, 2)["cpu_seconds"] > 0
 
 
+def test_a_trial_of_another_budget_is_costed_by_its_timesteps(smoke, tmp_path):
+    """A group with no finished trial is costed at its algorithm's timesteps per second
+    times its own budget, not at another group's trial time (a generalist of 4x the
+    timesteps is not as quick as the default)."""
+    import shutil
+
+    from sweeps.cost import measure
+
+    out, run = smoke
+    assert run.returncode == 0, run.stderr[-2000:]
+    folder = tmp_path / "longer"
+    shutil.copytree(out, folder)
+    resolved = json.loads((folder / "suite.resolved.json").read_text())
+    spec = resolved["trials"]["ppo-default-randomized-s1"]
+    spec.update(variant="longer", timesteps=4 * spec["timesteps"], hash="0" * 64)
+    (folder / "suite.resolved.json").write_text(json.dumps(resolved))
+    cost = measure(folder)
+    s0, s1 = (cost["trials"][f"ppo-default-randomized-s{i}"] for i in (0, 1))
+    assert s0["done"] and not s1["done"] and s1["estimated"] == "ppo's timesteps/s"
+    assert s1["seconds"] == pytest.approx(spec["timesteps"] / s0["timesteps"] * s0["seconds"])
+    assert s1["seconds"] == pytest.approx(4 * s0["seconds"])  # s0 trained its whole budget
+
+
 def test_status_gives_the_time_left(smoke, tmp_path):
     import json
     import shutil
