@@ -136,6 +136,26 @@ def best_point_of(folder: Path | str, algo: str) -> tuple[dict[str, Any], str]:
     return point, f"{other} trial {best.number} ({best.value:.3f}, {folder})"
 
 
+def queued_point(algo: str, best_of: Path | str | None, given: dict[str, Any] | None
+                 ) -> tuple[tuple[dict[str, Any], str] | None, str | None]:
+    """What a start is asked to run next: ((the point, its ``enqueued_from`` record), the
+    progress line's name for it), or ``(None, None)``. The point is the best trial of the
+    study in ``best_of`` in ``algo``'s terms (:func:`best_point_of`) with ``given``'s values
+    over it, or ``given`` alone.
+
+    Raises:
+        ValueError: ``best_of`` holds no study or no complete trial.
+    """
+    seeded = None if best_of is None else best_point_of(best_of, algo)
+    label = None if seeded is None else f"the best of {seeded[1]}"
+    if given:
+        items = " ".join(f"{k}={v}" for k, v in given.items())
+        seeded = ({**seeded[0], **given}, f"{seeded[1]} with {items}") if seeded else \
+            (dict(given), f"the command line: {items}")
+        label = f"{label} with {items}" if label else f"the point {items}"
+    return seeded, label
+
+
 def run_study(settings: StudySettings, argv: list[str],
               log: Callable[[str], None] = print,
               enqueue_best_of: Path | str | None = None,
@@ -160,13 +180,7 @@ def run_study(settings: StudySettings, argv: list[str],
 
     from agents.training import TrainingInterrupted
 
-    seeded = None if enqueue_best_of is None else best_point_of(enqueue_best_of, settings.algo)
-    label = None if seeded is None else f"the best of {seeded[1]}"
-    if enqueue:
-        given = " ".join(f"{k}={v}" for k, v in enqueue.items())
-        seeded = ({**seeded[0], **enqueue}, f"{seeded[1]} with {given}") if seeded else \
-            (dict(enqueue), f"the command line: {given}")
-        label = f"{label} with {given}" if label else f"the point {given}"
+    seeded, label = queued_point(settings.algo, enqueue_best_of, enqueue)
     folder = settings.folder
     folder.mkdir(parents=True, exist_ok=True)
     described = describe(settings, argv)
