@@ -24,6 +24,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from hauq_env.envs.warm import warm_kernels
 from hauq_env.fileio import atomic_write_text
 from sweeps.jobs import run_evaluation, run_trial
 from sweeps.layout import (
@@ -86,26 +87,6 @@ def stop_ray() -> None:
     import ray
 
     ray.shutdown()
-
-
-def warm_kernels(scenarios: set[str]) -> None:
-    """Compile (or load) every numba kernel the tasks use, in this process, so that
-    workers starting together find them in the cache."""
-    import gymnasium as gym
-    import numpy as np
-
-    import hauq_env
-    from hauq_env.scenarios import mixture_of
-
-    # a mixture's kernels are its scenarios'
-    scenarios = {name for s in scenarios for name in (mixture_of(s) or (s,))}
-    for scenario in sorted(scenarios):
-        for n in (1, 64):  # the serial and the threaded integrator
-            envs = gym.make_vec(hauq_env.ENV_ID, num_envs=n,
-                                vectorization_mode="vector_entry_point", scenario=scenario)
-            envs.reset(seed=0)
-            envs.step(np.zeros((n, 4), dtype=np.float32))
-            envs.close()
 
 
 def check_fresh(resolved: dict[str, Any], out: Path) -> None:

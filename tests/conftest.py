@@ -20,6 +20,20 @@ def pytest_configure(config) -> None:
         "deadlock")
 
 
+def pytest_sessionstart(session) -> None:
+    """Compile both models' numba kernels before any test runs, one process per model.
+
+    In the controlling process only (pytest-xdist starts its workers after this hook):
+    on an empty cache (a fresh clone) every worker, and every ``train.py`` or ``sweep.py``
+    a test starts, would otherwise compile the same kernels at once. A warm cache costs
+    a few seconds; a failure here is left to the tests to show."""
+    if hasattr(session.config, "workerinput"):
+        return
+    from hauq_env.envs.warm import warm_in_processes
+
+    warm_in_processes(["paper", "physical"])
+
+
 def pytest_collection_modifyitems(session, config, items) -> None:
     """Run the tests marked ``jax`` after every other test, each group in its own order.
 
