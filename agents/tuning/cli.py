@@ -8,7 +8,7 @@ from typing import Any
 
 from agents.tuning.layout import FIGURE, STUDY, TRIALS_CSV
 from agents.tuning.space import SPACES, parse_point
-from agents.tuning.study import StudySettings, load_study, run_study
+from agents.tuning.study import StudySettings, finished, load_study, run_study
 
 __all__ = ["build_parser", "main"]
 
@@ -96,14 +96,14 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _title(algo: str, folder: Path) -> str:
-    """The figure's title: the learner and the study's size and budget (from
+def _title(algo: str, folder: Path, finished: int) -> str:
+    """The figure's title: the learner, the study's ``finished`` trials and its budget (from
     ``study.json``; the folder's name where that is missing)."""
     import json
 
     try:
         s = json.loads((folder / STUDY).read_text())
-        return (f"{algo} tuning study: {s['trials']} trials of {s['budget_s']:.0f} CPU s "
+        return (f"{algo} tuning study: {finished} trials of {s['budget_s']:.0f} CPU s "
                 f"on {s['scenario']}, held-out success every {s['every_s']:.0f} CPU s")
     except (OSError, ValueError, KeyError, TypeError):
         return f"{algo}: {folder.name}"
@@ -118,7 +118,7 @@ def report(algo: str, folder: Path) -> int:
 
     study = load_study(folder, algo)
     write_trials_csv(study, folder / TRIALS_CSV)
-    plot_study(study, folder / FIGURE, title=_title(algo, folder))
+    plot_study(study, folder / FIGURE, title=_title(algo, folder, finished(study)))
     states = [t.state for t in study.trials]
     counts = ", ".join(f"{states.count(s)} {s.name.lower()}" for s in optuna.trial.TrialState
                        if states.count(s))

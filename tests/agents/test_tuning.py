@@ -70,9 +70,10 @@ def test_a_trial_reads_the_same_on_the_pytorch_twin(algo):
 
 
 
-@pytest.mark.parametrize("algo", ["sac_jax", "tqc_jax"])
+@pytest.mark.parametrize("algo", ["sac_jax", "tqc_jax", "crossq_jax"])
 def test_the_shipped_pytorch_file_is_the_twin_of_the_shipped_jax_file(algo):
-    """sac.yml and tqc.yml are their studies' result too: the JAX file in PyTorch terms."""
+    """sac.yml, tqc.yml and crossq.yml are their studies' result too: the JAX file in
+    PyTorch terms."""
     twin, hyper = tuning.torch_twin(algo, load_hyperparams(algo, ENV_ID))
     shipped = load_hyperparams(twin, ENV_ID)
     assert {**shipped, "policy_kwargs": policy_kwargs_of(shipped)} == hyper
@@ -142,6 +143,9 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     check_hyperparams("sac_jax", best)
     described = json.loads((folder / tuning.STUDY).read_text())
     assert described["budget_s"] == 4.0 and "learning_rate" in described["space"]
+    # each resume that moved the target to reach is recorded, the first start's kept
+    assert described["trials"] == 3 and described["manifest"]["command"] == "python test"
+    assert [r["trials"] for r in described["retargeted"]] == [2, 3]
     assert (folder / "trials" / "trial-0000" / "evaluations.csv").is_file()
     # the report: trials.csv again and the figure, from the journal alone
     (folder / tuning.TRIALS_CSV).unlink()
@@ -149,6 +153,10 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     assert (folder / tuning.TRIALS_CSV).read_text().count("\n") == 6
     png = (folder / tuning.FIGURE).read_bytes()
     assert png.startswith(b"\x89PNG") and len(png) > 10_000
+    from agents.tuning.cli import _title  # the figure counts the trials that finished
+    from agents.tuning.study import finished
+    assert _title("sac_jax", folder, finished(study)).startswith(
+        "sac_jax tuning study: 3 trials of 4 CPU s on randomized")
     # the same folder with other settings is refused, before any work
     with pytest.raises(ValueError, match=r"holds a study with budget_s=4\.0"):
         tuning.run_study(tuning.StudySettings("sac_jax", folder, budget_s=5.0, every_s=2.0,
