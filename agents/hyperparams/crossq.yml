@@ -1,23 +1,30 @@
-# CrossQ (sb3-contrib) hyperparameters, rl-baselines3-zoo format (see ppo.yml). A starting
-# point, not tuned on this task: CrossQ's own defaults (no target networks, batch
-# renormalisation in the critics) with the actor and critics of sac.yml ([64, 64]) instead
-# of its 1024-unit default. On two CPU cores [64, 64] runs at about 2.5x the timesteps/s of
-# [256, 256]; neither learned within 300-400 k timesteps (held-out success 0-5 %, seed 0).
+# CrossQ on PyTorch (sb3-contrib), rl-baselines3-zoo format (see ppo.yml): the settings of
+# crossq_jax.yml, the best trial of the CrossQ tuning study (benchmarks/studies/crossq_jax;
+# trial 33; docs/training.md), in sb3-contrib's terms (agents.tuning.torch_twin): the batch
+# renormalisation's momentum is the new batch's weight here (PyTorch's rule; sbx weights the
+# old running average, flax's rule), so sbx's 0.99 is 0.01.
+# No target networks; [256, 256] critics beside a [64, 64] actor; Adam beta1 0.5
+# (sb3-contrib's default too); the actor updated at every gradient step (policy delay 1).
+# train_freq and gradient_steps count vector steps: 8 envs x 2 gradient steps per vector
+# step is one gradient step per 4 transitions (update-to-data ratio 0.25). The entropy
+# target is -4 (SB3's "auto").
 HAUQTakeoff-v0:
-  n_envs: 4
+  n_envs: 8
   n_timesteps: 600000
   normalize:
     norm_obs: true
     norm_reward: false
     clip_obs: 10.0
   policy: MlpPolicy
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.ReLU)"
-  learning_rate: 1.0e-3
-  buffer_size: 300000
-  learning_starts: 5000
-  batch_size: 256
-  gamma: 0.99
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], qf=[256, 256]), batch_norm_momentum=0.01,
+    renorm_warmup_steps=10000)"
+  learning_rate: 2.4825388718088424e-3
+  buffer_size: 600000
+  learning_starts: 1000
+  batch_size: 128
+  gamma: 0.98
   train_freq: 1
-  gradient_steps: 1
-  policy_delay: 3
+  gradient_steps: 2
+  policy_delay: 1
   ent_coef: auto
+  target_entropy: -4.0

@@ -1,9 +1,12 @@
-# CrossQ on the JAX learner (sbx), rl-baselines3-zoo format (see ppo.yml): no target
-# networks, batch renormalisation in wide critics, Adam beta1 0.5 (sbx's default), policy
-# delay 3, one gradient step per transition (8 envs x 8 gradient steps per vector step), as
-# in CrossQ's paper.
-# A starting point, not yet tuned: trial 0 of its study (python -m agents.tuning, see
-# docs/training.md), which will replace these settings with the study's best.
+# CrossQ on the JAX learner (sbx), rl-baselines3-zoo format (see ppo.yml): the best trial of its
+# tuning study (benchmarks/studies/crossq_jax: 33 trials of 480 CPU seconds on `randomized`,
+# trial 33, score 0.683, 90 % held-out success after 300 CPU seconds; docs/training.md).
+# CrossQ's critics: no target networks, batch renormalisation (momentum 0.99 in flax's terms,
+# the old running average's weight; 10 k gradient steps of warm-up), [256, 256] critics beside
+# a [64, 64] actor, Adam beta1 0.5 (sbx's default), the actor updated at every gradient step
+# (policy delay 1). train_freq and gradient_steps count vector steps: 8 envs x 2 gradient
+# steps per vector step is one gradient step per 4 transitions (update-to-data ratio 0.25).
+# The entropy target is -4 (SB3's "auto").
 HAUQTakeoff-v0:
   n_envs: 8
   n_timesteps: 600000
@@ -12,14 +15,15 @@ HAUQTakeoff-v0:
     norm_reward: false
     clip_obs: 10.0
   policy: MlpPolicy
-  policy_kwargs: "dict(net_arch=dict(pi=[256, 256], qf=[1024, 1024]), batch_norm_momentum=0.99,
-    renorm_warmup_steps=100000)"
-  learning_rate: 1.0e-3
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], qf=[256, 256]), batch_norm_momentum=0.99,
+    renorm_warmup_steps=10000)"
+  learning_rate: 2.4825388718088424e-3
   buffer_size: 600000
-  learning_starts: 5000
-  batch_size: 256
+  learning_starts: 1000
+  batch_size: 128
   gamma: 0.98
   train_freq: 1
-  gradient_steps: 8
-  policy_delay: 3
+  gradient_steps: 2
+  policy_delay: 1
   ent_coef: auto
+  target_entropy: -4.0
