@@ -1,5 +1,5 @@
-# The benchmark's headline sweep: five training seeds each of PPO and of SAC and TQC on the
-# JAX learner (their studies' settings) on the paper-mode randomized scenario and the
+# The benchmark's headline sweep: five training seeds each of PPO and of SAC and CrossQ on
+# the JAX learner (their studies' settings) on the paper-mode randomized scenario and the
 # physical mode, a PPO variant trained with the rejection protocol's force pulses drawn into
 # its scenario (random amplitude, direction and start), a PPO generalist (4 frames of
 # history, trained once on all ten scenarios with the pulses), then every model and the
@@ -7,16 +7,18 @@
 # test episodes each.
 #   python sweep.py run suites/standard.yml --out results/standard
 # Left out (docs/scaling.md): SAC on PyTorch (the same algorithm and settings as sac_jax,
-# six times slower) and CrossQ (its tuned settings are not chosen yet).
+# six times slower) and TQC (tqc_jax reaches 90 % held-out success from more timesteps than
+# crossq_jax and in two to three times its time, at the same cost per trial; add it to
+# `algorithms` with a 500000-timestep budget to fly it too).
 name: standard
 training:
-  algorithms: [ppo, sac_jax, tqc_jax]
+  algorithms: [ppo, sac_jax, crossq_jax]
   seeds: [0, 1, 2, 3, 4]
   scenarios: [randomized, physical]
   # Budgets: PPO reaches 90 % held-out success after 1.6-2.0 M timesteps; SAC (JAX) after
-  # 0.24-0.94 M, its file's 1.5 M; TQC (JAX) after 0.14-0.62 M, and 4 of 5 seeds on
-  # `randomized` by 0.5 M as by its file's 0.6 M (benchmarks/time_to_success/).
-  timesteps: {ppo: 2000000, sac_jax: 1500000, tqc_jax: 500000}
+  # 0.24-0.94 M, its file's 1.5 M; CrossQ (JAX) after 0.06-0.50 M, every seed by 0.5 M
+  # (benchmarks/time_to_success/).
+  timesteps: {ppo: 2000000, sac_jax: 1500000, crossq_jax: 500000}
   eval_freq: 100000
   eval_episodes: 20
   checkpoint_freq: 100000
