@@ -96,14 +96,14 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _title(algo: str, folder: Path, finished: int) -> str:
-    """The figure's title: the learner, the study's ``finished`` trials and its budget (from
+def _title(algo: str, folder: Path, n_finished: int) -> str:
+    """The figure's title: the learner, the ``n_finished`` trials and the study's budget (from
     ``study.json``; the folder's name where that is missing)."""
     import json
 
     try:
         s = json.loads((folder / STUDY).read_text())
-        return (f"{algo} tuning study: {finished} trials of {s['budget_s']:.0f} CPU s "
+        return (f"{algo} tuning study: {n_finished} trials of {s['budget_s']:.0f} CPU s "
                 f"on {s['scenario']}, held-out success every {s['every_s']:.0f} CPU s")
     except (OSError, ValueError, KeyError, TypeError):
         return f"{algo}: {folder.name}"

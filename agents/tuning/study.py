@@ -191,16 +191,17 @@ def run_study(settings: StudySettings, argv: list[str],
             if old.get(key) != described[key]:
                 raise ValueError(f"{folder} holds a study with {key}={old.get(key)!r}, not "
                                  f"{described[key]!r}; give another folder")
-        if old.get("trials") != settings.trials:  # a resume that moves the target
+    else:
+        old = None
+        atomic_write_json(folder / STUDY, described)
+    take_lock(folder)
+    try:
+        if old is not None and old.get("trials") != settings.trials:  # a resume moves it
             old["trials"] = settings.trials
             old.setdefault("retargeted", []).append(
                 {"trials": settings.trials, "command": described["manifest"]["command"],
                  "created_utc": described["manifest"]["created_utc"]})
             atomic_write_json(folder / STUDY, old)
-    else:
-        atomic_write_json(folder / STUDY, described)
-    take_lock(folder)
-    try:
         optuna.logging.set_verbosity(optuna.logging.WARNING)
         study = open_study(settings)
         if not study.trials:  # the shipped file's own settings first, as a reference
