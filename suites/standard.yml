@@ -8,7 +8,7 @@
 #   python sweep.py run suites/standard.yml --out results/standard
 # Left out (docs/scaling.md): SAC on PyTorch (the same algorithm and settings as sac_jax,
 # six times slower) and TQC (tqc_jax reaches 90 % held-out success from more timesteps than
-# crossq_jax and in two to three times its time, at the same cost per trial; add it to
+# crossq_jax in the median and in two to three times its time, at the same cost per trial; add it to
 # `algorithms` with a 500000-timestep budget to fly it too).
 name: standard
 training:

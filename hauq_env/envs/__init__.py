@@ -6,7 +6,8 @@
 - :mod:`~hauq_env.envs.spaces`, :mod:`~hauq_env.envs.info`: spaces and ``info`` dicts;
 - :mod:`~hauq_env.envs.takeoff`: the single env; :mod:`~hauq_env.envs.vector`: the
   native vector env;
-- :mod:`~hauq_env.envs.rendering`: the ``rgb_array`` side view.
+- :mod:`~hauq_env.envs.rendering`: the ``rgb_array`` side view;
+- :mod:`~hauq_env.envs.warm`: compiling the kernels before the processes that use them.
 """
 
 from hauq_env.envs.takeoff import HAUQTakeoffEnv
