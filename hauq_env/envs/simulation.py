@@ -181,6 +181,18 @@ class TakeoffSimulation:
         self._noise = np.zeros((n_envs, NOISE_BLOCK, model.noise_dim))
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The fused step is compiled code: numba pickles a kernel by value and an unpickled
+        # one compiles afresh (without its on-disk cache, 30-90 CPU s); it is rebuilt from
+        # the model instead (a checkpoint's resume state pickles the training env).
+        state = self.__dict__.copy()
+        del state["_step"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._step = step_kernel(self.model, parallel=self.n_envs >= PARALLEL_MIN_ENVS)
+
     def reset(
         self, rngs: Sequence[np.random.Generator], mask: np.ndarray | None = None
     ) -> np.ndarray:

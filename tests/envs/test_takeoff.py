@@ -11,6 +11,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import hauq_env
+from hauq_env.envs.simulation import PARALLEL_MIN_ENVS
 from hauq_env.params import RewardParams
 from hauq_env.sim.paper import PARAM_SLICES
 from hauq_env.sim.termination import TERMINATION_REASONS, code_of
@@ -238,15 +239,23 @@ def test_env_pickles_and_the_copy_continues_the_same_trajectory(scenario):
     assert twin.unwrapped.sim.model is env.unwrapped.sim.model  # models pickle by reference
 
 
-def test_vector_env_pickles():
+@pytest.mark.parametrize(("scenario", "n"), [("physical", 3), ("paper", PARALLEL_MIN_ENVS)])
+def test_vector_env_pickles_without_its_compiled_kernel(scenario, n):
+    """A checkpoint pickles the training env: the pickle holds no numba kernel (an unpickled
+    kernel compiles afresh, bypassing numba's cache); the copy takes its kernel from the
+    model, serial or threaded as the original, and continues the same trajectory."""
     import pickle
 
-    envs = gym.make_vec("HAUQTakeoff-v0", num_envs=3, vectorization_mode="vector_entry_point",
-                        scenario="physical")
+    envs = gym.make_vec("HAUQTakeoff-v0", num_envs=n, vectorization_mode="vector_entry_point",
+                        scenario=scenario)
     envs.reset(seed=0)
-    twin = pickle.loads(pickle.dumps(envs))
-    actions = np.zeros((3, 4), dtype=np.float32)
-    np.testing.assert_array_equal(envs.step(actions)[0], twin.step(actions)[0])
+    data = pickle.dumps(envs)
+    assert b"numba" not in data
+    twin = pickle.loads(data)
+    assert twin.unwrapped.sim._step is envs.unwrapped.sim._step
+    actions = np.full((n, 4), 0.1, dtype=np.float32)
+    for _ in range(3):
+        np.testing.assert_array_equal(envs.step(actions)[0], twin.step(actions)[0])
 
 
 def test_subproc_vec_env_worker_returns_the_unwrapped_env():
