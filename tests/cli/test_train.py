@@ -1,4 +1,4 @@
-"""train.py as a subprocess with tiny budgets: run folders, resume, errors; and evaluate.py
+"""train.py with tiny budgets: run folders, resume, errors; and evaluate.py
 on the result."""
 
 from __future__ import annotations
@@ -16,13 +16,20 @@ import yaml
 
 from agents.bundle import verify_bundle
 from agents.policy import LearnedPolicy
+from tests.programs import Completed, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--eval-freq", "256", "--eval-episodes", "2", "--checkpoint-freq", "256",
         "--no-progress"]
 
 
-def _run(script: str, *args: str) -> subprocess.CompletedProcess:
+def _run(script: str, *args: str) -> Completed:
+    """The CLI in this process (:mod:`tests.programs`)."""
+    return run_cli(script, *args)
+
+
+def _process(script: str, *args: str) -> subprocess.CompletedProcess:
+    """The CLI as a program of its own."""
     return subprocess.run([sys.executable, str(ROOT / script), *args], capture_output=True,
                           text=True, timeout=600, cwd=ROOT)
 
@@ -179,7 +186,7 @@ def test_train_rejects_bad_arguments(ppo_run, tmp_path, capsys):
         assert msg in err.strip().splitlines()[-1]  # usage, then one error line
     for name in ("g", "c", "n", "b", "s"):
         assert not (tmp_path / name).exists()  # refused before any work
-    res = _run("train.py", "--algo", "ppo", "--set", "gamma=2", "--run-dir",
+    res = _process("train.py", "--algo", "ppo", "--set", "gamma=2", "--run-dir",
                str(tmp_path / "g"), "--no-progress")
     assert res.returncode == 2 and "gamma=2 must be a finite number" in res.stderr
     assert "Traceback" not in res.stderr and not (tmp_path / "g").exists()

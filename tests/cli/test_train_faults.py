@@ -1,7 +1,8 @@
 """train.py under faults: SIGINT/SIGTERM, kill -9 during checkpoint and best-model writes,
 a damaged newest checkpoint, --force on an old run, --resume with the run's own settings.
 Every checkpoint, best and final model on disk is complete, and --resume continues from the
-newest complete checkpoint and says which."""
+newest complete checkpoint and says which. The runs a signal or a kill stops are real
+processes; the others (resumes, runs that make a folder to damage) run in this one."""
 
 from __future__ import annotations
 
@@ -16,15 +17,16 @@ import pytest
 import yaml
 
 from agents.bundle import bundles, is_bundle, read_manifest, verify_bundle
+from tests.programs import Completed, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 PPO = ["--algo", "ppo", "--n-envs", "4", "--set", "n_steps=64", "batch_size=64",
        "n_epochs=1", "--no-progress", "--eval-episodes", "2"]
 
 
-def _train(*args: str, timeout: int = 600) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(ROOT / "train.py"), *args], cwd=ROOT,
-                          capture_output=True, text=True, timeout=timeout)
+def _train(*args: str) -> Completed:
+    """A run that no signal interrupts: in this process (:mod:`tests.programs`)."""
+    return run_cli("train.py", *args)
 
 
 def _start(*args: str) -> subprocess.Popen:
