@@ -1,4 +1,5 @@
-"""evaluate.py end to end as a subprocess, and its argument errors."""
+"""evaluate.py end to end, and its argument errors (the real program for the one line a
+failure prints without a traceback)."""
 
 from __future__ import annotations
 
@@ -10,10 +11,18 @@ from pathlib import Path
 
 import pytest
 
+from tests.programs import Completed, run_cli
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _run(*args: str) -> subprocess.CompletedProcess:
+def _run(*args: str) -> Completed:
+    """evaluate.py in this process (:mod:`tests.programs`)."""
+    return run_cli("evaluate.py", *args)
+
+
+def _process(*args: str) -> subprocess.CompletedProcess:
+    """evaluate.py as a program of its own."""
     return subprocess.run([sys.executable, str(ROOT / "evaluate.py"), *args], capture_output=True,
                           text=True, timeout=600, cwd=ROOT)
 
@@ -77,7 +86,7 @@ def test_evaluate_rejects_bad_arguments(tmp_path, capsys):
         assert exit_.value.code == 2 and msg in err, (args, err)
         assert msg in err.strip().splitlines()[-1]  # usage, then one error line
     assert not (tmp_path / "x").exists()
-    res = _run("--policy", "dqn", "--out", str(tmp_path / "x"))
+    res = _process("--policy", "dqn", "--out", str(tmp_path / "x"))
     assert res.returncode == 2 and "unknown policy 'dqn'" in res.stderr
     assert "Traceback" not in res.stderr
     blocker = tmp_path / "file"
