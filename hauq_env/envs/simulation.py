@@ -182,9 +182,10 @@ class TakeoffSimulation:
         self._noise_pos = np.zeros(n_envs, dtype=np.int64)
 
     def __getstate__(self) -> dict[str, Any]:
-        # The fused step is compiled code: numba pickles a kernel by value and an unpickled
-        # one compiles afresh (without its on-disk cache, 30-90 CPU s); it is rebuilt from
-        # the model instead (a checkpoint's resume state pickles the training env).
+        # The fused step is compiled code: numba pickles a kernel by value, and an unpickled
+        # one compiles afresh, past numba's on-disk cache (about 20 CPU s for the paper
+        # model's serial step); it is taken from the model instead. (A checkpoint's resume
+        # state pickles the training env.)
         state = self.__dict__.copy()
         del state["_step"]
         return state
