@@ -52,7 +52,8 @@ def _interval(stats: dict[str, Any], key: str) -> list[float]:
     return [stats[key], stats[key]] if lo is None or hi is None else [lo, hi]
 
 
-def _aggregate(results: dict, groups: list[str], style: dict, path: Path) -> Path | None:
+def _aggregate(results: dict, groups: list[str], style: dict, path: Path, note: str
+               ) -> Path | None:
     from rliable import plot_utils
 
     from hauq_env.evaluation.plots import save_figure
@@ -75,11 +76,11 @@ def _aggregate(results: dict, groups: list[str], style: dict, path: Path) -> Pat
         ax.title.set_fontsize(10)
     fig.suptitle("Success rate over every test scenario: rliable's aggregates with 95 % "
                  "intervals over runs (a controller is one run: no interval)", fontsize=10)
-    return save_figure(fig, path, dpi=100)
+    return save_figure(fig, path, dpi=100, note=note)
 
 
 def _improvement(results: dict, groups: list[str], controllers: set[str], metric: str,
-                 path: Path) -> Path | None:
+                 path: Path, note: str) -> Path | None:
     import matplotlib.pyplot as plt
     from rliable import plot_utils
 
@@ -113,10 +114,11 @@ def _improvement(results: dict, groups: list[str], controllers: set[str], metric
         ax.set_visible(False)
     fig.suptitle(f"Probability of improvement over each controller on {metric}, over all "
                  "test scenarios (larger: X better)", fontsize=10)
-    return save_figure(fig, path, dpi=100)
+    return save_figure(fig, path, dpi=100, note=note)
 
 
-def _profiles(results: dict, style: dict, legend: dict, path: Path) -> Path | None:
+def _profiles(results: dict, style: dict, legend: dict, path: Path, note: str
+              ) -> Path | None:
     import matplotlib.pyplot as plt
 
     from hauq_env.evaluation.plots import save_figure
@@ -132,10 +134,11 @@ def _profiles(results: dict, style: dict, legend: dict, path: Path) -> Path | No
     ax.set_xlabel("success rate tau")
     ax.set_ylabel("fraction of runs x scenarios > tau")
     ax.legend(**legend)
-    return save_figure(fig, path, dpi=100)
+    return save_figure(fig, path, dpi=100, note=note)
 
 
-def _efficiency(results: dict, style: dict, legend: dict, path: Path) -> Path | None:
+def _efficiency(results: dict, style: dict, legend: dict, path: Path, note: str
+                ) -> Path | None:
     import matplotlib.pyplot as plt
 
     from hauq_env.evaluation.plots import save_figure
@@ -154,22 +157,26 @@ def _efficiency(results: dict, style: dict, legend: dict, path: Path) -> Path | 
     axes[1].set_xlabel("wall-clock time of training [s] (log scale)")
     axes[0].set_ylabel("held-out success (IQM over seeds)")
     axes[1].legend(**legend)
-    return save_figure(fig, path, dpi=100)
+    return save_figure(fig, path, dpi=100, note=note)
 
 
 def write_figures(folder: Path, results: dict, groups: list[str], controllers: set[str]
                   ) -> list[Path]:
-    """Draw every figure ``results`` has data for into ``folder``; returns their paths
-    in the report's order."""
+    """Draw every figure ``results`` has data for into ``folder``, each with the sweep's
+    :func:`~sweeps.tables.figure_note` at its foot; returns their paths in the report's
+    order."""
     import hauq_env.evaluation.plots  # noqa: F401 (selects the Agg backend)
+    from sweeps.tables import figure_note
 
     folder.mkdir(parents=True, exist_ok=True)
     style = styles(groups, controllers)
     legend = {"loc": "center left", "bbox_to_anchor": (1.02, 0.5), "fontsize": 8,
               "frameon": False}  # beside the axes: no line hidden under it
-    made = [_aggregate(results, groups, style, folder / "aggregate_success.png")]
-    made += [_improvement(results, groups, controllers, m, folder / f"improvement_{m}.png")
+    note = figure_note(results["suite"], results["provenance"])
+    made = [_aggregate(results, groups, style, folder / "aggregate_success.png", note)]
+    made += [_improvement(results, groups, controllers, m, folder / f"improvement_{m}.png",
+                          note)
              for m in results["probability_of_improvement_all_scenarios"]]
-    made += [_profiles(results, style, legend, folder / "success_profile.png"),
-             _efficiency(results, style, legend, folder / "sample_efficiency.png")]
+    made += [_profiles(results, style, legend, folder / "success_profile.png", note),
+             _efficiency(results, style, legend, folder / "sample_efficiency.png", note)]
     return [p for p in made if p is not None]

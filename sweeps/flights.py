@@ -39,7 +39,7 @@ def headline_evaluations(out: Path, resolved: dict[str, Any], done: set[str],
 
 def flight_figures(out: Path, folder: Path, headline: dict[tuple[str, str], str],
                    scenarios: list[str], groups: list[str], style: dict[str, dict],
-                   gust: Any, seed: int) -> list[Path]:
+                   gust: Any, seed: int, note: str | None = None) -> list[Path]:
     """Draw ``flight_<scenario>.png`` into ``folder`` for each scenario with a recorded
     flight; returns their paths.
 
@@ -49,6 +49,7 @@ def flight_figures(out: Path, folder: Path, headline: dict[tuple[str, str], str]
         style: group -> matplotlib line style.
         gust: the test gust protocol (``start`` and ``duration`` [s]), or None.
         seed: the test episodes' first seed (the episode drawn).
+        note: the line at each figure's foot (:func:`~sweeps.tables.figure_note`).
     """
     import matplotlib.pyplot as plt
 
@@ -89,5 +90,5 @@ def flight_figures(out: Path, folder: Path, headline: dict[tuple[str, str], str]
                        frameon=False)
         fig.suptitle(f"{s}: test episode seed {seed}, each group's headline policy",
                      fontsize=10)
-        paths.append(save_figure(fig, folder / f"flight_{s}.png", dpi=90))
+        paths.append(save_figure(fig, folder / f"flight_{s}.png", dpi=90, note=note))
     return paths

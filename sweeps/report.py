@@ -60,7 +60,7 @@ from sweeps.statistics import (
     success_profiles,
     task_aggregates,
 )
-from sweeps.tables import markdown
+from sweeps.tables import figure_note, markdown
 
 __all__ = ["SCHEMA", "REPORT_METRICS", "IMPROVEMENT_METRICS", "build_report", "pair_improvement"]
 
@@ -259,7 +259,7 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     dest.mkdir(parents=True, exist_ok=True)
     figures = write_figures(dest / "figures", results, groups, controllers)
     figures += _flights(out, dest / "figures", resolved, done["evaluations"], scenarios,
-                        groups, controllers)
+                        groups, controllers, figure_note(results["suite"], results["provenance"]))
     _write_table(dest / "runs.csv", runs)
     if summary:
         atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
@@ -366,7 +366,8 @@ def _write_table(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def _flights(out: Path, folder: Path, resolved: dict[str, Any], done: set[str],
-             scenarios: list[str], groups: list[str], controllers: set[str]) -> list[Path]:
+             scenarios: list[str], groups: list[str], controllers: set[str], note: str
+             ) -> list[Path]:
     """The flight pictures (:mod:`sweeps.flights`) of the finished evaluations."""
     from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
 
@@ -378,4 +379,4 @@ def _flights(out: Path, folder: Path, resolved: dict[str, Any], done: set[str],
     first = evals[next(iter(headline.values()))]
     return flight_figures(out, folder, headline, scenarios, groups,
                           styles(groups, controllers), GUST_PROTOCOLS[first["gust"]],
-                          first["seed"])
+                          first["seed"], note)

@@ -237,6 +237,18 @@ def provenance_note(prov: dict[str, Any]) -> str:
             "and on what else it ran.")
 
 
+def figure_note(suite: str, prov: dict[str, Any]) -> str:
+    """The line at the foot of each of the report's figures: the sweep, the days its tasks
+    finished on and the processors they ran on (from ``results.json``'s provenance)."""
+    days = sorted({t[:10] for t in prov["finished_utc"] or ()})
+    when = "tasks finished " + " to ".join(days) if days else "finishing dates unrecorded"
+    processors = [k for k in prov["processors"] if k != "unrecorded"]
+    where = " / ".join(processors) if processors else "processors unrecorded"
+    cpus = [k for k in prov["cluster_cpus"] if k != "unrecorded"]
+    cluster = f" (Ray cluster of {' or '.join(cpus)} CPUs)" if cpus else ""
+    return f"sweep {suite!r}, {when}, on {where}{cluster}"
+
+
 def progress_note(results: dict, groups: list[str]) -> str:
     """Empty for a complete sweep; else what the report does not hold yet."""
     prog = results["progress"]

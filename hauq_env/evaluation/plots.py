@@ -35,10 +35,26 @@ BOXPLOT_METRICS = (
 )
 
 
-def save_figure(fig, path: Path, dpi: int = 110) -> Path:
-    """Lay out, write atomically (PNG) and close a figure; returns ``path``."""
-    fig.tight_layout()
-    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
+#: Height of the strip a figure's note takes at its foot [inches].
+NOTE_HEIGHT = 0.22
+
+
+def save_figure(fig, path: Path, dpi: int = 110, note: str | None = None) -> Path:
+    """Lay out, write atomically (PNG) and close a figure; returns ``path``.
+
+    Args:
+        note: a line printed small at the figure's foot, below the axes, and kept in the
+            PNG's ``Description`` text field (where and when the figure's data were made).
+    """
+    if note is None:
+        fig.tight_layout()
+        metadata = None
+    else:
+        foot = NOTE_HEIGHT / fig.get_figheight()
+        fig.tight_layout(rect=(0.0, foot, 1.0, 1.0))
+        fig.text(0.005, foot / 2, note, fontsize=7, color="0.35", ha="left", va="center")
+        metadata = {"Description": note}
+    atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png", metadata=metadata))
     plt.close(fig)
     return path
 

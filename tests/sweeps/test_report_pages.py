@@ -124,3 +124,56 @@ def test_each_scenario_has_a_picture_of_the_recorded_flight(smoke):
         np.testing.assert_array_equal(recorded[run]["time_s"], again[run].time)
     assert (out / "figures" / "flight_randomized.png").stat().st_size > 10_000
     assert "flight_randomized" in (out / "report.html").read_text()
+
+
+def test_the_figure_note_names_the_days_and_the_machines():
+    from sweeps.tables import figure_note
+
+    prov = {"finished_utc": ["2026-12-23T20:44:01Z", "2026-12-24T01:02:03Z"],
+            "processors": {"AMD EPYC 7B13": 40, "unrecorded": 3},
+            "cluster_cpus": {"2": 40, "unrecorded": 3}}
+    assert figure_note("standard", prov) == (
+        "sweep 'standard', tasks finished 2026-12-23 to 2026-12-24, on AMD EPYC 7B13 "
+        "(Ray cluster of 2 CPUs)")
+    prov = {"finished_utc": None, "processors": {"unrecorded": 1}, "cluster_cpus": {}}
+    assert figure_note("t", prov) == ("sweep 't', finishing dates unrecorded, on processors "
+                                      "unrecorded")
+
+
+def test_a_figure_note_is_printed_below_the_axes_and_kept_in_the_png(tmp_path):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from hauq_env.evaluation.plots import save_figure
+
+    paths = {}
+    for note in (None, "sweep 'x', tasks finished 2026-12-23, on a test machine"):
+        fig, ax = plt.subplots(figsize=(6, 3))
+        ax.plot([0, 1], [0, 1])
+        texts = fig.texts
+        paths[note] = save_figure(fig, tmp_path / f"{note is None}.png", dpi=100, note=note)
+        assert [t.get_text() for t in texts] == ([] if note is None else [note])
+        if note is not None:  # under the axes, inside the figure
+            assert 0.0 < texts[0].get_position()[1] < ax.get_position().y0
+    with Image.open(paths[None]) as plain, Image.open(paths[next(k for k in paths if k)]) as im:
+        assert "Description" not in plain.text
+        assert im.text["Description"] == "sweep 'x', tasks finished 2026-12-23, on a test machine"
+        assert im.size == plain.size == (600, 300)
+
+
+def test_every_figure_of_the_report_names_its_sweep_days_and_machines(smoke):
+    from PIL import Image
+
+    from sweeps.tables import figure_note
+
+    out, first = smoke
+    assert first.returncode == 0
+    results = json.loads((out / "results.json").read_text())
+    prov = results["provenance"]
+    note = figure_note(results["suite"], prov)
+    assert prov["finished_utc"][0][:10] in note and next(iter(prov["processors"])) in note
+    figures = sorted((out / "figures").glob("*.png"))
+    assert any(p.name.startswith("flight_") for p in figures) and len(figures) >= 4
+    for p in figures:
+        with Image.open(p) as im:
+            assert im.text.get("Description") == note, p.name
