@@ -1,6 +1,6 @@
-"""The project's CLIs (``train.py``, ``evaluate.py``, ``sweep.py``) run in the test's own
-process: the script's ``main`` on the arguments, its output captured, the result in the
-fields of :class:`subprocess.CompletedProcess`.
+"""The project's training and evaluation CLIs (``train.py``, ``evaluate.py``) run in the
+test's own process: the script's ``main`` on the arguments, its output captured, the result
+in the fields of :class:`subprocess.CompletedProcess`.
 
 A new interpreter costs about 5 s before a CLI's first step (torch, stable-baselines3 and
 numba's cached kernels load; torch's first optimiser imports its compiler), against about
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 __all__ = ["Completed", "run_cli"]
 
-_SCRIPTS = {"train.py": "train", "evaluate.py": "evaluate", "sweep.py": "sweep"}
+_SCRIPTS = {"train.py": "train", "evaluate.py": "evaluate"}
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ def run_cli(script: str, *args: str) -> Completed:
     """``python SCRIPT ARGS`` as ``SCRIPT``'s ``main(ARGS)`` in this process.
 
     Args:
-        script: ``"train.py"``, ``"evaluate.py"`` or ``"sweep.py"``.
+        script: ``"train.py"`` or ``"evaluate.py"``.
         args: its command-line arguments.
 
     Returns:
