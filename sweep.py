@@ -54,6 +54,7 @@ from sweeps.layout import (
     SUITE,
     StaleResultError,
     attempts_path,
+    done_record,
     read_done,
     read_resolved,
     task_records,
@@ -320,6 +321,10 @@ def _run_locked(parser, args, argv, suite, resolved, out: Path) -> int:
     total = len(resolved["trials"]) + len(resolved["evaluations"])
     console.print(f"sweep {suite.name!r}: {len(resolved['trials'])} trials, "
                   f"{len(resolved['evaluations'])} evaluations -> {out}/")
+    if all(done_record(kind, spec, out) is not None
+           for kind, spec, _, _ in task_records(resolved, out)):
+        console.print(f"0 run, {total} already done, 0 failed: nothing to run, Ray not started")
+        return 0
     warm_kernels({t["scenario"] for t in resolved["trials"].values()}
                  | set(suite.test_scenarios))
     t0 = time.time()

@@ -1,12 +1,12 @@
-"""The project's training and evaluation CLIs (``train.py``, ``evaluate.py``) run in the
-test's own process: the script's ``main`` on the arguments, its output captured, the result
+"""The project's CLIs (``train.py``, ``evaluate.py``, ``sweep.py``) run in the test's own
+process: the script's ``main`` on the arguments, its output captured, the result
 in the fields of :class:`subprocess.CompletedProcess`.
 
 A new interpreter costs about 5 s before a CLI's first step (torch, stable-baselines3 and
 numba's cached kernels load; torch's first optimiser imports its compiler), against about
 0.4 s for a whole tiny training run in a process that has them loaded. Tests of what only a
 real process shows (signals, kills, the exit code and one line of a failure before the
-imports) start one; the others call :func:`run_cli`.
+imports, a sweep on Ray) start one; the others call :func:`run_cli`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 __all__ = ["Completed", "run_cli"]
 
-_SCRIPTS = {"train.py": "train", "evaluate.py": "evaluate"}
+_SCRIPTS = {"train.py": "train", "evaluate.py": "evaluate", "sweep.py": "sweep"}
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ def run_cli(script: str, *args: str) -> Completed:
     """``python SCRIPT ARGS`` as ``SCRIPT``'s ``main(ARGS)`` in this process.
 
     Args:
-        script: ``"train.py"`` or ``"evaluate.py"``.
+        script: ``"train.py"``, ``"evaluate.py"`` or ``"sweep.py"``.
         args: its command-line arguments.
 
     Returns:

@@ -138,24 +138,24 @@ def test_status_gives_the_time_left(smoke, tmp_path):
     import json
     import shutil
 
-    from tests.sweeps.conftest import sweep_cli
+    from tests.programs import run_cli
 
     out, run = smoke
     assert run.returncode == 0, run.stderr[-2000:]
-    done = sweep_cli("status", str(out))
+    done = run_cli("sweep.py", "status", str(out))
     assert done.returncode == 0 and "time left" not in done.stdout
     folder = tmp_path / "started"
     shutil.copytree(out, folder)
     shutil.rmtree(folder / "evaluations" / "ppo-default-randomized-s1--randomized")
-    result = sweep_cli("status", str(folder), "--cpus", "4")
+    result = run_cli("sweep.py", "status", str(folder), "--cpus", "4")
     assert result.returncode == 0, result.stderr
     line = result.stdout.strip().splitlines()[-1]
     assert line.startswith("time left: about ") and "on 4 CPUs" in line, line
-    data = json.loads(sweep_cli("status", str(folder), "--json").stdout)
+    data = json.loads(run_cli("sweep.py", "status", str(folder), "--json").stdout)
     s0 = out / "evaluations" / "ppo-default-randomized-s0--randomized" / "result.json"
     assert data["time_left"]["cpu_seconds"] == pytest.approx(  # estimated by s0's
         json.loads(s0.read_text())["wall_time_s"])
     cpus = json.loads(s0.read_text())["cluster_cpus"]
     assert data["time_left"]["cpus"] == cpus  # default: the CPUs the finished tasks ran on
-    bad = sweep_cli("status", str(folder), "--cpus", "0")
+    bad = run_cli("sweep.py", "status", str(folder), "--cpus", "0")
     assert bad.returncode == 2 and "--cpus=0 must be >= 1" in bad.stderr.strip().splitlines()[-1]

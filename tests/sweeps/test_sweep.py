@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.programs import run_cli
 from tests.sweeps.conftest import SMOKE
 from tests.sweeps.conftest import sweep_cli as _sweep
 
@@ -40,15 +41,15 @@ def test_smoke_suite_runs_on_ray_and_a_second_run_does_no_work(smoke):
     out, first = smoke
     assert first.returncode == 0, first.stderr[-2000:]
     assert "5 run, 0 already done, 0 failed" in first.stdout
-    status = _sweep("status", str(out), "--json")
+    status = run_cli("sweep.py", "status", str(out), "--json")
     states = json.loads(status.stdout)
     assert set(states["trials"].values()) == {"done"}
     assert set(states["evaluations"].values()) == {"done"}
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["cpus"] >= 1 and manifest["failed"] == []
-    again = _sweep("run", str(SMOKE), "--out", str(out))
+    again = run_cli("sweep.py", "run", str(SMOKE), "--out", str(out))
     assert again.returncode == 0, again.stderr[-2000:]
-    assert "0 run, 5 already done, 0 failed" in again.stdout
+    assert "0 run, 5 already done, 0 failed: nothing to run, Ray not started" in again.stdout
 
 
 def test_ray_results_equal_the_same_jobs_in_process(smoke, tmp_path):
@@ -241,7 +242,7 @@ def test_report_statistics_match_the_tables_and_recompute_identically(smoke):
     assert (ppo_gust["n"], ppo_gust["iqm"], ppo_gust["iqm_ci"]) == (0, None, [None, None])
     assert "ppo-default-randomized" in results["sample_efficiency"]
     before = (out / "results.json").read_bytes()
-    again = _sweep("report", str(out))
+    again = run_cli("sweep.py", "report", str(out))
     assert again.returncode == 0, again.stderr[-2000:]
     assert (out / "results.json").read_bytes() == before
 
@@ -256,7 +257,7 @@ def test_report_summary_copy_holds_the_report_without_the_bulky_parts(smoke, tmp
     out, first = smoke
     assert first.returncode == 0
     dest = tmp_path / "summary"
-    result = _sweep("report", str(out), "--to", str(dest))
+    result = run_cli("sweep.py", "report", str(out), "--to", str(dest))
     assert result.returncode == 0, result.stderr[-2000:]
     assert sorted(p.name for p in dest.iterdir()) == [
         "figures", "report.html", "report.md", "results.json", "runs.csv", "suite.yml"]
@@ -470,7 +471,7 @@ def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(smoke, tmp
     assert "SIGTERM; finished results are kept" in err.strip().splitlines()[-1]
     time.sleep(2)
     assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
-    states = json.loads(_sweep("status", str(out), "--json").stdout)  # the CLI reads it
+    states = json.loads(run_cli("sweep.py", "status", str(out), "--json").stdout)
     trial_states = set(states["trials"].values())
     assert trial_states <= {"done", "interrupted", "pending"} and trial_states != {"done"}
     # what the same command would do (a second CLI run is tested with the smoke suite):
