@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from hauq_env.sim.jit import INLINE_OPTIONS, JIT_OPTIONS, borrowed, rebind
 from hauq_env.sim.state import QUAT0
@@ -100,13 +100,12 @@ def _integrate(
     """
     n, d = x.shape
     out = x.copy()
-    # Work arrays allocated once for the batch (allocating per env inside the parallel
-    # loop measured slower).
+    # Work arrays allocated once for the batch.
     stages = np.empty((n, 5, d))
     r = np.empty((n, 3, 3))
     wr = np.empty((n, 4))
     dist = np.empty((n, SCRATCH_DIM))
-    for i in prange(n):
+    for i in range(n):
         _advance_into(t[i], out[i], forces[i], theta[i], noise[i], h, n_steps, stages[i], r[i],
                       wr[i], dist[i])
     return out
@@ -162,13 +161,11 @@ class Integrators:
         advance_into: ``(t, x, forces, th, nz, h, n_steps, st, r, wr, sc)``, one env's
             preparation and sub-steps of an ``integrate`` call, in place (inlined).
         integrate: ``(t, x, forces, theta, noise, h, n_steps) -> x`` (serial).
-        integrate_parallel: the same code on numba's thread pool (bit-for-bit equal).
         state_derivative: ``(t, x, forces, theta, noise) -> dx``, batched.
     """
 
     advance_into: Callable
     integrate: Callable
-    integrate_parallel: Callable
     state_derivative: Callable
 
 
@@ -194,8 +191,6 @@ def compile_integrators(derivative_into: Callable, scratch_dim: int, filename: s
         advance_into=advance,
         integrate=njit(**JIT_OPTIONS)(rebind(_integrate, f"{prefix}integrate", filename,
                                              **loop)),
-        integrate_parallel=njit(parallel=True, **JIT_OPTIONS)(
-            rebind(_integrate, f"{prefix}integrate_parallel", filename, **loop)),
         state_derivative=njit(**JIT_OPTIONS)(rebind(
             _state_derivative, f"{prefix}state_derivative", filename,
             _derivative_into=derivative_into, SCRATCH_DIM=scratch_dim)),

@@ -6,8 +6,8 @@ which one it is. A scenario config names its model (its ``model`` property). The
 interface holds what the simulation calls: the per-env kernels of its compiled control
 step (:class:`StepKernels`), the reset observation's sensor noise and the readouts
 ``info`` reports. A model module also exports the batched kernels those loop bodies come
-from (``integrate``, ``integrate_parallel``, ``lumped_disturbance``), which its tests and
-benchmarks call directly.
+from (``integrate``, ``lumped_disturbance``), which its tests and benchmarks call
+directly.
 
 All arrays are batched over envs (leading axis ``n``).
 """

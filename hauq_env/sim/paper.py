@@ -62,7 +62,6 @@ __all__ = [
     "DIST_DIM",
     "state_derivative",
     "integrate",
-    "integrate_parallel",
     "set_drain_base",
     "lumped_disturbance",
     "water_mass",
@@ -311,9 +310,6 @@ def _exact_sense_into(obs: np.ndarray, th: np.ndarray, nz: np.ndarray, high: np.
 _KERNELS = compile_integrators(_derivative_into, DIST_DIM, __file__)
 #: Serial kernel ``(t, x, forces, theta, noise, h, n_steps) -> x`` (the reference).
 integrate = _KERNELS.integrate
-#: The same code on numba's thread pool: bit-for-bit the same results, faster for
-#: large batches.
-integrate_parallel = _KERNELS.integrate_parallel
 #: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
 state_derivative = _KERNELS.state_derivative
 #: The per-env kernels of the env's fused control step.

@@ -152,17 +152,6 @@ def test_noise_held_over_the_control_step_does_not_depend_on_the_substep(quiet_p
     assert np.abs(fine - other).max() > 1e-6  # the noise does act
 
 
-def test_parallel_kernel_is_bit_identical_to_serial():
-    theta, state, _ = draw_theta("randomized", n=100, seed=3)
-    rng = np.random.default_rng(0)
-    forces = rng.uniform(0.0, 44.1, size=(100, 4))
-    noise = rng.standard_normal((100, paper.NOISE_DIM))
-    t = rng.uniform(0.0, 2.0, size=100)
-    a = paper.integrate(t, state, forces, theta, noise, 0.001, 10)
-    b = paper.integrate_parallel(t, state, forces, theta, noise, 0.001, 10)
-    np.testing.assert_array_equal(a, b)
-
-
 def test_quaternion_stays_unit_and_rotation_is_right_handed():
     theta, state, _ = draw_theta("paper", **QUIET)
     forces = np.array([[40.0, 5.0, 35.0, 10.0]])

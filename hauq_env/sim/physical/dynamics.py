@@ -107,7 +107,6 @@ __all__ = [
     "SENSOR_NOISE",
     "state_derivative",
     "integrate",
-    "integrate_parallel",
     "lumped_disturbance",
     "mass_properties",
     "mass_matrix",
@@ -355,7 +354,6 @@ def _begin_step_into(t: float, x: np.ndarray, th: np.ndarray, sc: np.ndarray) ->
 _KERNELS = compile_integrators(_derivative_into, SCRATCH_DIM, __file__, prefix="physical_",
                                begin_step_into=_begin_step_into)
 integrate = _KERNELS.integrate
-integrate_parallel = _KERNELS.integrate_parallel
 #: Batched derivative ``(t, x, forces, theta, noise) -> (n, STATE_DIM)``.
 state_derivative = _KERNELS.state_derivative
 
