@@ -72,7 +72,7 @@ from hauq_env.scenarios import (
 __all__ = ["SuiteError", "Suite", "Trial", "Evaluation", "load_suite", "parse_suite",
            "resolve", "config_hash", "TEST_SEED_MIN", "MAX_TRIALS", "MAX_EVALUATIONS"]
 
-#: The largest grid a suite may mean (the standard sweep: 40 trials, 430 evaluations).
+#: The largest grid a suite may mean (the standard sweep: 45 trials, 500 evaluations).
 MAX_TRIALS = 10_000
 MAX_EVALUATIONS = 100_000
 

@@ -40,8 +40,8 @@ def test_the_readme_figure_is_the_reports_and_the_sweep_is_complete(suite):
     assert results["progress"]["complete"], "the README shows a complete sweep only"
     assert results["suite"] == suite
     shipped = (ROOT / "docs" / "results" / suite / "suite.yml").read_text()
-    if suite == "robust":  # published from the suite file as it is
-        assert shipped == (ROOT / "suites" / f"{suite}.yml").read_text()
+    assert shipped == (ROOT / "suites" / f"{suite}.yml").read_text(), \
+        f"docs/results/{suite} was published from another suites/{suite}.yml: run it again"
 
 
 def test_every_relative_link_of_the_readme_and_docs_exists():
