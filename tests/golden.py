@@ -11,10 +11,17 @@ to alter behaviour, and say so in the commit)::
     python -m tests.golden
     python -m tests.golden --write
 
-The hashes are kept per processor kind (:func:`platform_key`): the same code and seeds
-give other bits of floating-point results on an AMD EPYC than on an Intel Xeon (measured
-with the same code: 29 of the 34 hashes differ; the deterministic cases agree), so each
-kind has its own set. ``--write`` writes the set of the processor it runs on and drops
+The hashes are kept per processor kind (:func:`platform_key`: architecture, vendor and
+the SIMD level numpy's dispatched kernels use): the same code and seeds give other bits of
+floating-point results with AVX-512 than with AVX2, numpy's float64 ``exp``/``sin``/``cos``
+then taking other code paths (measured with the same code on two AMD EPYC machines, one
+with AVX-512 and one without: 28 of the 34 hashes differ, the deterministic cases agree;
+``NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL"`` on the first gives the second's bits, with
+a numba cache compiled under the same setting: kernels cached under the other one keep its
+bits, so give such a run its own ``NUMBA_CACHE_DIR``). An Intel Xeon's set and the AVX-512
+EPYC's agree on every case but one ``evaluate.py`` run (a trained policy's network among
+its inputs), so the vendor stays in the key. Each kind has its own set. ``--write``
+writes the set of the processor it runs on and drops
 the cases whose hash it changed from the other kinds' sets (only a machine of that kind
 can compute them again); a case a set lacks, or a processor kind without a set, is
 skipped, saying so, until a set is written there from code whose behaviour is known to be
@@ -49,9 +56,22 @@ EVALUATIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
 )
 
 
+def simd_level() -> str:
+    """The widest SIMD level of numpy's dispatched kernels here: ``avx512``, ``avx2`` or
+    ``baseline`` (any other architecture, or an x86 without AVX2); features turned off with
+    ``NPY_DISABLE_CPU_FEATURES`` count as absent."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as features
+    if features.get("AVX512_SKX"):
+        return "avx512"
+    return "avx2" if features.get("AVX2") else "baseline"
+
+
 def platform_key() -> str:
-    """``<machine>-<processor vendor>``, e.g. ``x86_64-AuthenticAMD``: which stored set
-    of hashes applies here."""
+    """``<machine>-<processor vendor>-<numpy SIMD level>``, e.g.
+    ``x86_64-AuthenticAMD-avx2``: which stored set of hashes applies here."""
     vendor = platform.processor() or "unknown"
     try:
         with open("/proc/cpuinfo") as fh:
@@ -61,7 +81,7 @@ def platform_key() -> str:
                     break
     except OSError:
         pass
-    return f"{platform.machine()}-{vendor}"
+    return f"{platform.machine()}-{vendor}-{simd_level()}"
 
 
 def stored() -> dict[str, dict[str, str]] | None:
