@@ -21,11 +21,11 @@ a numba cache compiled under the same setting: kernels cached under the other on
 bits, so give such a run its own ``NUMBA_CACHE_DIR``). An Intel Xeon's set and the AVX-512
 EPYC's agree on every case but one ``evaluate.py`` run (a trained policy's network among
 its inputs), so the vendor stays in the key. Each kind has its own set. ``--write``
-writes the set of the processor it runs on and drops
-the cases whose hash it changed from the other kinds' sets (only a machine of that kind
-can compute them again); a case a set lacks, or a processor kind without a set, is
-skipped, saying so, until a set is written there from code whose behaviour is known to be
-the same (a checkout of the commit that wrote the others).
+writes the set of the processor it runs on and drops the cases whose hash it changed from
+the other kinds' sets (only a machine of that kind can compute them again); a case a set
+lacks, or a processor kind without a set, is skipped, saying so, until a set is written
+there from code whose behaviour is known to be the same (a checkout of the commit that
+wrote the others).
 """
 
 from __future__ import annotations
