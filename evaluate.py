@@ -279,9 +279,10 @@ def main(argv: list[str] | None = None) -> int:
                 require(POLICIES[name].kwargs.get("extra", "train"), f"--policy {name}")
         except MissingExtraError as exc:
             parser.error(str(exc))
-        import torch
+        from agents.algorithms import backend_of
 
-        torch.set_num_threads(1)  # one thread: small networks run faster on one
+        for name in learned:  # one thread: small networks run faster on one
+            backend_of(POLICIES[name].kwargs["algo"]).set_threads(1)
     out, scenario, policies = _check_args(parser, args)
     lock = FolderLock(out.parent, name=f".{out.name}.lock")
     try:

@@ -1,4 +1,4 @@
-"""Train PPO, SAC, TQC or CrossQ on HAUQTakeoff-v0 with the shipped hyperparameters.
+"""Train a learner on HAUQTakeoff-v0 with the shipped hyperparameters.
 
     python train.py --algo ppo
     python train.py --algo sac --total-timesteps 200000 --seed 1 --scenario randomized
@@ -44,8 +44,12 @@ from hauq_env.extras import MissingExtraError, require
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="train.py", description=__doc__.splitlines()[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    import textwrap
+
+    learners = ", ".join(f"{name} ({row.label})" for name, row in ALGORITHMS.items())
+    p = argparse.ArgumentParser(
+        prog="train.py", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=textwrap.fill(f"{__doc__.splitlines()[0]} Learners: {learners}.", 88))
     add_arguments(p)  # one flag per field of agents.options.TrainArgs
     return p
 

@@ -1,28 +1,28 @@
 """The training algorithms, by name, in one place (no heavy import until one is asked for).
 
 ``train.py --algo``, the policy registry's learned policies (:mod:`baselines.registry`),
-the sweep and model loading all read :data:`ALGORITHMS`.
+the sweep, the tuning studies and model loading all read :data:`ALGORITHMS`.
 
-Two backends learn here: PyTorch (stable-baselines3 and sb3-contrib, the ``train`` extra)
-and JAX (sbx, stable-baselines3's algorithms in JAX with the same API, the ``jax`` extra).
-The same algorithm on the two backends has two names, the JAX one ending in ``_jax``
+Each row holds its learning backend (:mod:`agents.backends`: PyTorch with stable-baselines3
+and sb3-contrib, or JAX with sbx). The same algorithm on the two backends has two names
 (``sac`` and ``sac_jax``), so that a run folder, a model folder and a sweep's table say
-which learner made them.
+which learner made them; each row names its twin on the other backend.
 """
 
 from __future__ import annotations
 
-import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agents.backends import JAX, TORCH, Backend
+
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-__all__ = ["Algorithm", "ALGORITHMS", "ALGORITHM_NAMES", "BACKENDS", "algorithm_class",
-           "backend_of", "JAX_ENV", "load_model"]
+__all__ = ["Algorithm", "ALGORITHMS", "ALGORITHM_NAMES", "algorithm_class", "backend_of",
+           "load_model", "torch_twin", "twin_on"]
 
 
 @dataclass(frozen=True)
@@ -33,49 +33,41 @@ class Algorithm:
         package: the module that holds the class (``stable_baselines3``, ``sb3_contrib``,
             ``sbx``).
         class_name: the algorithm class in it.
-        backend: ``"torch"`` or ``"jax"``.
-        extra: the install extra that brings the package (:mod:`hauq_env.extras`).
+        backend: the learning backend (:mod:`agents.backends`).
         off_policy: whether it learns from a replay buffer.
+        twin: the same algorithm's name on the other backend (``None``: it has none).
     """
 
     package: str
     class_name: str
-    backend: str
-    extra: str
+    backend: Backend
     off_policy: bool
+    twin: str | None = None
+
+    @property
+    def extra(self) -> str:
+        """The install extra that brings the package (:mod:`hauq_env.extras`)."""
+        return self.backend.extra
+
+    @property
+    def label(self) -> str:
+        """``SAC``, or ``SAC (JAX)`` on a backend with a tag."""
+        tag = self.backend.tag
+        return self.class_name + (f" ({tag})" if tag else "")
 
 
 #: Algorithm name (lower case, as in rl-baselines3-zoo) -> its row.
 ALGORITHMS: dict[str, Algorithm] = {
-    "ppo": Algorithm("stable_baselines3", "PPO", "torch", "train", False),
-    "sac": Algorithm("stable_baselines3", "SAC", "torch", "train", True),
-    "tqc": Algorithm("sb3_contrib", "TQC", "torch", "train", True),
-    "crossq": Algorithm("sb3_contrib", "CrossQ", "torch", "train", True),
-    "sac_jax": Algorithm("sbx", "SAC", "jax", "jax", True),
-    "tqc_jax": Algorithm("sbx", "TQC", "jax", "jax", True),
-    "crossq_jax": Algorithm("sbx", "CrossQ", "jax", "jax", True),
+    "ppo": Algorithm("stable_baselines3", "PPO", TORCH, False),
+    "sac": Algorithm("stable_baselines3", "SAC", TORCH, True, twin="sac_jax"),
+    "tqc": Algorithm("sb3_contrib", "TQC", TORCH, True, twin="tqc_jax"),
+    "crossq": Algorithm("sb3_contrib", "CrossQ", TORCH, True, twin="crossq_jax"),
+    "sac_jax": Algorithm("sbx", "SAC", JAX, True, twin="sac"),
+    "tqc_jax": Algorithm("sbx", "TQC", JAX, True, twin="tqc"),
+    "crossq_jax": Algorithm("sbx", "CrossQ", JAX, True, twin="crossq"),
 }
 #: Algorithm names, in the order they are listed.
 ALGORITHM_NAMES: tuple[str, ...] = tuple(ALGORITHMS)
-#: Backend -> what it is, for messages.
-BACKENDS: dict[str, str] = {"torch": "PyTorch (stable-baselines3 / sb3-contrib)",
-                            "jax": "JAX (sbx)"}
-
-#: What the JAX backend is given before it starts, unless the environment sets it: the CPU
-#: platform only (no probing for accelerators). Its threads are XLA's: the XLA thread flags
-#: do not bound them (a wide CrossQ critic still keeps two cores busy), and the one bound
-#: that works, CPU affinity, is the user's (``taskset``; benchmarks/jax_threads.py and
-#: docs/performance.md have what it buys and costs).
-JAX_ENV: dict[str, str] = {"JAX_PLATFORMS": "cpu"}
-
-
-def backend_of(name: str) -> str:
-    """The backend of algorithm ``name`` (``"torch"`` or ``"jax"``).
-
-    Raises:
-        ValueError: for an unknown name, listing the valid ones.
-    """
-    return _row(name).backend
 
 
 def _row(name: str) -> Algorithm:
@@ -84,10 +76,37 @@ def _row(name: str) -> Algorithm:
     return ALGORITHMS[name]
 
 
-def configure_jax() -> None:
-    """Set :data:`JAX_ENV` in the environment where it is not set (before JAX starts)."""
-    for key, value in JAX_ENV.items():
-        os.environ.setdefault(key, value)
+def backend_of(name: str) -> Backend:
+    """The backend of algorithm ``name``.
+
+    Raises:
+        ValueError: for an unknown name, listing the valid ones.
+    """
+    return _row(name).backend
+
+
+def twin_on(name: str, backend: Backend) -> str | None:
+    """The name of ``name``'s algorithm on ``backend`` (itself on its own backend;
+    ``None`` where it has no twin there)."""
+    row = _row(name)
+    if row.backend is backend:
+        return name
+    return row.twin if row.twin is not None and ALGORITHMS[row.twin].backend is backend \
+        else None
+
+
+def torch_twin(name: str, hyper: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """The PyTorch twin of the JAX learner ``name`` and ``hyper`` in its terms
+    (:meth:`agents.backends.JaxBackend.torch_twin_hyperparams`).
+
+    Raises:
+        ValueError: ``name`` is no JAX learner with a PyTorch twin, or ``hyper`` has an
+            option with no PyTorch form.
+    """
+    twin = twin_on(name, TORCH)
+    if _row(name).backend is not JAX or twin is None:
+        raise ValueError(f"{name} is not a JAX learner with a PyTorch twin")
+    return twin, JAX.torch_twin_hyperparams(name, twin, hyper)
 
 
 def algorithm_class(name: str) -> type[BaseAlgorithm]:
@@ -102,16 +121,15 @@ def algorithm_class(name: str) -> type[BaseAlgorithm]:
     from hauq_env.extras import require
 
     row = _row(name)
-    if row.backend == "jax":
-        configure_jax()
+    row.backend.prepare()
     require(row.extra, f"the algorithm {name!r}")
     return getattr(importlib.import_module(row.package), row.class_name)
 
 
-def load_model(algo_cls: type[BaseAlgorithm], path: Path | str, **kwargs: Any) -> BaseAlgorithm:
-    """``algo_cls.load(path, **kwargs)``, without stable-baselines3's false warning that a
-    saved model's n-step returns are ignored, and with an sbx model's modules the policy's
-    own (:func:`relink_policy_modules`).
+def load_model(name: str, path: Path | str, **kwargs: Any) -> BaseAlgorithm:
+    """Algorithm ``name``'s ``load(path, **kwargs)``, made whole by its backend
+    (:meth:`agents.backends.Backend.after_load`), without stable-baselines3's false warning
+    that a saved model's n-step returns are ignored.
 
     A model saved with ``n_steps > 1`` keeps its ``NStepReplayBuffer`` class and the
     buffer's ``n_steps`` and ``gamma`` in ``replay_buffer_kwargs``; loading restores both,
@@ -122,24 +140,6 @@ def load_model(algo_cls: type[BaseAlgorithm], path: Path | str, **kwargs: Any) -
         warnings.filterwarnings("ignore", category=UserWarning,
                                 message=r"`n_steps=\d+` is ignored because a custom "
                                         r"`replay_buffer_class` \(`NStepReplayBuffer`\)")
-        model = algo_cls.load(path, **kwargs)
-    relink_policy_modules(model)
+        model = algorithm_class(name).load(path, **kwargs)
+    backend_of(name).after_load(model)
     return model
-
-
-def relink_policy_modules(model: Any) -> None:
-    """Make a loaded sbx model's ``actor`` / ``qf`` / ``vf`` the policy's own again.
-
-    sbx sets them to ``model.policy.actor`` etc. when it builds a model, but ``save``
-    stores each attribute on its own, so after ``load`` they are copies: the learner's
-    ``self.actor.reset_noise()`` (gSDE's noise draw at every rollout start) then renews the
-    noise key of a copy of the policy, and the loaded policy would explore with one fixed
-    noise key for the rest of the run. A torch (SB3) model rebuilds them from the policy
-    and is left as it is.
-    """
-    policy = getattr(model, "policy", None)
-    if policy is None or not hasattr(model, "key"):  # not sbx
-        return
-    for name in ("actor", "qf", "vf"):
-        if hasattr(model, name) and hasattr(policy, name):
-            setattr(model, name, getattr(policy, name))

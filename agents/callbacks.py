@@ -14,6 +14,7 @@ from typing import Any
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
+from agents.algorithms import backend_of
 from agents.bundle import Normalization, bundle_name, prune_slot, save_bundle
 from agents.policy import LearnedPolicy
 from agents.resume_state import capture
@@ -212,7 +213,8 @@ class BundleCheckpointCallback(BaseCallback):
         if not folder.exists():
             save_bundle(folder, self.model, normalization_of(self.model), algo=self.algo,
                         scenario=self.scenario, replay_buffer=self.replay_buffer,
-                        resume_state=capture(self.model), extra=self.bundle_info)
+                        resume_state=capture(self.model, backend_of(self.algo)),
+                        extra=self.bundle_info)
         return folder
 
 

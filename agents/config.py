@@ -18,8 +18,9 @@ from typing import Any
 import yaml
 
 from agents.algorithms import ALGORITHM_NAMES
+from agents.backends import TORCH, Backend
 from agents.options import OptionError
-from agents.zoo_syntax import activation_class, jax_activation, parse_kwargs
+from agents.zoo_syntax import parse_kwargs
 
 __all__ = ["ALGOS", "HYPERPARAMS_DIR", "load_hyperparams", "apply_overrides",
            "split_hyperparams", "check_hyperparams", "check_policy", "HYPERPARAM_RANGES",
@@ -116,14 +117,15 @@ def apply_overrides(params: dict[str, Any], overrides: list[str]) -> dict[str, A
     return out
 
 
-def split_hyperparams(params: dict[str, Any], backend: str = "torch"
+def split_hyperparams(params: dict[str, Any], backend: Backend = TORCH
                       ) -> tuple[dict[str, Any], dict[str, Any]]:
     """(zoo settings, algorithm kwargs with ``policy_kwargs`` resolved to objects).
 
     Args:
         params: the hyperparameters (:func:`load_hyperparams`).
-        backend: ``"torch"`` resolves ``activation_fn`` to a ``torch.nn`` class, ``"jax"``
-            to its ``flax.linen`` function (:func:`agents.zoo_syntax.jax_activation`).
+        backend: the learning backend whose activation function ``activation_fn`` names
+            (:meth:`agents.backends.Backend.activation`: a ``torch.nn`` class, or a
+            ``flax.linen`` function).
 
     Raises:
         ValueError: for a missing zoo key, a zoo string outside the accepted forms, or
@@ -142,8 +144,7 @@ def split_hyperparams(params: dict[str, Any], backend: str = "torch"
         raise ValueError(f"policy_kwargs={pk!r} must be a mapping or a zoo dict(...) string")
     pk = dict(pk)
     if "activation_fn" in pk:
-        resolve = jax_activation if backend == "jax" else activation_class
-        pk["activation_fn"] = resolve(pk["activation_fn"])
+        pk["activation_fn"] = backend.activation(pk["activation_fn"])
     if pk:
         kwargs["policy_kwargs"] = pk
     norm = zoo["normalize"]
@@ -247,10 +248,7 @@ def check_policy(algo: str, params: dict[str, Any]) -> None:
     try:
         built = policy_cls(env.observation_space, env.action_space, lambda _: 1e-3,
                             **kwargs.get("policy_kwargs", {}))
-        if backend == "jax":  # an sbx policy makes its networks in build()
-            import jax
-
-            built.build(jax.random.PRNGKey(0), lambda _: 1e-3, 1e-3)
+        backend.build_policy(built)  # an sbx policy makes its networks in build()
     except Exception as exc:  # whatever the policy class raises on these arguments
         raise ValueError(f"policy_kwargs={params.get('policy_kwargs')!r}: {policy} "
                          f"refuses it ({type(exc).__name__}: {exc})".splitlines()[0]) from None

@@ -67,7 +67,8 @@ class TrainArgs:
     resume: str | None = _option(
         "continue a run from its newest complete checkpoint, with its own settings (load "
         "only run folders you trust)", metavar="RUN_DIR")
-    device: str = _option("torch device (default cpu)", default="cpu")
+    device: str = _option("the learner's device (default cpu; PyTorch learners: cpu or cuda, "
+                          "JAX learners: cpu)", default="cpu")
     hyperparams: str | None = _option(
         "YAML file keyed by env id (default agents/hyperparams/<algo>.yml)", metavar="FILE")
     set: list[str] = _option(  # noqa: RUF009
@@ -76,8 +77,9 @@ class TrainArgs:
     progress: bool = _option("show a progress bar", default=True, flag_help="no progress bar")
     force: bool = _option("start an existing run folder anew (its contents are deleted)",
                           default=False)
-    threads: int = _option("torch threads (default 1: small networks run fastest on one)",
-                           default=1, low=1)
+    threads: int = _option("the learner's threads (default 1: small networks run fastest on "
+                           "one; PyTorch's, a JAX learner's XLA threads take no bound but "
+                           "CPU affinity)", default=1, low=1)
     eval_freq: int | None = _option(
         "timesteps between success-rate evaluations (default 100000)", low=1)
     eval_episodes: int | None = _option("held-out episodes per evaluation (default 20)", low=1)

@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, BACKENDS, algorithm_class, load_model
+from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, algorithm_class, load_model, twin_on
+from agents.backends import BACKENDS, Backend
 from agents.bundle import MANIFEST, MODEL, STATS, Normalization, newest_bundle, verify_bundle
 from hauq_env.envs import task
 from hauq_env.envs.history import FrameHistory
@@ -110,39 +111,29 @@ def resolve_model(path: Path | str, which: str = "best") -> ModelFiles:
                      "slot)")
 
 
-def zip_backend(path: Path | str) -> str | None:
-    """Which backend wrote an SB3-format ``model.zip``, read without unpickling anything:
-    ``"jax"`` (sbx: the policy is a pickled ``sbx`` object in ``data``), ``"torch"`` (the
-    weights are ``policy.pth``), or ``None`` when the file shows neither (not a model zip).
-    """
+def zip_backend(path: Path | str) -> Backend | None:
+    """Which backend wrote an SB3-format ``model.zip``, read without unpickling anything
+    (:meth:`agents.backends.Backend.owns_zip`), or ``None`` when the file shows none (not a
+    model zip)."""
     try:
         with zipfile.ZipFile(path) as zf:
             names = set(zf.namelist())
             data = json.loads(zf.read("data")) if "data" in names else {}
     except (OSError, zipfile.BadZipFile, ValueError):
         return None
-    policy = data.get("policy") if isinstance(data, dict) else None
-    if isinstance(policy, dict) and str(policy.get(":type:", "")).startswith("<class 'sbx."):
-        return "jax"
-    return "torch" if "policy.pth" in names else None
-
-
-def _twin(algo: str, backend: str) -> str | None:
-    """The name of ``algo``'s algorithm on ``backend`` (``sac`` <-> ``sac_jax``)."""
-    base = algo.removesuffix("_jax")
-    name = f"{base}_jax" if backend == "jax" else base
-    return name if name in ALGORITHMS and ALGORITHMS[name].backend == backend else None
+    data = data if isinstance(data, dict) else {}
+    return next((b for b in BACKENDS.values() if b.owns_zip(names, data)), None)
 
 
 def _check_backend(files: ModelFiles, algo: str) -> None:
     """Refuse a model zip written by the other backend than ``algo``'s, naming the
     algorithm to load it as."""
     found, wanted = zip_backend(files.model), ALGORITHMS[algo].backend
-    if found is not None and found != wanted:
-        twin = _twin(algo, found)
+    if found is not None and found is not wanted:
+        twin = twin_on(algo, found)
         hint = f"; load it as {twin}" if twin else ""
-        raise ValueError(f"{files.model} is a {BACKENDS[found]} model, not a "
-                         f"{BACKENDS[wanted]} {algo} model{hint}")
+        raise ValueError(f"{files.model} is a {found.label} model, not a "
+                         f"{wanted.label} {algo} model{hint}")
 
 
 def _bundle_files(folder: Path) -> ModelFiles:
@@ -285,16 +276,17 @@ class LearnedPolicy:
             raise ValueError(f"cannot tell the algorithm of {files.model}; pass one of "
                              f"{', '.join(ALGORITHM_NAMES)}")
         _check_backend(files, name)
-        if safe and ALGORITHMS[name].backend == "jax":
-            raise ValueError(f"safe loading does not apply to {name} models: a JAX (sbx) "
-                             f"model keeps its weights in a pickle inside {files.model.name}; "
-                             "load it without safe loading only if you trust it")
+        if safe and not ALGORITHMS[name].backend.safe_loading:
+            raise ValueError(f"safe loading does not apply to {name} models: a "
+                             f"{ALGORITHMS[name].backend.label} model keeps its weights in a "
+                             f"pickle inside {files.model.name}; load it without safe loading "
+                             "only if you trust it")
         try:
             custom = _safe_custom_objects(files, name) if safe else None
         except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
             raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None
         try:
-            model = load_model(algorithm_class(name), files.model, device=device,
+            model = load_model(name, files.model, device=device,
                                custom_objects=custom)
         except Exception as exc:  # a corrupt or foreign zip
             raise ValueError(f"{files.model} is not a loadable {name} model: {exc}") from None

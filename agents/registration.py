@@ -40,14 +40,9 @@ def register_learned_policies() -> None:
         if algo not in POLICIES:
             register_policy(algo, "agents.registration:make_learned", learned=True,
                             algo=algo, extra=ALGORITHMS[algo].extra,
-                            description=f"a trained {_label(algo)} model (default "
+                            description=f"a trained {ALGORITHMS[algo].label} model (default "
                                         f"models/{algo}/)")
 
-
-def _label(algo: str) -> str:
-    """``SAC`` for ``sac``, ``SAC (JAX)`` for ``sac_jax``."""
-    row = ALGORITHMS[algo]
-    return row.class_name.upper() + (" (JAX)" if row.backend == "jax" else "")
 
 
 register_learned_policies()

@@ -16,6 +16,9 @@ once more. The checkpoint therefore keeps the noise of the rollout about to be c
 ``load``'s draw and makes the resumed run's first draw a no-op, so that the same rollout is
 collected with the same noise.
 
+What differs between the backends (torch's generator or the model's JAX key, and where
+gSDE keeps its noise) is the backend's to take and put back (:mod:`agents.backends`).
+
 The state is one pickle, ``resume_state.pkl``, in the checkpoint bundle (listed with its
 SHA-256 in the bundle's manifest, as the model and the replay buffer are); like them it is
 loaded only from the run's own folder.
@@ -28,15 +31,17 @@ import random
 from typing import Any
 
 import numpy as np
-import torch
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from agents.backends import BACKENDS, Backend
 from agents.bundle import RESUME_STATE
 from agents.vec_env import SB3VecEnvAdapter
 
 __all__ = ["RESUME_STATE", "capture", "restore"]
 
-_FORMAT = 1
+#: 2: the backend's own random state under ``backend_rng``, named by ``backend``
+#: (format 1 kept torch's generator under ``torch`` and sbx's key under ``jax_key``).
+_FORMAT = 2
 _MONITOR = ("episode_returns", "episode_lengths", "episode_count")
 _NORMALIZE = ("returns", "old_obs", "old_reward")
 
@@ -50,13 +55,15 @@ def _layers(venv: VecEnv) -> tuple[VecNormalize | None, VecMonitor, SB3VecEnvAda
     return norm, monitor, monitor.venv
 
 
-def capture(model: Any) -> bytes:
-    """The state of ``model``'s generators and training env, as bytes to store."""
+def capture(model: Any, backend: Backend) -> bytes:
+    """The state of ``model``'s generators (its ``backend``'s among them) and training
+    env, as bytes to store."""
     norm, monitor, adapter = _layers(model.get_env())
     state = {
         "format": _FORMAT,
         "timesteps": int(model.num_timesteps),
-        "torch": torch.get_rng_state(),
+        "backend": backend.name,
+        "backend_rng": backend.rng_state(model),
         "numpy": np.random.get_state(),  # noqa: NPY002 (SB3 draws from the legacy one)
         "random": random.getstate(),
         "action_space": model.action_space.np_random.bit_generator.state,
@@ -64,25 +71,33 @@ def capture(model: Any) -> bytes:
         "env_seed": adapter._seed,
         "monitor": {k: getattr(monitor, k) for k in _MONITOR},
         "normalize": None if norm is None else {k: getattr(norm, k) for k in _NORMALIZE},
-        # sbx: the model's JAX key (the policy's own keys travel in model.zip)
-        "jax_key": _jax_key(model),
-        "sde": _sde_noise(model),
+        "sde": backend.sde_noise(model) if getattr(model, "use_sde", False) else None,
     }
     return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
 
 
-def restore(model: Any, data: bytes) -> None:
+def _upgraded(state: dict[str, Any]) -> dict[str, Any]:
+    """A format-1 state in format 2's terms."""
+    jax_key = state.get("jax_key")
+    backend = "torch" if jax_key is None else "jax"
+    rng = {"torch": state.get("torch")} if jax_key is None else {"jax_key": jax_key}
+    return {**state, "format": _FORMAT, "backend": backend, "backend_rng": rng}
+
+
+def restore(model: Any, data: bytes, backend: Backend) -> None:
     """Put the state :func:`capture` took back into ``model`` (loaded with
-    ``force_reset=False``) and its training env.
+    ``force_reset=False``), its ``backend``'s generators and its training env.
 
     Raises:
-        ValueError: the state cannot be read, is of another format or timestep, or does
-            not fit the env.
+        ValueError: the state cannot be read, is of another format, backend or timestep,
+            or does not fit the env.
     """
     try:
         state = pickle.loads(data)
     except (pickle.UnpicklingError, EOFError, AttributeError, ImportError) as exc:
         raise ValueError(f"resume state cannot be read ({type(exc).__name__}: {exc})") from None
+    if isinstance(state, dict) and state.get("format") == 1:
+        state = _upgraded(state)
     if not isinstance(state, dict) or state.get("format") != _FORMAT:
         raise ValueError("resume state of an unknown format")
     if state["timesteps"] != model.num_timesteps:
@@ -92,50 +107,25 @@ def restore(model: Any, data: bytes) -> None:
     if state["env"].num_envs != adapter.num_envs or (norm is None) != (state["normalize"]
                                                                       is None):
         raise ValueError("resume state of another env (number of envs or normalisation)")
-    if (state.get("jax_key") is None) != (_jax_key(model) is None):
-        raise ValueError("resume state of another backend (a JAX key where none is, or "
-                         "the reverse)")
+    if state.get("backend") != backend.name:
+        found = BACKENDS.get(state.get("backend"))
+        raise ValueError(f"resume state of another backend "
+                         f"({found.label if found else state.get('backend')!r}, not "
+                         f"{backend.label})")
     adapter.venv, adapter._seed = state["env"], state["env_seed"]
     for k, v in state["monitor"].items():
         setattr(monitor, k, v)
     if norm is not None:
         for k, v in state["normalize"].items():
             setattr(norm, k, v)
-    torch.set_rng_state(state["torch"])
+    backend.restore_rng(model, state["backend_rng"])
     np.random.set_state(state["numpy"])  # noqa: NPY002
     random.setstate(state["random"])
     model.action_space.np_random.bit_generator.state = state["action_space"]
-    if state.get("jax_key") is not None:
-        import jax.numpy as jnp
-
-        model.key = jnp.asarray(state["jax_key"])
     if getattr(model, "use_sde", False):
-        noise = state.get("sde")
-        if noise and _jax_key(model) is not None:  # sbx: the policy's keys
-            import jax.numpy as jnp
-
-            for k, v in noise.items():
-                setattr(model.policy, k, jnp.asarray(v))
-        elif noise:  # torch: the rollout's exploration matrices
-            dist = model.actor.action_dist
-            for k, v in noise.items():
-                setattr(dist, k, v.clone())
+        if state.get("sde"):
+            backend.restore_sde_noise(model, state["sde"])
         _skip_next_noise_draw(model.actor)
-
-
-#: Where the gSDE noise of the coming rollout is: sbx's policy keys, torch's matrices.
-_SBX_NOISE = ("key", "noise_key")
-_TORCH_NOISE = ("exploration_mat", "exploration_matrices")
-
-
-def _sde_noise(model: Any) -> dict[str, Any] | None:
-    """The gSDE noise of the rollout being started (``None`` without gSDE)."""
-    if not getattr(model, "use_sde", False):
-        return None
-    if _jax_key(model) is not None:
-        return {k: np.asarray(getattr(model.policy, k)).copy() for k in _SBX_NOISE}
-    dist = model.actor.action_dist
-    return {k: getattr(dist, k).detach().clone() for k in _TORCH_NOISE}
 
 
 def _skip_next_noise_draw(actor: Any) -> None:
@@ -157,9 +147,3 @@ def _skip_next_noise_draw(actor: Any) -> None:
 
 
 _MISSING = object()
-
-
-def _jax_key(model: Any) -> np.ndarray | None:
-    """A JAX learner's key as a plain array (``None`` for a torch learner)."""
-    key = getattr(model, "key", None)
-    return None if key is None else np.asarray(key).copy()

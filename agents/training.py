@@ -25,7 +25,6 @@ from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
-import torch
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
@@ -151,10 +150,13 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         make_scenarios(args.scenario, **overrides_from_data(args.scenario_set))
     except (TypeError, ValueError) as exc:
         raise OptionError("scenario_set", str(exc)) from None
-    _check_device(args.device)
-    torch.set_num_threads(args.threads)
+    backend = backend_of(args.algo)
+    problem = backend.check_device(args.device)
+    if problem:
+        raise OptionError("device", problem, value=repr(args.device))
+    backend.set_threads(args.threads)
     check_hyperparams(args.algo, params)
-    zoo, kwargs = split_hyperparams(params, backend_of(args.algo))
+    zoo, kwargs = split_hyperparams(params, backend)
     n_envs, total = int(zoo["n_envs"]), int(zoo["n_timesteps"])
     history = int(zoo["frame_stack"])
     if args.total_timesteps is not None:
@@ -167,7 +169,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         for p in skipped:
             log(f"passing over the incomplete checkpoint {p}")
         log(f"resuming from {checkpoint}")
-        model, exact = _resumed_model(algo_cls, args, checkpoint, n_envs, history, log)
+        model, exact = _resumed_model(args, checkpoint, n_envs, history, log)
         remaining = total - model.num_timesteps
         finished = (run_dir / FINAL / bundle_name(model.num_timesteps)).exists()
         if remaining < 0 or (remaining == 0 and finished):
@@ -313,7 +315,7 @@ def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
     return TrainArgs(**values)
 
 
-def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int,
+def _resumed_model(args: TrainArgs, checkpoint: Path, n_envs: int,
                    history: int, log: Callable[[str], None]) -> tuple[Any, bool]:
     """The model of a checkpoint bundle, with its statistics, replay buffer and, where
     the checkpoint holds it, the state that makes the continuation exact; and whether it
@@ -325,7 +327,7 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
     if info.get("normalize"):
         venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
     run_dir = checkpoint.parent.parent
-    model = load_model(algo_cls, checkpoint / "model.zip", env=venv, device=args.device,
+    model = load_model(args.algo, checkpoint / "model.zip", env=venv, device=args.device,
                        tensorboard_log=str(run_dir / "tb"), force_reset=False)
     if REPLAY_BUFFER in info["files"]:
         model.load_replay_buffer(checkpoint / REPLAY_BUFFER)
@@ -334,7 +336,7 @@ def _resumed_model(algo_cls: Any, args: TrainArgs, checkpoint: Path, n_envs: int
                           f"{args.algo} run")
     if RESUME_STATE in info["files"]:
         try:
-            restore(model, (checkpoint / RESUME_STATE).read_bytes())
+            restore(model, (checkpoint / RESUME_STATE).read_bytes(), backend_of(args.algo))
         except (ValueError, TypeError) as exc:
             raise OptionError("resume", f"{checkpoint / RESUME_STATE}: {exc}") from None
         return model, True
@@ -352,19 +354,6 @@ def _write_run_files(args: TrainArgs, run_dir: Path, params: dict[str, Any],
     _write_yaml(run_dir / ARGS, asdict(args))
     cmd = list(argv if argv is not None else sys.argv)
     atomic_write_text(run_dir / COMMAND, "python " + shlex.join(cmd) + "\n")
-    atomic_write_json(run_dir / MANIFEST, manifest(cmd, algo=args.algo,
-                                                          scenario=args.scenario,
-                                                          seed=args.seed))
-
-
-def _check_device(device: str) -> None:
-    """Raise :class:`OptionError` unless ``device`` is a usable torch device."""
-    try:
-        dev = torch.device(device)
-    except (RuntimeError, TypeError) as exc:
-        raise OptionError("device", f"is not a torch device ({exc})", value=repr(device)
-                          ) from None
-    if dev.type == "cuda" and not torch.cuda.is_available():
-        raise OptionError("device", "CUDA is not available here; use cpu", value=repr(device))
-    if dev.type not in ("cpu", "cuda"):
-        raise OptionError("device", "only cpu and cuda are supported", value=repr(device))
+    atomic_write_json(run_dir / MANIFEST, manifest(cmd, backend_of(args.algo).versions(),
+                                                   algo=args.algo, scenario=args.scenario,
+                                                   seed=args.seed))

@@ -30,9 +30,9 @@ SCRIPTS = ("train", "enjoy", "record_video", "record_training")
 
 
 def add_jax_algorithms() -> list[str]:
-    """Put the JAX learners of :data:`agents.algorithms.ALGORITHMS` into rl_zoo3's
-    ``ALGOS`` (which its scripts' ``--algo`` choices are made from); returns their names
-    (none without the ``jax`` extra)."""
+    """Put the learners of :data:`agents.algorithms.ALGORITHMS` that rl_zoo3's own table
+    lacks (the JAX ones: ``Backend.zoo_native``) into its ``ALGOS``, which its scripts'
+    ``--algo`` choices are made from; returns their names (none without their extra)."""
     from rl_zoo3.utils import ALGOS
 
     from agents.algorithms import ALGORITHMS, algorithm_class
@@ -40,7 +40,7 @@ def add_jax_algorithms() -> list[str]:
 
     added = []
     for name, row in ALGORITHMS.items():
-        if row.backend == "jax":
+        if not row.backend.zoo_native:
             try:
                 ALGOS[name] = algorithm_class(name)
             except MissingExtraError:

@@ -132,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     from agents.algorithms import ALGORITHMS
 
     # the zoo's own table has no JAX learners: the launcher adds them (agents.zoo)
-    enjoy = "agents.zoo enjoy" if ALGORITHMS[algo].backend == "jax" else "rl_zoo3.enjoy"
+    enjoy = "rl_zoo3.enjoy" if ALGORITHMS[algo].backend.zoo_native else "agents.zoo enjoy"
     print(f"wrote {folder}/\nfly it: python -m {enjoy} --algo {algo} --env {ENV_ID} "
           f"--gym-packages hauq_env -f {args.out} --exp-id {exp} --load-best")
     return 0

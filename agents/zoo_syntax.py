@@ -10,19 +10,17 @@ string keys, ``dict(key=value, ...)`` and a ``torch.nn`` activation class writte
 call of another function, a name, an operator) is refused.
 
 Activations stay strings (``"nn.Tanh"``) in the parsed value, so it remains plain
-YAML; :func:`activation_class` turns one into the class when the policy is built.
+YAML; the learning backend turns one into its function when the policy is built
+(:meth:`agents.backends.Backend.activation`).
 """
 
 from __future__ import annotations
 
 import ast
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from torch import nn
+from typing import Any
 
 __all__ = ["ACTIVATION_NAMES", "LEGACY_ACTIVATIONS", "JAX_ACTIVATIONS", "parse_kwargs",
-           "policy_kwargs_of", "activation_class", "jax_activation"]
+           "policy_kwargs_of"]
 
 #: The ``torch.nn`` activation modules a hyperparameter file may name (those of
 #: ``torch.nn.modules.activation.__all__`` but ``MultiheadAttention``; listed here so that
@@ -115,40 +113,3 @@ def policy_kwargs_of(params: dict[str, Any]) -> dict[str, Any]:
     string parsed by :func:`parse_kwargs`; none is ``{}``)."""
     pk = params.get("policy_kwargs") or {}
     return dict(parse_kwargs(pk, "policy_kwargs") if isinstance(pk, str) else pk)
-
-
-def activation_class(name: Any) -> type[nn.Module]:
-    """The ``torch.nn`` class of an activation written ``nn.Tanh``, ``Tanh`` or ``tanh``.
-
-    Raises:
-        ValueError: an unknown name.
-    """
-    from torch import nn
-
-    if isinstance(name, type) and issubclass(name, nn.Module):
-        return name
-    text = str(name)
-    short = LEGACY_ACTIVATIONS.get(text, text.removeprefix("torch.").removeprefix("nn."))
-    if not isinstance(name, str) or short not in ACTIVATION_NAMES:
-        raise ValueError(f"activation_fn={name!r} is unknown; valid: nn.<Name> for Name in "
-                         f"{', '.join(ACTIVATION_NAMES)} (or {', '.join(LEGACY_ACTIVATIONS)})")
-    return getattr(nn, short)
-
-
-def jax_activation(name: Any) -> Any:
-    """The ``flax.linen`` function of an activation written as for torch (``nn.ReLU``,
-    ``ReLU``, ``relu``): what a JAX (sbx) policy takes as ``activation_fn``.
-
-    Raises:
-        ValueError: a name that is not a torch activation, or one without a Flax twin.
-    """
-    import flax.linen
-
-    if callable(name) and not isinstance(name, type):
-        return name  # already a function
-    text = name.__name__ if isinstance(name, type) else str(name)
-    short = LEGACY_ACTIVATIONS.get(text, text.removeprefix("torch.").removeprefix("nn."))
-    if short not in JAX_ACTIVATIONS:
-        raise ValueError(f"activation_fn={name!r} has no JAX (flax) form; valid: nn.<Name> "
-                         f"for Name in {', '.join(JAX_ACTIVATIONS)}")
-    return getattr(flax.linen, JAX_ACTIVATIONS[short])

@@ -34,15 +34,15 @@ from typing import Any
 
 import torch
 
-from agents.algorithms import algorithm_class
+from agents.algorithms import algorithm_class, backend_of, torch_twin
+from agents.backends import JAX
 from agents.config import load_hyperparams, split_hyperparams
 from agents.training import make_vec_env
-from agents.tuning import torch_twin
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
 
 #: sbx-only policy options, taken out of both learners when set.
-JAX_ONLY = ("layer_norm", "dropout_rate")
+JAX_ONLY = JAX._JAX_ONLY
 
 
 def settings(algo: str, path: Path | None) -> tuple[dict[str, Any], dict[str, Any], list[str]]:
@@ -58,8 +58,7 @@ def settings(algo: str, path: Path | None) -> tuple[dict[str, Any], dict[str, An
 
 
 def _model(name: str, params: dict[str, Any], seed: int, learning_starts: int) -> Any:
-    backend = "jax" if name.endswith("_jax") else "torch"
-    zoo, kwargs = split_hyperparams(params, backend)
+    zoo, kwargs = split_hyperparams(params, backend_of(name))
     kwargs["learning_starts"] = learning_starts
     venv = make_vec_env(int(zoo["n_envs"]), "randomized", seed, dict(zoo["normalize"]))
     return algorithm_class(name)(zoo["policy"], venv, seed=seed, verbose=0, **kwargs)

@@ -44,13 +44,15 @@ def git_commit(path: Path | str | None = None) -> str | None:
     return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
 
 
-def manifest(command: list[str], **fields: Any) -> dict[str, Any]:
-    """A manifest: ``command`` (argv as run), ``created_utc``, ``versions``,
-    ``git_commit``, ``machine`` (platform, processor, CPU count), then ``fields``."""
+def manifest(command: list[str], more_versions: dict[str, str | None] | None = None,
+             **fields: Any) -> dict[str, Any]:
+    """A manifest: ``command`` (argv as run), ``created_utc``, ``versions`` (the core's,
+    with ``more_versions`` added: e.g. a learning backend's libraries), ``git_commit``,
+    ``machine`` (platform, processor, CPU count), then ``fields``."""
     return {
         "command": " ".join(["python", *command]),
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "versions": versions(),
+        "versions": {**versions(), **(more_versions or {})},
         "git_commit": git_commit(),
         "machine": machine(),
         **fields,

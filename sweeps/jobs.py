@@ -52,14 +52,17 @@ __all__ = ["run_trial", "run_evaluation", "trial_args", "set_threads"]
 EVAL_BATCH = 100
 
 
-def set_threads(n: int = 1) -> None:
-    """One training run = one CPU: torch and numba threads (set in the worker itself,
-    which Ray may reuse for several tasks)."""
+def set_threads(n: int = 1, algo: str | None = None) -> None:
+    """One task = one CPU: numba's threads and, for algorithm ``algo``, its learning
+    backend's (set in the worker itself, which Ray may reuse for several tasks; a
+    controller's evaluation imports no learning library)."""
     import numba
-    import torch
 
-    torch.set_num_threads(n)
     numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+    from agents.algorithms import ALGORITHMS
+
+    if algo in ALGORITHMS:
+        ALGORITHMS[algo].backend.set_threads(n)
 
 
 def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
@@ -67,7 +70,7 @@ def run_trial(trial: dict[str, Any], out: Path | str) -> dict[str, Any]:
     from agents.options import TrainArgs, command_line
     from agents.training import is_run_folder, train
 
-    set_threads(1)
+    set_threads(1, trial["algo"])
     code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     folder = trial_dir(Path(out), trial["id"])
     record_path = folder / RECORDS["trials"]
@@ -193,7 +196,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     from hauq_env.fileio import remove_partials
     from hauq_env.scenarios import make_scenario
 
-    set_threads(1)
+    set_threads(1, ev["algo"])
     code_commit()  # of the code this worker loaded: before a later checkout can move HEAD
     out = Path(out)
     folder = evaluation_dir(out, ev["id"])

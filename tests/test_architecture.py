@@ -149,3 +149,63 @@ def test_the_jax_learners_without_the_jax_extra_are_one_line(tmp_path, args):
     assert res.returncode == 2, res.stderr
     last = res.stderr.strip().splitlines()[-1]
     assert 'pip install "hauq[jax]"' in last and "Traceback" not in res.stderr, res.stderr
+
+
+#: The learning libraries only :mod:`agents.backends` may import inside ``agents``.
+BACKEND_LIBRARIES = {"jax", "jaxlib", "sbx", "flax", "optax"}
+
+
+def test_only_the_backend_module_imports_the_jax_libraries():
+    found = [f"{p.relative_to(ROOT)}: {name}" for p in sorted((ROOT / "agents").rglob("*.py"))
+             if p.name != "backends.py"
+             for name in sorted(imported_modules(p) & BACKEND_LIBRARIES)]
+    assert found == []
+
+
+#: Writes the top-level names of the modules a process loaded to $HAUQ_TEST_MODULES at exit.
+MODULE_LOG = textwrap.dedent("""
+    import atexit, os, sys
+
+    def _log():
+        names = sorted({m.split(".")[0] for m in sys.modules})
+        with open(os.environ["HAUQ_TEST_MODULES"], "w") as fh:
+            fh.write("\\n".join(names))
+
+    atexit.register(_log)
+""")
+LEARNING_LIBRARIES = {"torch", "stable_baselines3", "sb3_contrib", *BACKEND_LIBRARIES}
+
+
+def _loaded_by(tmp_path: Path, *args: str) -> set[str]:
+    """The top-level modules ``python *args`` loads (it must exit 0)."""
+    site = tmp_path / "site"
+    site.mkdir(exist_ok=True)
+    (site / "sitecustomize.py").write_text(MODULE_LOG)
+    log = tmp_path / "modules.txt"
+    env = {**os.environ, "HAUQ_TEST_MODULES": str(log),
+           "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
+    res = subprocess.run([sys.executable, *args], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return set(log.read_text().split())
+
+
+def test_a_controller_evaluation_loads_no_learning_library(tmp_path):
+    """evaluate.py on controllers, and a sweep's evaluation of a controller, with every
+    extra installed: neither torch nor JAX is imported (nor is the module-log a dud: a
+    learned policy's evaluation loads torch)."""
+    loaded = _loaded_by(tmp_path, str(ROOT / "evaluate.py"), "--policy", "pid", "dob",
+                        "--episodes", "1", "--gust", "none", "--no-plots", "--no-progress",
+                        "--out", str(tmp_path / "eval"))
+    assert loaded & LEARNING_LIBRARIES == set()
+    ev = {"id": "pid__randomized", "hash": "h", "policy": "pid", "algo": "pid",
+          "trial": None, "scenario": "randomized", "episodes": 2, "seed": 2_000_000,
+          "gust": "standard"}
+    code = (f"from sweeps.jobs import run_evaluation; "
+            f"r = run_evaluation({ev!r}, {str(tmp_path / 'sweep')!r}); "
+            "assert r['status'] == 'done', r")
+    assert _loaded_by(tmp_path, "-c", code) & LEARNING_LIBRARIES == set()
+    learned = _loaded_by(tmp_path, str(ROOT / "evaluate.py"), "--policy", "ppo",
+                         "--episodes", "1", "--gust", "none", "--no-plots", "--no-progress",
+                         "--out", str(tmp_path / "eval-ppo"))
+    assert "torch" in learned and not learned & BACKEND_LIBRARIES

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from agents.algorithms import torch_twin
 from agents.config import apply_overrides, load_hyperparams
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
@@ -160,35 +161,3 @@ def shipped_params(algo: str) -> dict[str, Any]:
     return {k: v for k, v in out.items() if k in space
             and (v in space[k][1] if space[k][0] == "categorical"
                  else space[k][1] <= v <= space[k][2])}
-
-
-#: Policy options that are the algorithm's own arguments on PyTorch (sb3-contrib's TQC).
-_TORCH_ALGORITHM_ARGS = ("top_quantiles_to_drop_per_net",)
-
-
-def torch_twin(algo: str, hyper: dict[str, Any]) -> tuple[str, dict[str, Any]]:
-    """The PyTorch learner of a JAX learner and ``hyper`` in its terms (``sac_jax`` ->
-    ``sac``): TQC's quantiles to drop move from the policy options to the algorithm's
-    arguments; CrossQ's batch-renormalisation momentum is the weight of the old running
-    average in sbx (flax's rule, default 0.99) and the weight of the new batch in
-    sb3-contrib (PyTorch's rule, default 0.01), so it becomes ``1 - momentum``; everything
-    else reads the same in SB3 and sb3-contrib.
-
-    Raises:
-        ValueError: an option with no PyTorch form (critics with layer normalisation or
-            dropout: sbx's only).
-    """
-    twin = algo.removesuffix("_jax")
-    out = dict(hyper)
-    pk = policy_kwargs_of(out)
-    for key in ("layer_norm", "dropout_rate"):
-        if pk.get(key):
-            raise ValueError(f"{algo}'s {key}={pk[key]!r} has no {twin} (PyTorch) form")
-        pk.pop(key, None)
-    for key in _TORCH_ALGORITHM_ARGS:
-        if key in pk:
-            out[key] = pk.pop(key)
-    if "batch_norm_momentum" in pk:
-        pk["batch_norm_momentum"] = round(1.0 - float(pk["batch_norm_momentum"]), 12)
-    out["policy_kwargs"] = pk
-    return twin, out

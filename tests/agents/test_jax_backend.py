@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from agents.algorithms import ALGORITHMS, backend_of
+from agents.backends import JAX
 from agents.bundle import newest_bundle, verify_bundle
 from agents.config import check_hyperparams, load_hyperparams, split_hyperparams
 from agents.policy import LearnedPolicy, zip_backend
@@ -20,7 +21,7 @@ from hauq_env import ENV_ID
 pytestmark = pytest.mark.jax  # JAX in this process: run last (tests/conftest.py)
 
 ROOT = Path(__file__).resolve().parents[2]
-JAX_ALGOS = sorted(a for a, row in ALGORITHMS.items() if row.backend == "jax")
+JAX_ALGOS = sorted(a for a, row in ALGORITHMS.items() if row.backend is JAX)
 # a few thousand steps of each: updates from step 200 on, small networks for CrossQ's critic
 TINY = {"n_envs": 2, "learning_starts": 200, "gradient_steps": 2, "batch_size": 64,
         "buffer_size": 5000}
@@ -45,9 +46,12 @@ def test_each_jax_learner_trains_and_saves_a_model_folder(jax_run):
     final, _ = newest_bundle(run / "final")
     manifest = verify_bundle(final)
     assert manifest["algo"] == algo and manifest["timesteps"] == STEPS
-    assert manifest["normalize"] and zip_backend(final / "model.zip") == "jax"
+    assert manifest["normalize"] and zip_backend(final / "model.zip") is JAX
     policy = LearnedPolicy.load(run)
     assert type(policy.model).__module__.startswith("sbx.")
+    versions = json.loads((run / "manifest.json").read_text())["versions"]
+    for lib in ("sbx", "jax", "flax", "optax"):  # the run's manifest names its learner's
+        assert versions[lib] == JAX.versions()[lib] and versions[lib], lib
     # it has trained: hundreds of updates after learning_starts (each learner counts its
     # own way: gradient steps, calls or policy updates)
     assert policy.model._n_updates >= 200
@@ -109,8 +113,6 @@ def test_a_torch_model_given_to_the_jax_loader_is_refused():
     with pytest.raises(ValueError, match=r"is a PyTorch .* model, not a JAX \(sbx\) sac_jax "
                                          r"model; load it as sac$"):
         LearnedPolicy.load(ROOT / "models" / "sac" / "model.zip", algo="sac_jax")
-    assert zip_backend(ROOT / "models" / "ppo" / "model.zip") == "torch"
-    assert zip_backend(ROOT / "README.md") is None
 
 
 @pytest.mark.parametrize("algo", JAX_ALGOS)

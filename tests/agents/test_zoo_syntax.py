@@ -5,9 +5,12 @@ import pytest
 import yaml
 from torch import nn
 
+from agents.backends import TORCH
 from agents.config import ALGOS, HYPERPARAMS_DIR, split_hyperparams
-from agents.zoo_syntax import ACTIVATION_NAMES, activation_class, parse_kwargs
+from agents.zoo_syntax import ACTIVATION_NAMES, parse_kwargs
 from hauq_env import ENV_ID
+
+activation_class = TORCH.activation
 
 
 def _resolved(value):

@@ -64,7 +64,7 @@ def _buildable() -> list[str]:
     names = [n for n in POLICIES if not policy_spec(n).learned or (models / n).is_dir()]
     # a JAX model loads JAX into the process: run last (tests/conftest.py)
     return [pytest.param(n, marks=pytest.mark.jax)
-            if n in ALGORITHMS and ALGORITHMS[n].backend == "jax" else n for n in names]
+            if n in ALGORITHMS and ALGORITHMS[n].backend.name == "jax" else n for n in names]
 
 
 @pytest.mark.parametrize("name", _buildable())
