@@ -43,7 +43,6 @@ if __name__ == "__main__":  # replaced in main(); the imports below take seconds
     signal.signal(signal.SIGINT, _quit_early)
     signal.signal(signal.SIGTERM, _quit_early)
 
-import gymnasium as gym
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
@@ -208,7 +207,7 @@ def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace
             parser.error(f"--model is for one learned policy; {', '.join(learned)} selected")
         if not args.model.exists():
             parser.error(f"--model {args.model} does not exist")
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario))
+    model = NominalModel.from_scenario(scenario)
     policies: dict[str, Any] = {}
     for name, spec in specs.items():
         try:

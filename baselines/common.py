@@ -74,14 +74,24 @@ class NominalModel:
         )
 
     @classmethod
-    def from_env(cls, env: Any) -> NominalModel:
-        """Read the nominal parameters (vehicle and control period) of an env.
+    def from_metadata(cls, metadata: dict[str, Any]) -> NominalModel:
+        """The nominal model an env's ``metadata`` publishes (its nominal ``vehicle`` and
+        ``control_dt``: :func:`hauq_env.envs.simulation.nominal_metadata`)."""
+        return cls.from_vehicle(metadata["vehicle"], metadata["control_dt"])
 
-        Only the env's published nominal parameters are read (``VehicleParams`` and
-        ``control_dt``), never its state or the episode's draw.
-        """
-        sim = env.unwrapped.sim
-        return cls.from_vehicle(sim.vehicle, sim.timing.control_dt)
+    @classmethod
+    def from_env(cls, env: Any) -> NominalModel:
+        """The nominal model of an env (single or vector, wrapped or not), from what it
+        publishes in its ``metadata``: never its state or the episode's draw."""
+        return cls.from_metadata(env.metadata)
+
+    @classmethod
+    def from_scenario(cls, scenario: str | Any) -> NominalModel:
+        """The nominal model of an env made with ``scenario`` (a name or config) and
+        default arguments, without building the env."""
+        from hauq_env.envs.simulation import scenario_metadata
+
+        return cls.from_metadata(scenario_metadata(scenario))
 
     @property
     def full_mass(self) -> float:

@@ -12,9 +12,6 @@ from __future__ import annotations
 
 import argparse
 
-import gymnasium as gym
-
-import hauq_env
 from baselines import POLICIES, NominalModel
 from baselines.loop_analysis import pitch_decay_rate
 
@@ -28,7 +25,7 @@ def main() -> None:
                    choices=[k for k in POLICIES if k not in ("zero", "random")])
     p.add_argument("--scenario", default="physical", help="whose nominal model to use")
     args = p.parse_args()
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
+    model = NominalModel.from_scenario(args.scenario)
     j = float(model.inertia[1, 1])
     print(f"pitch decay rate [1/s] ({args.scenario!r} nominal model, J_nom = {j} kg m^2)")
     print(f"{'policy':14s} {'lag [ms]':>8s} " + " ".join(f"J x{r:<4g}" for r in RATIOS))

@@ -18,10 +18,8 @@ import math
 import sys
 import time
 
-import gymnasium as gym
 import torch
 
-import hauq_env
 from baselines import NominalModel, make_policy
 from hauq_env.evaluation import evaluate_policy
 from hauq_env.fileio import atomic_write_json
@@ -49,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.episodes < 1 or a.repeats < 1:
         p.error("--episodes and --repeats must be >= 1")
     torch.set_num_threads(1)
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=a.scenario))
+    model = NominalModel.from_scenario(a.scenario)
     policies = {name: make_policy(name, model) for name in a.policy}
     evaluate_policy(policies[a.policy[0]], a.scenario, 2, a.seed)  # compile, warm caches
     best = {"single": math.inf, "vector": math.inf}

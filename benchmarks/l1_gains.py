@@ -28,7 +28,6 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
 import hauq_env  # noqa: F401  (registers the env)
@@ -98,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict[str, object]] = []
     pid_runs: dict[str, list[dict[str, float]]] = {}
     for scenario in SCENARIOS[args.model]:
-        model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario=scenario))
+        model = NominalModel.from_scenario(scenario)
         pid_runs[scenario] = _fly(PIDController(model), scenario, args.episodes, args.seed)
     grid = GRID[args.model]
     for fc, tc, period in itertools.product(grid["force_cutoff"], grid["torque_cutoff"],
@@ -106,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         gains = replace(BASE[args.model], force_cutoff=fc, torque_cutoff=tc,
                         force_period=period, torque_period=period)
         for scenario in SCENARIOS[args.model]:
-            model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario=scenario))
+            model = NominalModel.from_scenario(scenario)
             ours = _fly(L1AdaptivePID(model, gains), scenario, args.episodes, args.seed)
             pid = pid_runs[scenario]
 
@@ -147,7 +146,7 @@ def _test(out: Path, episodes: int, seed: int) -> int:
 
     rows = []
     for scenario in SCENARIOS["paper"] + SCENARIOS["physical"]:
-        model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario=scenario))
+        model = NominalModel.from_scenario(scenario)
         pid = _fly(PIDController(model), scenario, episodes, seed)
         for name in ("l1-pid", "l1-pid-physical"):
             ours = _fly(make_policy(name, model), scenario, episodes, seed)

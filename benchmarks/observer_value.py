@@ -12,9 +12,6 @@ from __future__ import annotations
 
 import argparse
 
-import gymnasium as gym
-
-import hauq_env
 from baselines import DOBController, DOBGains, NominalModel
 from hauq_env.evaluation import evaluate_policy, summarize
 
@@ -29,7 +26,7 @@ def main() -> None:
     args = p.parse_args()
     if args.episodes < 1:
         p.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
+    model = NominalModel.from_scenario(args.scenario)
     variants = {
         "a1 = a2 = 20 (default)": {},
         "a1 = a2 = 20, no observer": {"use_observer": False},

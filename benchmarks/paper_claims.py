@@ -40,7 +40,7 @@ def main() -> None:
     args = p.parse_args()
     if args.episodes < 1:
         p.error(f"--episodes={args.episodes} is outside the allowed range [1, inf)")
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario="paper"))
+    model = NominalModel.from_scenario("paper")
     seeds = list(range(args.episodes))
     columns = {}
     for label, kw in (("as printed", {}), ("without off-diagonal A_P and noise", WITHOUT)):

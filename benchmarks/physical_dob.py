@@ -74,7 +74,7 @@ def main() -> None:
     p.add_argument("--scenario", default="physical")
     p.add_argument("--episodes", type=int, default=20)
     args = p.parse_args()
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=args.scenario))
+    model = NominalModel.from_scenario(args.scenario)
     print(f"survived, succeeded / {args.episodes} seeded episodes of {args.scenario!r}")
     ok, won = survival(PIDController(model), args.scenario, args.episodes, {})
     print(f"  {'PID (reference)':58s} {ok:3d} {won:3d}")

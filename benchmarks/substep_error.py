@@ -33,7 +33,7 @@ def _policy(name: str, scenario: str):
         from agents.policy import LearnedPolicy
 
         return LearnedPolicy.load(f"models/{name}", name)
-    return make_policy(name, NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario)))
+    return make_policy(name, NominalModel.from_scenario(scenario))
 
 
 def _worst_difference(policy_name: str, scenario: str, episodes: int, reference: dict,

@@ -184,10 +184,8 @@ def _newest(slot: Path) -> tuple[Path, int] | None:
 def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
     """Fly one policy on one test scenario (the evaluate.py protocol), write its folder;
     return ``result.json``'s record."""
-    import gymnasium as gym
 
     import agents  # noqa: F401  (registers the learned policies)
-    import hauq_env
     from agents.bundle import newest_bundle
     from baselines import NominalModel
     from baselines.registry import policy_spec
@@ -205,7 +203,7 @@ def run_evaluation(ev: dict[str, Any], out: Path | str) -> dict[str, Any]:
         return done
     remove_partials(folder)
     scenario = make_scenario(ev["scenario"])
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario))
+    model = NominalModel.from_scenario(scenario)
     spec = policy_spec(ev["algo"])
     flown = None
     if ev["trial"] is not None:

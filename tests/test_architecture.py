@@ -209,3 +209,20 @@ def test_a_controller_evaluation_loads_no_learning_library(tmp_path):
                          "--episodes", "1", "--gust", "none", "--no-plots", "--no-progress",
                          "--out", str(tmp_path / "eval-ppo"))
     assert "torch" in learned and not learned & BACKEND_LIBRARIES
+
+
+#: The tools that fly an env: they read what it publishes (its spaces, ``metadata``,
+#: ``info``), never its simulator.
+TOOLS = ("agents", "baselines", "sweeps", "hauq_env/evaluation", "evaluate.py", "train.py",
+         "sweep.py")
+
+
+def test_no_tool_reads_the_simulator():
+    found = []
+    for tool in TOOLS:
+        paths = [ROOT / tool] if tool.endswith(".py") else sorted((ROOT / tool).rglob("*.py"))
+        for path in paths:
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                if isinstance(node, ast.Attribute) and node.attr == "sim":
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert found == []

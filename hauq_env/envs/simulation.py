@@ -36,7 +36,7 @@ from hauq_env.sim.jit import JIT_OPTIONS
 from hauq_env.sim.state import QUAT0
 
 __all__ = ["TakeoffSimulation", "StepResult", "check_action", "make_simulation",
-           "PARALLEL_MIN_ENVS", "NOISE_BLOCK"]
+           "PARALLEL_MIN_ENVS", "NOISE_BLOCK", "nominal_metadata", "scenario_metadata"]
 
 #: Batches at least this large step on numba's thread pool (set its size with the
 #: ``NUMBA_NUM_THREADS`` environment variable). Training alternates env steps and torch,
@@ -157,6 +157,8 @@ class TakeoffSimulation:
         self.scenario = scenario
         self.vehicle = vehicle
         self.timing = timing
+        #: What the envs publish in their ``metadata`` (:func:`nominal_metadata`).
+        self.metadata = nominal_metadata(vehicle, timing)
         self.reward_params = reward
         self.termination = termination
         self._reward_w = task.reward_vector(reward)
@@ -294,6 +296,21 @@ class TakeoffSimulation:
         """Forces the rotors produce now, ``(n_envs, 4)`` [N] (with the motor lag
         of the physical mode; the commanded ones otherwise)."""
         return self.model.rotor_forces(self.state, commanded)
+
+
+def nominal_metadata(vehicle: VehicleParams, timing: SimParams) -> dict[str, Any]:
+    """What an env publishes in its ``metadata`` for the tools that fly it (controllers'
+    nominal models, rollouts' metrics): the nominal ``vehicle`` (:class:`VehicleParams`,
+    not the episode's draw), the control period ``control_dt`` [s] and ``max_rotor_force``
+    [N], the force of a rotor command of 1."""
+    return {"vehicle": vehicle, "control_dt": timing.control_dt,
+            "max_rotor_force": vehicle.max_rotor_force}
+
+
+def scenario_metadata(scenario: str | DistributionConfig) -> dict[str, Any]:
+    """:func:`nominal_metadata` of an env made with ``scenario`` and otherwise default
+    arguments, without building it."""
+    return nominal_metadata(make_scenario(scenario).default_vehicle(), SimParams())
 
 
 def make_simulation(

@@ -148,6 +148,7 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self.render_mode = render_mode
         self.sim = make_simulation(1, scenario, **kwargs)
+        self.metadata = {**type(self).metadata, **self.sim.metadata}
         self.action_space, self.observation_space = env_spaces(self.sim.termination,
                                                                self.sim.history)
         self._needs_reset = True

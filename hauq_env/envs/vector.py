@@ -93,12 +93,13 @@ class HAUQTakeoffVectorEnv(VectorEnv):
                 f"render_mode={render_mode!r} is not supported; valid: "
                 f"{self.metadata['render_modes'] + [None]}"
             )
-        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.metadata = {**self.metadata, "autoreset_mode": mode}  # more after the sim
         self.autoreset_mode = mode
         self.num_envs = int(num_envs)
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
         self.sim = make_simulation(self.num_envs, scenario, **kwargs)
+        self.metadata = {**self.metadata, **self.sim.metadata}
         self.single_action_space, self.single_observation_space = env_spaces(
             self.sim.termination, self.sim.history
         )

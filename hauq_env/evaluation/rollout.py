@@ -258,14 +258,14 @@ def run_episodes_vector(
     finally:
         env.close()
     stacked = {k: np.stack([s[k] for s in steps]) for k in steps[0]}
-    sim = env.sim
+    meta = env.metadata
     params = info0["scenario_params"]
     out = []
     for i in range(n):
         r = {k: v[: length[i], i] for k, v in stacked.items()}
         record = {k: float(v[i]) for k, v in params.items() if not k.startswith("_")}
         out.append(_make_trajectory(r, np.asarray(info0["position"][i], dtype=float), record,
-                                    flags[i], sim.timing.control_dt, sim.vehicle.max_rotor_force))
+                                    flags[i], meta["control_dt"], meta["max_rotor_force"]))
     return out
 
 
@@ -275,8 +275,7 @@ def _trajectory(env: gym.Env, r: dict[str, list], info0: dict[str, Any],
     rec = {k: np.asarray(v) for k, v in r.items() if v}
     return _make_trajectory(rec, np.asarray(info0["position"], dtype=float),
                             info0["scenario_params"], flags,
-                            env.unwrapped.sim.timing.control_dt,
-                            env.unwrapped.sim.vehicle.max_rotor_force)
+                            env.metadata["control_dt"], env.metadata["max_rotor_force"])
 
 
 def _make_trajectory(r: dict[str, np.ndarray], start: np.ndarray, p: dict[str, float],

@@ -6,8 +6,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import gymnasium as gym
-
 from agents.algorithms import ALGORITHM_NAMES
 from agents.policy import LearnedPolicy
 from baselines import POLICIES, NominalModel, make_policy
@@ -17,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_importing_agents_registers_one_learned_policy_per_algorithm():
     assert [n for n, s in POLICIES.items() if s.learned] == list(ALGORITHM_NAMES)
-    model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="paper"))
+    model = NominalModel.from_scenario("paper")
     assert isinstance(make_policy("ppo", model), LearnedPolicy)  # the shipped model
 
 

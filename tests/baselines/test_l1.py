@@ -20,7 +20,7 @@ from hauq_env.sim.mixer import action_to_force, mixer_matrix
 
 
 def _model(scenario: str) -> NominalModel:
-    return NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario=scenario))
+    return NominalModel.from_scenario(scenario)
 
 
 def _fly(policy, scenario: str, seed: int = 0, steps: int = 500):

@@ -12,7 +12,7 @@ from baselines import POLICIES, NominalModel
 from baselines.loop_analysis import pitch_decay_rate
 from hauq_env.evaluation import metrics, run_episodes
 
-MODEL = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario="physical"))
+MODEL = NominalModel.from_scenario("physical")
 J = float(MODEL.inertia[1, 1])
 
 

@@ -8,7 +8,6 @@ import sys
 import textwrap
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -16,7 +15,7 @@ from baselines import POLICIES, NominalModel, make_policy, policy_spec, register
 from baselines.dob import PHYSICAL_DOB_GAINS, DOBController
 
 ROOT = Path(__file__).resolve().parents[2]
-MODEL = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="paper"))
+MODEL = NominalModel.from_scenario("paper")
 
 PLUGIN = textwrap.dedent('''
     import numpy as np

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import gymnasium as gym
@@ -289,3 +290,26 @@ def test_gym_make_accepts_any_scenario_config_object():
     assert env.reset(seed=0)[1]["scenario_params"]["drain_base"] == 0.1
     with pytest.raises(ValueError, match="or a scenario config object"):
         gym.make("HAUQTakeoff-v0", scenario=3)
+
+
+@pytest.mark.parametrize("scenario", ["paper", "physical"])
+def test_the_env_publishes_what_tools_need_in_its_metadata(scenario):
+    """The nominal vehicle, the control period and the rotor limit, on the single and the
+    vector env, wrapped or not; the class's own metadata stays as it was."""
+    from baselines import NominalModel
+
+    env = gym.make("HAUQTakeoff-v0", scenario=scenario, control_dt=0.02)
+    sim = env.unwrapped.sim
+    meta = env.metadata  # through gym.make's wrappers
+    assert meta["control_dt"] == 0.02 and meta["vehicle"] == sim.vehicle
+    assert meta["max_rotor_force"] == sim.vehicle.max_rotor_force
+    assert meta["render_fps"] == type(env.unwrapped).metadata["render_fps"]
+    assert "vehicle" not in type(env.unwrapped).metadata
+    vec = gym.make_vec("HAUQTakeoff-v0", num_envs=3, vectorization_mode="vector_entry_point",
+                       scenario=scenario)
+    assert vec.metadata["vehicle"] == gym.make("HAUQTakeoff-v0", scenario=scenario).metadata[
+        "vehicle"] and vec.metadata["control_dt"] == 0.01
+    assert "autoreset_mode" in vec.metadata
+    a, b = NominalModel.from_scenario(scenario), NominalModel.from_env(vec)
+    for f in dataclasses.fields(a):
+        assert np.array_equal(getattr(a, f.name), getattr(b, f.name)), f.name

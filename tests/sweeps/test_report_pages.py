@@ -101,7 +101,6 @@ def test_each_scenario_has_a_picture_of_the_recorded_flight(smoke):
     picture per test scenario from those records."""
     import numpy as np
 
-    import hauq_env
     from baselines import NominalModel
     from baselines.registry import policy_spec
     from hauq_env.evaluation.disturbances import GUST_PROTOCOLS
@@ -113,9 +112,8 @@ def test_each_scenario_has_a_picture_of_the_recorded_flight(smoke):
     recorded = read_flight_csv(out / "evaluations" / "pid--randomized" / "flight.csv")
     assert sorted(recorded) == ["base", "gust"]
     scenario = make_scenario("randomized")
-    import gymnasium as gym
 
-    model = NominalModel.from_env(gym.make(hauq_env.ENV_ID, scenario=scenario))
+    model = NominalModel.from_scenario(scenario)
     again = fly_episodes(policy_spec("pid")(model, seed=2000000), scenario, 1, 2000000,
                          GUST_PROTOCOLS["standard"], keep_runs=True).runs
     for run in ("base", "gust"):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -51,7 +50,7 @@ def test_wind_gust_protocol_pushes_through_the_air_drag():
     from baselines import NominalModel, make_policy
     from hauq_env.evaluation import GUST_PROTOCOLS, evaluate_policy
 
-    model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="physical-calm"))
+    model = NominalModel.from_scenario("physical-calm")
     rows, _ = evaluate_policy(make_policy("pid", model), "physical-calm", 1,
                               gust=GUST_PROTOCOLS["wind-5ms"])
     # Peak drag 0.5 rho_a CdA V^2 = 1.8 N on 9 kg for 1 s: millimetres to centimetres.
@@ -87,7 +86,7 @@ def test_gust_grid_scores_each_cell_against_the_gust_free_runs():
     from baselines import NominalModel, make_policy
     from hauq_env.evaluation import GustGrid, evaluate_gust_grid
 
-    model = NominalModel.from_env(gym.make("HAUQTakeoff-v0", scenario="physical-calm"))
+    model = NominalModel.from_scenario("physical-calm")
     grid = GustGrid(speeds=(1.0, 5.0), durations=(0.5,), axes=(("y", (0.0, 1.0, 0.0)),))
     rows = evaluate_gust_grid(make_policy("pid", model), "physical-calm", 2, grid=grid)
     assert [(r["axis"], r["speed_m_s"], r["duration_s"]) for r in rows] == [
