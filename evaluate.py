@@ -32,16 +32,10 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+if __name__ == "__main__":  # a signal during the imports below (seconds) is one line
+    from programs.cli import quiet_start
 
-def _quit_early(signum: int, frame: object) -> None:  # before main(): nothing written yet
-    sys.stderr.write(f"evaluate.py: {signal.Signals(signum).name} before it started; nothing "
-                     "was written\n")
-    os._exit(128 + signum)
-
-
-if __name__ == "__main__":  # replaced in main(); the imports below take seconds
-    signal.signal(signal.SIGINT, _quit_early)
-    signal.signal(signal.SIGTERM, _quit_early)
+    quiet_start("evaluate.py")
 
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -74,6 +68,7 @@ from hauq_env.fileio import (
 from hauq_env.interrupts import is_interrupt
 from hauq_env.provenance import manifest
 from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario, mixture_of
+from programs.cli import started
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -267,7 +262,7 @@ def _grid_table(grid: dict[str, list[dict]]) -> Table:
 
 
 def main(argv: list[str] | None = None) -> int:
-    _started()
+    started()
     parser = build_parser()
     args = parser.parse_args(argv)
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -352,13 +347,6 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "
                   f"{runs + grid_runs} runs in {wall:.1f} s; results in {out}/")
     return 0
-
-
-def _started() -> None:
-    """Python's own signal handling from here on (main() handles the signals)."""
-    if signal.getsignal(signal.SIGINT) is _quit_early:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 if __name__ == "__main__":

@@ -28,16 +28,10 @@ import sys
 import time
 from pathlib import Path
 
+if __name__ == "__main__":  # a signal during the imports below (seconds) is one line
+    from programs.cli import quiet_start
 
-def _quit_early(signum: int, frame: object) -> None:  # before main(): nothing written yet
-    sys.stderr.write(f"sweep.py: {signal.Signals(signum).name} before it started; nothing "
-                     "was written\n")
-    os._exit(128 + signum)
-
-
-if __name__ == "__main__":  # replaced in main(); the imports below take seconds
-    signal.signal(signal.SIGINT, _quit_early)
-    signal.signal(signal.SIGTERM, _quit_early)
+    quiet_start("sweep.py")
 
 from hauq_env.extras import MissingExtraError, require
 from hauq_env.fileio import (
@@ -48,6 +42,7 @@ from hauq_env.fileio import (
     unwritable_reason,
 )
 from hauq_env.interrupts import is_interrupt
+from programs.cli import started
 from sweeps.layout import (
     MANIFEST,
     RESOLVED,
@@ -117,7 +112,7 @@ def _folder(text: str) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    _started()
+    started()
     parser = _parser()
     args = parser.parse_args(argv)
     _RECEIVED.clear()
@@ -396,13 +391,6 @@ def _discard_stale(resolved, out: Path) -> None:
             if kind == "trials":
                 attempts_path(out, spec["id"]).unlink(missing_ok=True)
                 worker_path(out, spec["id"]).unlink(missing_ok=True)
-
-
-def _started() -> None:
-    """Python's own signal handling from here on (main() handles the signals)."""
-    if signal.getsignal(signal.SIGINT) is _quit_early:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 if __name__ == "__main__":

@@ -18,21 +18,14 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
 import signal
 import sys
 from pathlib import Path
 
+if __name__ == "__main__":  # a signal during the imports below (seconds) is one line
+    from programs.cli import quiet_start
 
-def _quit_early(signum: int, frame: object) -> None:  # before main(): nothing written yet
-    sys.stderr.write(f"train.py: {signal.Signals(signum).name} before it started; nothing "
-                     "was written\n")
-    os._exit(128 + signum)
-
-
-if __name__ == "__main__":  # replaced in main(); the imports below take seconds
-    signal.signal(signal.SIGINT, _quit_early)
-    signal.signal(signal.SIGTERM, _quit_early)
+    quiet_start("train.py")
 
 from rich.console import Console
 from rich.table import Table
@@ -41,6 +34,7 @@ from agents.algorithms import ALGORITHMS
 from agents.options import OptionError, add_arguments, from_namespace
 from agents.run_folder import EVALUATIONS
 from hauq_env.extras import MissingExtraError, require
+from programs.cli import exit_code, fail, started
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -72,44 +66,33 @@ def _summary(run_dir: Path) -> Table:
 
 
 def main(argv: list[str] | None = None) -> int:
-    _started()
+    started()
     parser = build_parser()
     ns = parser.parse_args(argv)
     try:
         args = from_namespace(ns)
         require(ALGORITHMS[args.algo].extra, f"train.py --algo {args.algo}")
-    except OptionError as exc:
-        parser.error(exc.render())
-    except MissingExtraError as exc:
-        parser.error(str(exc))
+    except (OptionError, MissingExtraError) as exc:
+        fail(parser, exc)
     from agents.training import TrainingInterrupted, train
 
     console = Console()
     try:
         run_dir = train(args, ["train.py", *(argv if argv is not None else sys.argv[1:])],
                         log=console.print)
-    except OptionError as exc:
-        parser.error(exc.render())
-    except ValueError as exc:
-        parser.error(str(exc))
+    except ValueError as exc:  # an OptionError among them, with the flags named
+        fail(parser, exc)
     except TrainingInterrupted as exc:
         print(f"train.py: {exc}; continue with: python train.py --algo {args.algo} "
               f"--resume {exc.run_dir}", file=sys.stderr)
-        return 128 + exc.signum
+        return exit_code(exc.signum)
     except KeyboardInterrupt:
         print("train.py: interrupted again; stopped at once (the last complete checkpoint "
               "stays usable)", file=sys.stderr)
-        return 128 + signal.SIGINT
+        return exit_code(signal.SIGINT)
     console.print(_summary(run_dir))
     console.print(f"saved: {run_dir / 'final'}, {run_dir / 'best'}")
     return 0
-
-
-def _started() -> None:
-    """Python's own signal handling from here on (main() handles the signals)."""
-    if signal.getsignal(signal.SIGINT) is _quit_early:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 if __name__ == "__main__":

@@ -17,13 +17,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Package -> the top-level modules it must not import (nor name in an entry point).
 FORBIDDEN = {
-    "hauq_env": {"baselines", "agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib",
-                 "sbx", "jax", "flax", "optax", "optuna", "ray", "rliable", "pandas",
-                 "evaluate", "train", "sweep"},
-    "baselines": {"agents", "sweeps", "torch", "stable_baselines3", "sb3_contrib", "sbx", "jax",
-                  "flax", "optax", "optuna", "ray", "evaluate", "train", "sweep"},
-    "agents": {"sweeps", "ray", "rliable", "evaluate", "train", "sweep"},
-    "sweeps": {"evaluate", "train", "sweep"},
+    "hauq_env": {"baselines", "agents", "sweeps", "programs", "torch", "stable_baselines3",
+                 "sb3_contrib", "sbx", "jax", "flax", "optax", "optuna", "ray", "rliable",
+                 "pandas", "evaluate", "train", "sweep"},
+    "baselines": {"agents", "sweeps", "programs", "torch", "stable_baselines3", "sb3_contrib",
+                  "sbx", "jax", "flax", "optax", "optuna", "ray", "evaluate", "train", "sweep"},
+    "agents": {"sweeps", "programs", "ray", "rliable", "evaluate", "train", "sweep"},
+    "sweeps": {"programs", "evaluate", "train", "sweep"},
+    # what the programs share is imported before anything else: the standard library only
+    "programs": {"hauq_env", "baselines", "agents", "sweeps", "numpy", "gymnasium", "rich",
+                 "torch", "evaluate", "train", "sweep"},
 }
 #: A string that names a module of the project as an entry point ("pkg.mod:attr").
 ENTRY_POINT = re.compile(r"^([A-Za-z_]\w*)(\.\w+)*:\w+")
