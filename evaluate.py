@@ -23,10 +23,10 @@ with the gust), drawn from the recorded trajectories that were scored.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import signal
 import sys
+import textwrap
 import time
 import traceback
 from pathlib import Path
@@ -44,133 +44,46 @@ from rich.table import Table
 import agents  # noqa: F401  (registers the learned policies; imports no torch)
 import hauq_env
 from baselines import POLICIES, NominalModel, policy_spec
-from hauq_env.evaluation import ENGINES, GUST_GRID, GUST_PROTOCOLS, summarize
+from hauq_env.evaluation import GUST_GRID, GUST_PROTOCOLS, summarize
 from hauq_env.evaluation.disturbances import gust_refusal
 from hauq_env.evaluation.metrics import METRIC_UNITS
+from hauq_env.evaluation.options import EvaluateArgs
 from hauq_env.evaluation.results import (
-    MANIFEST,
-    SUMMARY,
     PolicyResults,
-    finite_mean,
     fly_episodes,
     format_stat,
+    model_records,
+    out_refusal,
     write_results_folder,
 )
 from hauq_env.evaluation.rollout import PolicyError
+from hauq_env.evaluation.summary import grid_by_axis
 from hauq_env.extras import MissingExtraError, require
-from hauq_env.fileio import (
-    FolderLock,
-    LockedError,
-    remove_partials,
-    sha256_file,
-    unwritable_reason,
-)
+from hauq_env.fileio import FolderLock, LockedError, remove_partials
 from hauq_env.interrupts import is_interrupt
+from hauq_env.options import OptionError
 from hauq_env.provenance import manifest
-from hauq_env.scenarios import SCENARIOS, DistributionConfig, make_scenario, mixture_of
-from programs.cli import started
+from hauq_env.scenarios import DistributionConfig, make_scenario, mixture_of
+from programs.cli import exit_code, fail, started
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="evaluate.py", description=__doc__.splitlines()[0],
+        epilog=textwrap.fill(f"registered policies: {', '.join(POLICIES)}", 88),
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", nargs="+", required=True, metavar="NAME",
-                   help=f"one or more of: {', '.join(POLICIES)}; or a plug-in "
-                        "'package.module:factory' (factory(nominal_model) -> an object with "
-                        "SB3's predict)")
-    p.add_argument("--scenario", default="paper", choices=sorted(SCENARIOS))
-    p.add_argument("--episodes", type=int, default=10,
-                   help=f"episodes per policy (1 to {MAX_EPISODES})")
-    p.add_argument("--batch-size", type=int, default=256,
-                   help="episodes flown at once (memory grows with it; the controllers' "
-                        "flights do not depend on it)")
-    p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
-    p.add_argument("--out", type=_out_path, default=None,
-                   help="output folder (default results/<timestamp>/); must not exist or be "
-                        "empty unless --force")
-    p.add_argument("--force", action="store_true",
-                   help="replace an existing --out folder (the old one stays until the new "
-                        "one is complete)")
-    p.add_argument("--model", type=Path, default=None,
-                   help="model folder, run folder (its best model) or .zip of the (one) "
-                        "learned policy selected; default: the model shipped in "
-                        "models/<algo>/. Model files are pickles: load only files you trust")
-    p.add_argument("--safe-load", action="store_true",
-                   help="load learned models without unpickling the entries of their zip "
-                        "(rebuilt from the model folder's manifest; SB3's custom_objects)")
-    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    p.add_argument("--gust", default="standard", choices=list(GUST_PROTOCOLS),
-                   help="disturbance-rejection gust protocol ('none' skips the gust runs)")
-    p.add_argument("--gust-grid", action="store_true",
-                   help="also fly the wind-gust test grid (physical-* scenarios): "
-                        f"{len(GUST_GRID.cells())} step-form 1-cosine gusts per episode")
-    p.add_argument("--engine", choices=ENGINES, default="vector",
-                   help="vector: a batch of episodes on one native vector env (default); "
-                        "single: one gym.make env per episode, the slower reference with "
-                        "the same results")
-    p.add_argument("--video", action="store_true",
-                   help="also write videos/episode0.mp4 and videos/episode0_gust.mp4: "
-                        "episode 0 of every policy side by side (H.264, imageio-ffmpeg)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--debug", action="store_true",
-                   help="on a policy's error, print its full traceback too (also with "
-                        "HAUQ_DEBUG=1 in the environment)")
+    EvaluateArgs.add_arguments(p)  # one flag per field of hauq_env.evaluation.options
     return p
 
 
-#: Most episodes per policy: every episode's metrics are kept for the summary.
-MAX_EPISODES = 100_000
-
-
-def _out_path(text: str) -> Path:
-    if not text.strip():
-        raise argparse.ArgumentTypeError(f"{text!r} is empty; give a folder")
-    return Path(text)
-
-
-def _check_out(parser: argparse.ArgumentParser, out: Path, force: bool) -> None:
-    """Refuse an output folder that cannot be written, or holds results, before any work."""
-    if out.exists() and not out.is_dir():
-        parser.error(f"--out {out} is a file, not a folder")
-    if out.is_dir() and any(out.iterdir()):
-        if not force:
-            parser.error(f"--out {out} exists and is not empty; pass --force to replace it")
-        if not ((out / MANIFEST).is_file() or (out / SUMMARY).is_file()):
-            parser.error(f"--out {out} is not a results folder of evaluate.py (no "
-                         "manifest.json or summary.json); --force replaces only results "
-                         "folders")
-    reason = unwritable_reason(out)
-    if reason is not None:
-        parser.error(f"--out {out} is not writable: {reason}")
-
-
-def _models(policies: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """The trained models flown: file, SHA-256, algorithm, training scenario, timesteps."""
-    out = {}
-    for name, policy in policies.items():
-        files = getattr(policy, "files", None)
-        if files is not None:
-            out[name] = {"model": str(files.model), "sha256": sha256_file(files.model),
-                         "algo": files.algo, "trained_on": files.scenario,
-                         "timesteps": files.manifest.get("timesteps"),
-                         "normalization": None if files.stats is None else str(files.stats)}
-    return out
-
-
-def _check_args(parser: argparse.ArgumentParser, args: argparse.Namespace
+def _check_args(parser: argparse.ArgumentParser, args: EvaluateArgs
                 ) -> tuple[Path, DistributionConfig, dict[str, Any]]:
-    """Validate the arguments and build every policy; returns the output folder, the
+    """Check the arguments and build every policy; returns the output folder, the
     scenario and the policies by name."""
-    if not 1 <= args.episodes <= MAX_EPISODES:
-        parser.error(f"--episodes={args.episodes} is outside the allowed range "
-                     f"[1, {MAX_EPISODES}]")
-    if args.batch_size < 1:
-        parser.error(f"--batch-size={args.batch_size} is outside the allowed range [1, inf)")
-    if args.seed < 0:
-        parser.error(f"--seed={args.seed} is outside the allowed range [0, inf)")
     out = args.out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
-    _check_out(parser, out, args.force)
+    refusal = out_refusal(out, args.force)
+    if refusal:
+        parser.error(f"--out {out} {refusal}")
     scenario = make_scenario(args.scenario)
     if args.video:
         try:
@@ -252,19 +165,19 @@ def _grid_table(grid: dict[str, list[dict]]) -> Table:
     for col in ("policy", "axis", "worst mean peak [mm]", "mean recovery [s]", "crashed"):
         table.add_column(col, justify="right")
     for name, rows in grid.items():
-        for axis in dict.fromkeys(r["axis"] for r in rows):
-            cells = [r for r in rows if r["axis"] == axis]
-            peak = max((r["gust_peak_deviation_m"] for r in cells), default=math.nan)
-            rec = finite_mean([r["gust_recovery_time_s"] for r in cells])
-            table.add_row(name, axis, f"{1000 * peak:.1f}", f"{rec:.2f}",
-                          f"{sum(r['gust_crashed'] for r in cells) / len(cells):.0%}")
+        for r in grid_by_axis(rows):
+            table.add_row(name, r["axis"], f"{1000 * r['worst_peak_m']:.1f}",
+                          f"{r['mean_recovery_s']:.2f}", f"{r['crashed']:.0%}")
     return table
 
 
 def main(argv: list[str] | None = None) -> int:
     started()
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = EvaluateArgs.from_namespace(parser.parse_args(argv))
+    except OptionError as exc:
+        fail(parser, exc)
     argv = list(sys.argv[1:] if argv is None else argv)
     learned = [n for n in args.policy if n in POLICIES and POLICIES[n].learned]
     if learned:
@@ -292,12 +205,12 @@ def main(argv: list[str] | None = None) -> int:
         if not is_interrupt(exc):
             raise
         print(f"evaluate.py: interrupted; nothing was written to {out}", file=sys.stderr)
-        return 128 + signal.SIGINT
+        return exit_code(signal.SIGINT)
     finally:
         lock.release()
 
 
-def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str],
+def _run(parser: argparse.ArgumentParser, args: EvaluateArgs, argv: list[str],
          out: Path, scenario: DistributionConfig, policies: dict[str, Any]) -> int:
     """Fly every policy, print the tables, write the results folder as a whole."""
     console = Console()
@@ -307,7 +220,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
     results: dict[str, PolicyResults] = {}
     t0 = time.perf_counter()
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TimeElapsedColumn(), console=console, disable=args.no_progress) as progress:
+                  TimeElapsedColumn(), console=console, disable=not args.progress) as progress:
         for name in args.policy:
             task = progress.add_task(f"{name:>18}", total=args.episodes * (runs + grid_runs))
             try:
@@ -330,7 +243,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         console.print(_grid_table(grid))
     meta = {"scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
             "gust": args.gust, "gust_grid": args.gust_grid, "policies": args.policy,
-            "models": _models(policies), "engine": args.engine, "wall_time_s": wall,
+            "models": model_records(policies), "engine": args.engine, "wall_time_s": wall,
             "command": " ".join(["python", "evaluate.py", *argv])}
     if not args.force and out.is_dir() and any(out.iterdir()):
         parser.error(f"--out {out} was filled by another program while this one ran; "
@@ -341,7 +254,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[s
         lambda files: manifest(["evaluate.py", *argv], scenario=args.scenario, seeds=seeds,
                                gust=args.gust, policies=args.policy, wall_time_s=wall,
                                files=files),
-        plots=not args.no_plots, videos=args.video)
+        plots=args.plots, videos=args.video)
     for line in lines:
         console.print(line)
     console.print(f"{args.episodes} episodes x {len(args.policy)} policies x "

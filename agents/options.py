@@ -55,7 +55,7 @@ class TrainArgs(Options):
                                    choices=scenario_names())
     #: scenario field overrides as plain data (overrides_from_data), e.g. random force
     #: pulses drawn into the training scenario
-    scenario_set: dict[str, Any] | None = option(  # noqa: RUF009
+    scenario_set: dict[str, Any] | None = option(
         "override scenario fields (values in YAML), e.g. gust_pulse_amplitude=[0,30] "
         "'gust_pulse_direction={unit_vector: 0}'", nargs="*", metavar="FIELD=VALUE")
     run_dir: str | None = option(
@@ -67,7 +67,7 @@ class TrainArgs(Options):
                           "JAX learners: cpu)", default="cpu")
     hyperparams: str | None = option(
         "YAML file keyed by env id (default agents/hyperparams/<algo>.yml)", metavar="FILE")
-    set: list[str] = option(  # noqa: RUF009
+    set: list[str] = option(
         "override hyperparameters, e.g. learning_rate=1e-4 n_epochs=5", default=[],
         nargs="*", metavar="KEY=VALUE")
     progress: bool = option("show a progress bar", default=True, flag_help="no progress bar")

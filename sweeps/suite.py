@@ -61,7 +61,7 @@ from agents.config import (
     yaml_problem,
 )
 from hauq_env import ENV_ID
-from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET, TEST_SEED_MIN
+from hauq_env.evaluation.seeds import EVAL_SEED_END, EVAL_SEED_OFFSET, MAX_EPISODES, TEST_SEED_MIN
 from hauq_env.scenarios import (
     SCENARIO_MIXES,
     make_scenario,
@@ -238,7 +238,7 @@ def parse_suite(raw: Any) -> Suite:
     test = _mapping(top["test"], "test", {"scenarios", "episodes", "seed", "gust"},
                     {"scenarios", "episodes", "seed"})
     test_scenarios = _names(test["scenarios"], "test.scenarios", scenarios)
-    episodes = _int(test["episodes"], "test.episodes", 1, 100_000)
+    episodes = _int(test["episodes"], "test.episodes", 1, MAX_EPISODES)
     seed = _int(test["seed"], "test.seed", TEST_SEED_MIN)
     gust = test.get("gust", "standard")
     gusts = sorted(k for k in GUST_PROTOCOLS)
@@ -248,12 +248,11 @@ def parse_suite(raw: Any) -> Suite:
         refusal = gust_refusal(gust, scenario, make_scenario(scenario).field_names())
         if refusal:
             raise _fail("test.gust", gust, refusal)
-    if seed < EVAL_SEED_OFFSET < seed + episodes or EVAL_SEED_OFFSET <= seed < (
-            EVAL_SEED_OFFSET + 100_000):
+    if seed < EVAL_SEED_OFFSET < seed + episodes or EVAL_SEED_OFFSET <= seed < EVAL_SEED_END:
         raise _fail("test.seed", seed, f"test seeds [{seed}, {seed + episodes}) overlap the "
                     f"training-time held-out seeds from {EVAL_SEED_OFFSET}; choose a seed "
                     f"in [{TEST_SEED_MIN}, {EVAL_SEED_OFFSET - episodes}] or >= "
-                    f"{EVAL_SEED_OFFSET + 100_000}")
+                    f"{EVAL_SEED_END}")
     controllers = (_controllers(top["controllers"], test_scenarios[0], seed)
                    if top.get("controllers") is not None else ())
     retries = _int(top.get("retries", 2), "retries", 0, 10)
@@ -321,7 +320,8 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
         budgets = dict.fromkeys(algos, _int(raw_steps, "training.timesteps", 1))
     eval_freq = _int(tr.get("eval_freq", max(1, min(budgets.values()) // 10)),
                      "training.eval_freq", 1)
-    eval_episodes = _int(tr.get("eval_episodes", 20), "training.eval_episodes", 1, 100_000)
+    eval_episodes = _int(tr.get("eval_episodes", 20), "training.eval_episodes", 1,
+                         MAX_EPISODES)
     checkpoint_freq = _int(tr.get("checkpoint_freq", eval_freq), "training.checkpoint_freq",
                            1)
     per_algo = tr.get("set") or {}

@@ -41,7 +41,8 @@ from hauq_env.scenarios import DistributionConfig
 __all__ = ["SUMMARY", "SUMMARY_MD", "EPISODES", "GUST_GRID_CSV", "MANIFEST", "FIGURES",
            "VIDEOS", "PolicyResults", "fly_episodes", "finite_mean", "write_episodes_csv",
            "episodes_csv_text", "format_stat", "summary_markdown", "write_results_folder",
-           "FLIGHT_COLUMNS", "flight_csv_text", "read_flight_csv"]
+           "FLIGHT_COLUMNS", "flight_csv_text", "read_flight_csv", "out_refusal",
+           "model_records"]
 
 
 #: The files and folders of a results folder (:func:`write_results_folder`).
@@ -222,6 +223,39 @@ def _write_videos(folder: Path, results: Mapping[str, PolicyResults],
         lines.append(f"video: videos/{file}, {len(frames)} policies, {n} frames at "
                      f"{1.0 / dt:g} fps")
     return lines
+
+
+def out_refusal(out: Path, force: bool) -> str | None:
+    """Why ``out`` cannot take a results folder (``None``: it can): a file, a folder with
+    files but no results of an evaluation (never replaced), results without ``force``, or
+    a place that cannot be written; asked before any work."""
+    from hauq_env.fileio import unwritable_reason
+
+    if out.exists() and not out.is_dir():
+        return "is a file, not a folder"
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            return "exists and is not empty; pass --force to replace it"
+        if not ((out / MANIFEST).is_file() or (out / SUMMARY).is_file()):
+            return (f"is not a results folder of evaluate.py (no {MANIFEST} or {SUMMARY}); "
+                    "--force replaces only results folders")
+    reason = unwritable_reason(out)
+    return None if reason is None else f"is not writable: {reason}"
+
+
+def model_records(policies: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The trained models among ``policies`` (those with ``files``,
+    :class:`agents.policy.ModelFiles`): file, SHA-256, algorithm, training scenario,
+    timesteps and statistics file, for a results folder's summary."""
+    out = {}
+    for name, policy in policies.items():
+        files = getattr(policy, "files", None)
+        if files is not None:
+            out[name] = {"model": str(files.model), "sha256": sha256_file(files.model),
+                         "algo": files.algo, "trained_on": files.scenario,
+                         "timesteps": files.manifest.get("timesteps"),
+                         "normalization": None if files.stats is None else str(files.stats)}
+    return out
 
 
 def write_results_folder(out: Path, results: Mapping[str, PolicyResults],

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["bootstrap_ci", "summarize", "finite_mean"]
+__all__ = ["bootstrap_ci", "summarize", "finite_mean", "grid_by_axis"]
 
 
 def finite_mean(values: Any) -> float:
@@ -47,4 +47,20 @@ def summarize(rows: list[dict[str, float]]) -> dict[str, dict[str, Any]]:
             "n": int(ok.size),
             "n_nan": int(v.size - ok.size),
         }
+    return out
+
+
+def grid_by_axis(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The wind-gust grid's rows of one policy (:func:`hauq_env.evaluation.protocol.
+    evaluate_gust_grid`), per gust axis in the grid's order: the worst cell's mean peak
+    deviation ``worst_peak_m`` [m], the mean recovery time ``mean_recovery_s`` [s] and the
+    crashed share ``crashed`` of its cells."""
+    out = []
+    for axis in dict.fromkeys(r["axis"] for r in rows):
+        cells = [r for r in rows if r["axis"] == axis]
+        out.append({"axis": axis,
+                    "worst_peak_m": max((r["gust_peak_deviation_m"] for r in cells),
+                                        default=math.nan),
+                    "mean_recovery_s": finite_mean([r["gust_recovery_time_s"] for r in cells]),
+                    "crashed": sum(r["gust_crashed"] for r in cells) / len(cells)})
     return out
