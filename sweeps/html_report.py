@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sweeps.layout import EPISODES, RESULTS_JSON, RUNS_CSV
 from sweeps.statistics import HIGHER_IS_BETTER
 from sweeps.tables import (
     NOTE,
@@ -197,7 +198,7 @@ def render(results: dict, groups: list[str], links: dict[str, list[tuple[str, st
         data = base64.b64encode(p.read_bytes()).decode()
         body.append(f'<h3 id="{slug(name)}">{html.escape(name)}</h3>'
                     f'<img alt="{html.escape(p.stem)}" src="data:image/png;base64,{data}">')
-    files = ["runs.csv", "results.json"] + ([] if summary else ["episodes.csv"])
+    files = [RUNS_CSV, RESULTS_JSON] + ([] if summary else [EPISODES])
     body.append("<p>Tables for any other tool: " + ", ".join(
         f'<a href="{f}">{f}</a>' for f in files) + ".</p>")
     head = [f"<h1>Sweep {html.escape(results['suite'])}</h1>"]

@@ -29,7 +29,9 @@ from hauq_env.evaluation.results import EPISODES
 #: An evaluation's recorded flight (``hauq_env.evaluation.results.flight_csv_text``).
 FLIGHT = "flight.csv"
 
-__all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "FLIGHT", "StaleResultError",
+__all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "FLIGHT", "REPORT_MD",
+           "REPORT_HTML", "RESULTS_JSON", "RUNS_CSV", "REPORT_FIGURES", "LOCK",
+           "StaleResultError",
            "task_dir", "trial_dir", "evaluation_dir", "worker_path", "attempts_path",
            "failure_path", "task_records", "read_done", "done_record", "read_resolved"]
 
@@ -37,6 +39,13 @@ __all__ = ["SUITE", "RESOLVED", "MANIFEST", "RECORDS", "EPISODES", "FLIGHT", "St
 SUITE, RESOLVED = "suite.yml", "suite.resolved.json"
 #: The folder's provenance: the runs of ``sweep.py run`` on it.
 MANIFEST = "manifest.json"
+#: The report's files (sweeps.report), in a sweep folder and in a summary copy of it; the
+#: per-episode table is EPISODES, as in an evaluation's folder.
+REPORT_MD, REPORT_HTML, RESULTS_JSON, RUNS_CSV = ("report.md", "report.html", "results.json",
+                                                  "runs.csv")
+REPORT_FIGURES = "figures"
+#: The lock file a run holds in its folder (hauq_env.fileio.FolderLock's default).
+LOCK = ".lock"
 
 
 def read_resolved(out: Path) -> dict[str, Any]:

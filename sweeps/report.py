@@ -37,12 +37,19 @@ from typing import Any
 import numpy as np
 
 from agents.run_folder import EVALUATIONS
+from hauq_env.evaluation.summary import BOOTSTRAP_REPS
 from hauq_env.fileio import atomic_write_json, atomic_write_text
 from sweeps.figures import styles, write_figures
 from sweeps.flights import flight_figures, headline_evaluations
 from sweeps.html_report import render
 from sweeps.layout import (
     EPISODES,
+    REPORT_FIGURES,
+    REPORT_HTML,
+    REPORT_MD,
+    RESULTS_JSON,
+    RUNS_CSV,
+    SUITE,
     StaleResultError,
     done_record,
     evaluation_dir,
@@ -153,7 +160,7 @@ def _provenance_summary(out: Path, resolved: dict[str, Any], done: dict[str, set
             "finished_utc": [times[0], times[-1]] if times else None}
 
 
-def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
+def build_report(out: Path | str, reps: int = BOOTSTRAP_REPS, seed: int = 0,
                  to: Path | str | None = None) -> dict[str, Any]:
     """Compute the statistics of a sweep folder and write every report file.
 
@@ -257,22 +264,22 @@ def build_report(out: Path | str, reps: int = 2000, seed: int = 0,
     }
     results = _rounded(results)
     dest.mkdir(parents=True, exist_ok=True)
-    figures = write_figures(dest / "figures", results, groups, controllers)
-    figures += _flights(out, dest / "figures", resolved, done["evaluations"], scenarios,
+    figures = write_figures(dest / REPORT_FIGURES, results, groups, controllers)
+    figures += _flights(out, dest / REPORT_FIGURES, resolved, done["evaluations"], scenarios,
                         groups, controllers, figure_note(results["suite"], results["provenance"]))
-    _write_table(dest / "runs.csv", runs)
+    _write_table(dest / RUNS_CSV, runs)
     if summary:
-        atomic_write_text(dest / "suite.yml", (out / "suite.yml").read_text())
+        atomic_write_text(dest / SUITE, (out / SUITE).read_text())
     else:
         _write_table(dest / EPISODES, episodes)
-    atomic_write_json(dest / "results.json", results, allow_nan=False)
-    atomic_write_text(dest / "report.md", markdown(results, groups, summary) + "".join(
-        f"\n![{p.stem}](figures/{p.name})\n" for p in figures))
+    atomic_write_json(dest / RESULTS_JSON, results, allow_nan=False)
+    atomic_write_text(dest / REPORT_MD, markdown(results, groups, summary) + "".join(
+        f"\n![{p.stem}]({REPORT_FIGURES}/{p.name})\n" for p in figures))
     links = {} if summary else {
         g: [(f"s{spec['seed']}", f"trials/{t}/") for t, spec in resolved["trials"].items()
             if group_of(spec) == g and t in done["trials"]]
         for g in groups if g not in controllers}
-    atomic_write_text(dest / "report.html", render(results, groups, links, figures, summary))
+    atomic_write_text(dest / REPORT_HTML, render(results, groups, links, figures, summary))
     return results
 
 

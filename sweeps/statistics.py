@@ -41,6 +41,8 @@ from typing import Any
 
 import numpy as np
 
+from hauq_env.evaluation.summary import BOOTSTRAP_REPS
+
 __all__ = ["HIGHER_IS_BETTER", "group_of", "run_score", "iqm", "improvement_probability",
            "aggregate", "improvement", "success_profiles", "sample_efficiency"]
 
@@ -65,7 +67,7 @@ def run_score(values: np.ndarray | list[float]) -> float:
 def iqm(scores: np.ndarray) -> float:
     """The interquartile mean of every score (``rliable.metrics.aggregate_iqm``: scipy's
     25 % ``trim_mean`` over all entries, the same operations without scipy's per-call
-    checks, which cost 50x the statistic inside a 2000-sample bootstrap)."""
+    checks, which cost 50x the statistic inside a bootstrap of BOOTSTRAP_REPS samples)."""
     a = np.ravel(scores)
     cut = int(0.25 * a.size)
     return float(np.mean(np.partition(a, (cut, a.size - cut - 1))[cut:a.size - cut]))
@@ -90,7 +92,7 @@ def _three(x: np.ndarray) -> np.ndarray:
 
     (rliable's ``aggregate_median`` is the median over *tasks* of the per-task mean; over
     the runs of one task it is the median that is wanted.) One sort serves all three: the
-    bootstrap calls this 2000 times per interval."""
+    bootstrap calls this BOOTSTRAP_REPS times per interval."""
     a = np.ravel(x)
     n = a.size
     s = np.sort(a)
@@ -116,7 +118,7 @@ def _seeded(seed: int):
         np.random.set_state(state)  # noqa: NPY002
 
 
-def aggregate(values: np.ndarray, kind: str, reps: int = 2000, seed: int = 0
+def aggregate(values: np.ndarray, kind: str, reps: int = BOOTSTRAP_REPS, seed: int = 0
               ) -> dict[str, Any]:
     """IQM, median and mean of ``values`` with 95 % bootstrap intervals.
 
@@ -155,8 +157,8 @@ def aggregate(values: np.ndarray, kind: str, reps: int = 2000, seed: int = 0
     return out
 
 
-def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = 2000, seed: int = 0,
-                unit: str = "runs") -> dict[str, Any]:
+def improvement(x: np.ndarray, y: np.ndarray, metric: str, reps: int = BOOTSTRAP_REPS,
+                seed: int = 0, unit: str = "runs") -> dict[str, Any]:
     """``P(X > Y)`` on ``metric`` from run scores ``x`` and ``y`` (``(runs, tasks)``; one
     row for a controller), oriented so that larger is better.
 
@@ -208,7 +210,8 @@ def _four(scores: np.ndarray) -> np.ndarray:
                      metrics.aggregate_mean(scores), metrics.aggregate_optimality_gap(scores)])
 
 
-def task_aggregates(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> dict[str, Any]:
+def task_aggregates(scores: np.ndarray, reps: int = BOOTSTRAP_REPS, seed: int = 0
+                    ) -> dict[str, Any]:
     """rliable's aggregate metrics of ``(runs, tasks)`` scores (a success rate per run and
     test scenario) with 95 % stratified bootstrap intervals over runs.
 
@@ -232,7 +235,7 @@ def task_aggregates(scores: np.ndarray, reps: int = 2000, seed: int = 0) -> dict
     return out
 
 
-def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: int = 2000,
+def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: int = BOOTSTRAP_REPS,
                      seed: int = 0) -> dict[str, dict[str, np.ndarray]]:
     """Performance profiles of run success rates ``{group: (runs, tasks)}``: for each tau,
     the fraction of (run, task) scores above it, with bootstrap bands.
@@ -251,7 +254,7 @@ def success_profiles(scores: Mapping[str, np.ndarray], taus: np.ndarray, reps: i
     return {g: {"profile": profiles[g], "lo": cis[g][0], "hi": cis[g][1]} for g in scores}
 
 
-def sample_efficiency(curves: list[dict[str, np.ndarray]], reps: int = 2000, seed: int = 0
+def sample_efficiency(curves: list[dict[str, np.ndarray]], reps: int = BOOTSTRAP_REPS, seed: int = 0
                       ) -> dict[str, np.ndarray] | None:
     """IQM over runs of the held-out success rate at each evaluation.
 

@@ -27,7 +27,7 @@ from sweeps.layout import (
     worker_path,
 )
 
-__all__ = ["RESOLVED", "STATES", "sweep_status", "driver_alive"]
+__all__ = ["RESOLVED", "STATES", "sweep_status", "driver_alive", "status_lines", "hours"]
 
 #: The resolved suite in an output folder.
 STATES = ("done", "running", "interrupted", "failed", "pending", "stale")
@@ -96,3 +96,37 @@ def sweep_status(out: Path | str) -> dict[str, Any]:
             state = "pending"
         result[kind][task_id] = state
     return result
+
+
+def hours(seconds: float) -> str:
+    """A duration for people: ``1.5 h``, ``12 min`` or ``40 s``."""
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def status_lines(states: dict[str, Any], left: dict[str, Any], show_all: bool = False
+                 ) -> list[str]:
+    """``sweep.py status``'s text: per kind the counts by state, then every task not done
+    (the pending ones with ``show_all``), with its reason; then the time left on
+    ``left["cpus"]`` CPUs (:func:`sweeps.cost.time_left`)."""
+    lines = []
+    for kind in ("trials", "evaluations"):
+        counts = {s: sum(1 for v in states[kind].values() if v == s) for s in STATES}
+        line = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+        lines.append(f"{kind}: {len(states[kind])} ({line or 'none'})")
+        for task_id, state in states[kind].items():
+            if state != "done" and (state != "pending" or show_all):
+                reason = states["reasons"].get(task_id)
+                lines.append(f"  {state:<11} {task_id}" + (f"  ({reason})" if reason else ""))
+    unknown, cpus = left["unknown"], left["cpus"]
+    if unknown and left["cpu_seconds"] == 0:
+        lines.append("time left: unknown until a task of each kind has finished "
+                     f"({', '.join(unknown)})")
+    elif left["cpu_seconds"] > 0 or unknown:
+        bound = "at least" if unknown else "about"
+        lines.append(f"time left: {bound} {hours(left['wall_seconds'])} on {cpus} CPUs "
+                     f"({hours(left['cpu_seconds'])} of CPU time, from the finished tasks' "
+                     "durations" + (f"; without {', '.join(unknown)}: nothing of theirs "
+                                    "finished to estimate by" if unknown else "") + ")")
+    return lines

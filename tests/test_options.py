@@ -9,10 +9,12 @@ from pathlib import Path
 import pytest
 
 import evaluate
+import sweep
 import train
 from agents.options import TrainArgs
 from hauq_env.evaluation.options import EvaluateArgs
 from hauq_env.options import OptionError
+from sweeps.options import COMMANDS, ReportArgs, RunArgs, StatusArgs
 
 #: Each program's options, its parser, and a set of arguments that differ from every default.
 PROGRAMS = {
@@ -51,3 +53,24 @@ def test_a_range_error_names_the_field_then_the_flag():
     with pytest.raises(OptionError) as err:
         EvaluateArgs(["pid"], episodes=100_001)
     assert err.value.render() == "--episodes=100001 is outside the allowed range [1, 100000]"
+
+
+@pytest.mark.parametrize("args", [
+    RunArgs(Path("suites/smoke.yml"), out=Path("o"), num_cpus=2, force=True),
+    RunArgs(Path("s.yml"), out=Path("o"), address="auto"),
+    StatusArgs(Path("o"), json=True, all=True, cpus=4),
+    ReportArgs(Path("o"), reps=500, to=Path("d")),
+])
+def test_each_sweep_command_line_parses_back_to_the_same_options(args):
+    argv = args.command_line()
+    command = argv[0].split()[1]
+    assert argv[0] == f"sweep.py {command}" and COMMANDS[command][0] is type(args)
+    ns = sweep._parser().parse_args([command, *argv[1:]])
+    assert type(args).from_namespace(ns) == args
+
+
+def test_the_sweep_refuses_cpus_for_a_cluster_it_does_not_start():
+    with pytest.raises(OptionError) as err:
+        RunArgs(Path("s.yml"), out=Path("o"), address="auto", num_cpus=2)
+    assert err.value.render() == ("--num-cpus: applies to the local instance; a cluster has "
+                                  "its own CPUs")

@@ -7,7 +7,11 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["bootstrap_ci", "summarize", "finite_mean", "grid_by_axis"]
+__all__ = ["BOOTSTRAP_REPS", "bootstrap_ci", "summarize", "finite_mean", "grid_by_axis"]
+
+#: Bootstrap replications of an interval, unless a caller asks for other (the summaries
+#: of an evaluation, a sweep's statistics and its report).
+BOOTSTRAP_REPS = 2000
 
 
 def finite_mean(values: Any) -> float:
@@ -16,7 +20,7 @@ def finite_mean(values: Any) -> float:
     return float(np.nanmean(v)) if np.isfinite(v).any() else math.nan
 
 
-def bootstrap_ci(values: np.ndarray, n_resamples: int = 2000, seed: int = 0,
+def bootstrap_ci(values: np.ndarray, n_resamples: int = BOOTSTRAP_REPS, seed: int = 0,
                  level: float = 0.95) -> tuple[float, float]:
     """Percentile bootstrap confidence interval of the mean (NaNs dropped)."""
     v = np.asarray(values, dtype=float)

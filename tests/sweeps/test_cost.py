@@ -158,4 +158,5 @@ def test_status_gives_the_time_left(smoke, tmp_path):
     cpus = json.loads(s0.read_text())["cluster_cpus"]
     assert data["time_left"]["cpus"] == cpus  # default: the CPUs the finished tasks ran on
     bad = run_cli("sweep.py", "status", str(folder), "--cpus", "0")
-    assert bad.returncode == 2 and "--cpus=0 must be >= 1" in bad.stderr.strip().splitlines()[-1]
+    assert bad.returncode == 2
+    assert "--cpus=0 is outside the allowed range [1, inf)" in bad.stderr.strip().splitlines()[-1]

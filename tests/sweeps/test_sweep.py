@@ -148,16 +148,16 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
 def test_a_sweep_killed_before_its_resolved_suite_is_still_its_own(tmp_path):
     """run writes suite.yml, then suite.resolved.json: a kill between the two leaves a
     folder the same command takes up again; a folder of other files is not a sweep's."""
-    import sweep
+    from sweeps.folder import is_sweep_folder
 
-    assert sweep.is_sweep_folder(tmp_path / "new")
+    assert is_sweep_folder(tmp_path / "new")
     (tmp_path / ".lock").write_text("")
-    assert sweep.is_sweep_folder(tmp_path)
+    assert is_sweep_folder(tmp_path)
     (tmp_path / "suite.yml").write_text("name: smoke\n")
-    assert sweep.is_sweep_folder(tmp_path)
+    assert is_sweep_folder(tmp_path)
     (tmp_path / "suite.yml").unlink()
     (tmp_path / "report.md").write_text("precious")
-    assert not sweep.is_sweep_folder(tmp_path)
+    assert not is_sweep_folder(tmp_path)
 
 
 def test_a_damaged_sweep_folder_is_work_to_redo_not_a_crash(smoke, tmp_path):
@@ -495,7 +495,7 @@ def test_sigterm_stops_the_run_with_one_line_and_what_it_left_resumes(smoke, tmp
 def test_force_discards_only_the_results_the_suite_now_means_otherwise(smoke, tmp_path):
     import shutil
 
-    import sweep
+    from sweeps.folder import discard_stale
     from sweeps.suite import load_suite, resolve
 
     out, first = smoke
@@ -504,7 +504,7 @@ def test_force_discards_only_the_results_the_suite_now_means_otherwise(smoke, tm
     shutil.copytree(out, copy)
     changed = tmp_path / "smoke.yml"
     changed.write_text(SMOKE.read_text().replace("timesteps: 4096", "timesteps: 6144"))
-    sweep._discard_stale(resolve(load_suite(changed)), copy)
+    discard_stale(resolve(load_suite(changed)), copy)
     trials = copy / "trials"
     assert not list(trials.iterdir())  # both trials, their attempt counts and worker notes
     assert sorted(p.name for p in (copy / "evaluations").iterdir()) == ["pid--randomized"]
