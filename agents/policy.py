@@ -33,6 +33,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from agents.algorithms import ALGORITHM_NAMES, ALGORITHMS, algorithm_class, load_model, twin_on
 from agents.backends import BACKENDS, Backend
 from agents.bundle import MANIFEST, MODEL, STATS, Normalization, newest_bundle, verify_bundle
+from agents.run_folder import ZOO_BEST_MODEL, ZOO_STATS
 from hauq_env.envs import task
 from hauq_env.envs.history import FrameHistory
 
@@ -104,7 +105,7 @@ def resolve_model(path: Path | str, which: str = "best") -> ModelFiles:
     if (path / which).is_dir():  # a run folder
         folder, _ = newest_bundle(path / which)
         return _bundle_files(folder)
-    if (path / "best_model.zip").exists() or (path / "vecnormalize.pkl").exists():
+    if (path / ZOO_BEST_MODEL).exists() or (path / ZOO_STATS).exists():
         raise ValueError(f"{path} is a run folder of an older layout (pickled statistics); "
                          "retrain it, or load its .zip alone")
     raise ValueError(f"{path} holds no model (no {MODEL} with its manifest.json, no {which}/ "

@@ -17,7 +17,7 @@ A run folder ``runs/<algo>/<env>__<algo>__<seed>__<time>/`` holds::
 from __future__ import annotations
 
 __all__ = ["CONFIG", "ARGS", "COMMAND", "MANIFEST", "EVALUATIONS", "WALL_TIME",
-           "CHECKPOINTS", "BEST", "FINAL", "TENSORBOARD"]
+           "CHECKPOINTS", "BEST", "FINAL", "TENSORBOARD", "ZOO_BEST_MODEL", "ZOO_STATS"]
 
 CONFIG = "config.yml"
 ARGS = "args.yml"
@@ -28,3 +28,6 @@ WALL_TIME = "wall_time_s.txt"
 #: The slots: folders of bundles (agents.bundle).
 CHECKPOINTS, BEST, FINAL = "checkpoints", "best", "final"
 TENSORBOARD = "tb"
+#: rl-baselines3-zoo's names for the best model and its pickled statistics: the layout
+#: agents.zoo_export writes, and the older layout of these run folders, which loading refuses.
+ZOO_BEST_MODEL, ZOO_STATS = "best_model.zip", "vecnormalize.pkl"

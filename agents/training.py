@@ -31,8 +31,10 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from agents.algorithms import algorithm_class, backend_of, load_model
 from agents.bundle import (
+    MODEL,
     REPLAY_BUFFER,
     RESUME_STATE,
+    STATS,
     Normalization,
     bundle_name,
     newest_bundle,
@@ -53,7 +55,16 @@ from agents.config import (
 )
 from agents.options import DEFAULTS, RESUME_FIXED, OptionError, TrainArgs
 from agents.resume_state import restore
-from agents.run_folder import ARGS, CHECKPOINTS, COMMAND, CONFIG, FINAL, MANIFEST, WALL_TIME
+from agents.run_folder import (
+    ARGS,
+    CHECKPOINTS,
+    COMMAND,
+    CONFIG,
+    FINAL,
+    MANIFEST,
+    TENSORBOARD,
+    WALL_TIME,
+)
 from agents.vec_env import SB3VecEnvAdapter
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_json, atomic_write_text, unwritable_reason
@@ -187,7 +198,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         venv = make_vec_env(n_envs, args.scenario, args.seed, norm or None, args.scenario_set,
                             history)
         model = algo_cls(zoo["policy"], venv, seed=args.seed, device=args.device,
-                         tensorboard_log=str(run_dir / "tb"), verbose=0, **kwargs)
+                         tensorboard_log=str(run_dir / TENSORBOARD), verbose=0, **kwargs)
         remaining = total
         _write_run_files(args, run_dir, params, argv)
     start = time.time()
@@ -325,10 +336,10 @@ def _resumed_model(args: TrainArgs, checkpoint: Path, n_envs: int,
     venv = make_vec_env(n_envs, args.scenario, args.seed + steps, None, args.scenario_set,
                         history)
     if info.get("normalize"):
-        venv = Normalization.load(checkpoint / "vecnormalize.npz").to_vecnormalize(venv)
+        venv = Normalization.load(checkpoint / STATS).to_vecnormalize(venv)
     run_dir = checkpoint.parent.parent
-    model = load_model(args.algo, checkpoint / "model.zip", env=venv, device=args.device,
-                       tensorboard_log=str(run_dir / "tb"), force_reset=False)
+    model = load_model(args.algo, checkpoint / MODEL, env=venv, device=args.device,
+                       tensorboard_log=str(run_dir / TENSORBOARD), force_reset=False)
     if REPLAY_BUFFER in info["files"]:
         model.load_replay_buffer(checkpoint / REPLAY_BUFFER)
     elif hasattr(model, "replay_buffer"):

@@ -37,6 +37,9 @@ import yaml
 
 from agents.bundle import Normalization
 from agents.policy import resolve_model
+
+# the zoo's config.yml and args.yml: the names run folders took from it
+from agents.run_folder import ARGS, CONFIG, ZOO_BEST_MODEL, ZOO_STATS
 from hauq_env import ENV_ID
 from hauq_env.fileio import staged_folder
 
@@ -93,14 +96,14 @@ def export_zoo(source: Path | str, out: Path | str, *, exp_id: int | None = None
     env_kwargs = {"scenario": scenario, **({"history": history} if history > 1 else {})}
     with staged_folder(final, replace=force) as stage:
         shutil.copyfile(files.model, stage / f"{ENV_ID}.zip")
-        shutil.copyfile(files.model, stage / "best_model.zip")
+        shutil.copyfile(files.model, stage / ZOO_BEST_MODEL)
         params = stage / ENV_ID
         params.mkdir()
         if files.stats is not None:
             _vecnormalize_pickle(Normalization.load(files.stats), env_kwargs,
-                                 params / "vecnormalize.pkl")
-        (params / "config.yml").write_text(yaml.safe_dump(hyper, sort_keys=True))
-        (params / "args.yml").write_text(yaml.safe_dump(
+                                 params / ZOO_STATS)
+        (params / CONFIG).write_text(yaml.safe_dump(hyper, sort_keys=True))
+        (params / ARGS).write_text(yaml.safe_dump(
             {"algo": algo, "env": ENV_ID, "env_kwargs": env_kwargs,
              "exported_from": str(source), "timesteps": files.manifest.get("timesteps")},
             sort_keys=True))

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "LOCK_NAME",
     "unwritable_reason",
     "lock_holder",
     "atomic_write_bytes",
@@ -181,6 +182,10 @@ class LockedError(RuntimeError):
     """Another live process holds the folder's lock."""
 
 
+#: A folder's lock file (:class:`FolderLock`), unless a caller names another.
+LOCK_NAME = ".lock"
+
+
 class FolderLock:
     """An exclusive writer lock on a folder: an OS lock (``flock``) on the file
     ``<folder>/.lock``, which also holds the owner's process id for the messages. The OS
@@ -196,7 +201,7 @@ class FolderLock:
     #: microseconds).
     TRIES = 5
 
-    def __init__(self, folder: Path | str, name: str = ".lock") -> None:
+    def __init__(self, folder: Path | str, name: str = LOCK_NAME) -> None:
         self.path = Path(folder) / name
         self._fd: int | None = None
 

@@ -25,6 +25,7 @@ from typing import Any
 
 from agents.bundle import MANIFEST as BUNDLE_MANIFEST
 from hauq_env.evaluation.results import EPISODES
+from hauq_env.fileio import LOCK_NAME
 
 #: An evaluation's recorded flight (``hauq_env.evaluation.results.flight_csv_text``).
 FLIGHT = "flight.csv"
@@ -45,7 +46,7 @@ REPORT_MD, REPORT_HTML, RESULTS_JSON, RUNS_CSV = ("report.md", "report.html", "r
                                                   "runs.csv")
 REPORT_FIGURES = "figures"
 #: The lock file a run holds in its folder (hauq_env.fileio.FolderLock's default).
-LOCK = ".lock"
+LOCK = LOCK_NAME
 
 
 def read_resolved(out: Path) -> dict[str, Any]:

@@ -17,6 +17,7 @@ from typing import Any
 
 from hauq_env.fileio import TEMP_MARK, _alive, lock_holder
 from sweeps.layout import (
+    LOCK,
     RESOLVED,
     StaleResultError,
     attempts_path,
@@ -35,7 +36,7 @@ STATES = ("done", "running", "interrupted", "failed", "pending", "stale")
 
 def driver_alive(out: Path) -> bool:
     """Whether a live process holds the output folder's lock."""
-    return lock_holder(Path(out) / ".lock") is not None
+    return lock_holder(Path(out) / LOCK) is not None
 
 
 def _started(out: Path, kind: str, folder: Path) -> bool:

@@ -229,3 +229,34 @@ def test_no_tool_reads_the_simulator():
                 if isinstance(node, ast.Attribute) and node.attr == "sim":
                     found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
     assert found == []
+
+
+#: The modules that name a folder's files, one home per folder kind.
+NAME_HOMES = ("agents/run_folder.py", "agents/bundle.py", "sweeps/layout.py",
+              "hauq_env/evaluation/results.py", "agents/tuning/layout.py", "hauq_env/fileio.py")
+
+
+def test_file_names_are_typed_only_in_their_homes():
+    """A run folder's, a bundle's, a sweep folder's, a results folder's and a study
+    folder's file names are constants of their home module; code elsewhere uses them."""
+    import importlib
+
+    names = set()
+    for home in NAME_HOMES:
+        module = importlib.import_module(home.removesuffix(".py").replace("/", "."))
+        names |= {v for k in module.__all__ if isinstance(v := getattr(module, k, None), str)
+                  and "." in v}
+    found = []
+    for package in ("agents", "baselines", "sweeps", "hauq_env"):
+        for path in sorted((ROOT / package).rglob("*.py")):
+            if str(path.relative_to(ROOT)) in NAME_HOMES:
+                continue
+            tree = ast.parse(path.read_text(), str(path))
+            docstrings = {id(n.body[0].value) for n in ast.walk(tree)
+                          if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef))
+                          and n.body and isinstance(n.body[0], ast.Expr)}
+            for node in ast.walk(tree):
+                if (isinstance(node, ast.Constant) and node.value in names
+                        and id(node) not in docstrings):
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {node.value}")
+    assert found == []

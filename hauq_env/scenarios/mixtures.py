@@ -16,10 +16,8 @@ __all__ = ["SCENARIO_MIXES", "mixture_of", "make_scenarios", "scenario_names"]
 SCENARIO_MIXES: dict[str, tuple[str, ...]] = {
     # one scenario of each model, each randomised over its own parameters
     "both-models": ("randomized", "physical"),
-    # every registered scenario (the standard sweep's test set)
-    "all-scenarios": ("paper", "randomized", "nominal", "uneven-drainage", "physical",
-                      "physical-calm", "physical-sea-state-1", "physical-sea-state-2",
-                      "physical-gusty", "physical-asymmetric-drainage"),
+    # every registered scenario, in the registry's order (the standard sweep's test set)
+    "all-scenarios": tuple(SCENARIOS),
 }
 
 
