@@ -196,7 +196,7 @@ class JaxBackend(Backend):
     #: Policy options that are the algorithm's own arguments on PyTorch (sb3-contrib's TQC).
     _TORCH_ALGORITHM_ARGS = ("top_quantiles_to_drop_per_net",)
     #: Policy options only sbx has (critics with layer normalisation or dropout).
-    _JAX_ONLY = ("layer_norm", "dropout_rate")
+    JAX_ONLY = ("layer_norm", "dropout_rate")
     #: Where the coming rollout's gSDE noise is: the policy's two keys.
     _NOISE = ("key", "noise_key")
 
@@ -286,7 +286,7 @@ class JaxBackend(Backend):
 
         out = dict(hyper)
         pk = policy_kwargs_of(out)
-        for key in self._JAX_ONLY:
+        for key in self.JAX_ONLY:
             if pk.get(key):
                 raise ValueError(f"{name}'s {key}={pk[key]!r} has no {twin} (PyTorch) form")
             pk.pop(key, None)

@@ -32,28 +32,26 @@ import time
 from pathlib import Path
 from typing import Any
 
-import torch
-
-from agents.algorithms import algorithm_class, backend_of, torch_twin
-from agents.backends import JAX
+from agents.algorithms import ALGORITHMS, algorithm_class, backend_of, torch_twin, twin_on
+from agents.backends import JAX, TORCH
 from agents.config import load_hyperparams, split_hyperparams
 from agents.training import make_vec_env
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
 
 #: sbx-only policy options, taken out of both learners when set.
-JAX_ONLY = JAX._JAX_ONLY
+JAX_ONLY = JAX.JAX_ONLY
 
 
 def settings(algo: str, path: Path | None) -> tuple[dict[str, Any], dict[str, Any], list[str]]:
     """(JAX hyperparameters, PyTorch hyperparameters, the options taken out of both)."""
-    jax = load_hyperparams(f"{algo}_jax", ENV_ID, path)
+    jax = load_hyperparams(twin_on(algo, JAX), ENV_ID, path)
     pk = policy_kwargs_of(jax)
     dropped = [f"{k}={pk.pop(k)!r}" for k in JAX_ONLY if pk.get(k)]
     for key in JAX_ONLY:
         pk.pop(key, None)
     jax = {**jax, "policy_kwargs": pk}
-    _, twin = torch_twin(f"{algo}_jax", jax)
+    _, twin = torch_twin(twin_on(algo, JAX), jax)
     return jax, twin, dropped
 
 
@@ -75,7 +73,8 @@ def _rate(name: str, params: dict[str, Any], seed: int, warmup: int, steps: int,
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--algo", choices=("sac", "tqc", "crossq"), default="sac")
+    p.add_argument("--algo", default="sac",
+                   choices=[n for n in ALGORITHMS if twin_on(n, JAX) not in (None, n)])
     p.add_argument("--hyperparams", type=Path, default=None,
                    help="a JAX learner's file (default agents/hyperparams/<algo>_jax.yml)")
     p.add_argument("--steps", type=int, default=8000, help="timed timesteps per repeat")
@@ -83,11 +82,11 @@ def main() -> None:
     p.add_argument("--learning-starts", type=int, default=1000)
     p.add_argument("--repeats", type=int, default=2)
     args = p.parse_args()
-    torch.set_num_threads(1)
+    TORCH.set_threads(1)
     jax, twin, dropped = settings(args.algo, args.hyperparams)
     if dropped:
         print(f"taken out of both (no PyTorch form): {', '.join(dropped)}")
-    learners = {f"{args.algo}_jax": jax, args.algo: twin}
+    learners = {twin_on(args.algo, JAX): jax, args.algo: twin}
     rates: dict[str, list[float]] = {name: [] for name in learners}
     names = list(learners)
     for rep in range(args.repeats):
