@@ -144,7 +144,7 @@ def train(args: TrainArgs, argv: list[str] | None = None,
         argv: the command line, for ``command.txt`` and the manifest.
         log: receives one-line progress messages (e.g. which checkpoint a resume uses).
         callbacks: more SB3 callbacks, run after the run's own (a tuning trial's budget
-            and reports, :mod:`agents.tuning`); one that ends training early ends it as
+            and reports, :mod:`tuning`); one that ends training early ends it as
             ``stop_at_success`` does.
 
     Raises:

@@ -7,7 +7,7 @@ sbx / PyTorch.
     python benchmarks/offpolicy_backends.py --algo sac --steps 20000 --repeats 3
 
 Both learners get ``agents/hyperparams/<algo>_jax.yml`` (or ``--hyperparams``) put in the
-PyTorch twin's terms by :func:`agents.tuning.torch_twin`. An option the PyTorch learner has
+PyTorch twin's terms by :func:`tuning.torch_twin`. An option the PyTorch learner has
 no form of (sbx's layer normalisation or dropout in the critics) is taken out of both, and
 the run says so: the pair then differs from the shipped settings by that option alone.
 

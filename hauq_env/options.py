@@ -120,14 +120,15 @@ class Options:
         return self.error(option, problem, value=value, assign=assign, owner=type(self))
 
     def check_ranges(self) -> None:
-        """Raise :class:`OptionError` for a number outside its field's range."""
+        """Raise :class:`OptionError` for a number outside its field's range (NaN and
+        infinity are outside every range)."""
         for f in fields(self):  # type: ignore[arg-type]
             value, meta = getattr(self, f.name), f.metadata
             if value is None or isinstance(value, bool) or (
                     meta.get("low") is None and meta.get("high") is None):
                 continue
             low, high = meta["low"], meta["high"]
-            if not isinstance(value, (int, float)) or math.isnan(value) or (
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or (
                     low is not None and (value <= low if meta["low_open"] else value < low)
             ) or (high is not None and value > high):
                 lo = "(-inf" if low is None else ("(" if meta["low_open"] else "[") + f"{low:g}"

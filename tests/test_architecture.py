@@ -17,16 +17,20 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Package -> the top-level modules it must not import (nor name in an entry point).
 FORBIDDEN = {
-    "hauq_env": {"baselines", "agents", "sweeps", "programs", "torch", "stable_baselines3",
-                 "sb3_contrib", "sbx", "jax", "flax", "optax", "optuna", "ray", "rliable",
-                 "pandas", "evaluate", "train", "sweep"},
-    "baselines": {"agents", "sweeps", "programs", "torch", "stable_baselines3", "sb3_contrib",
-                  "sbx", "jax", "flax", "optax", "optuna", "ray", "evaluate", "train", "sweep"},
-    "agents": {"sweeps", "programs", "ray", "rliable", "evaluate", "train", "sweep"},
-    "sweeps": {"programs", "evaluate", "train", "sweep"},
+    "hauq_env": {"baselines", "agents", "sweeps", "tuning", "programs", "torch",
+                 "stable_baselines3", "sb3_contrib", "sbx", "jax", "flax", "optax", "optuna",
+                 "ray", "rliable", "pandas", "evaluate", "train", "sweep", "tune"},
+    "baselines": {"agents", "sweeps", "tuning", "programs", "torch", "stable_baselines3",
+                  "sb3_contrib", "sbx", "jax", "flax", "optax", "optuna", "ray", "evaluate",
+                  "train", "sweep", "tune"},
+    "agents": {"sweeps", "tuning", "programs", "ray", "rliable", "optuna", "evaluate", "train",
+               "sweep", "tune"},
+    # the two experiment drivers stand side by side: neither imports the other
+    "sweeps": {"tuning", "programs", "evaluate", "train", "sweep", "tune"},
+    "tuning": {"sweeps", "programs", "rliable", "evaluate", "train", "sweep", "tune"},
     # what the programs share is imported before anything else: the standard library only
-    "programs": {"hauq_env", "baselines", "agents", "sweeps", "numpy", "gymnasium", "rich",
-                 "torch", "evaluate", "train", "sweep"},
+    "programs": {"hauq_env", "baselines", "agents", "sweeps", "tuning", "numpy", "gymnasium",
+                 "rich", "torch", "evaluate", "train", "sweep", "tune"},
 }
 #: A string that names a module of the project as an entry point ("pkg.mod:attr").
 ENTRY_POINT = re.compile(r"^([A-Za-z_]\w*)(\.\w+)*:\w+")
@@ -120,7 +124,7 @@ def test_the_core_runs_without_any_extra(tmp_path):
                        "--no-progress")
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "out" / "summary.json").is_file()
-    for script in ("evaluate.py", "train.py", "sweep.py"):
+    for script in ("evaluate.py", "train.py", "sweep.py", "tune.py"):
         res = _run_without(blocked, tmp_path, str(ROOT / script), "--help")
         assert res.returncode == 0, (script, res.stderr)
 
@@ -233,7 +237,7 @@ def test_no_tool_reads_the_simulator():
 
 #: The modules that name a folder's files, one home per folder kind.
 NAME_HOMES = ("agents/run_folder.py", "agents/bundle.py", "sweeps/layout.py",
-              "hauq_env/evaluation/results.py", "agents/tuning/layout.py", "hauq_env/fileio.py")
+              "hauq_env/evaluation/results.py", "tuning/layout.py", "hauq_env/fileio.py")
 
 
 def test_file_names_are_typed_only_in_their_homes():
@@ -247,7 +251,7 @@ def test_file_names_are_typed_only_in_their_homes():
         names |= {v for k in module.__all__ if isinstance(v := getattr(module, k, None), str)
                   and "." in v}
     found = []
-    for package in ("agents", "baselines", "sweeps", "hauq_env"):
+    for package in ("agents", "baselines", "sweeps", "tuning", "hauq_env"):
         for path in sorted((ROOT / package).rglob("*.py")):
             if str(path.relative_to(ROOT)) in NAME_HOMES:
                 continue

@@ -11,14 +11,20 @@ import pytest
 import evaluate
 import sweep
 import train
+import tune
 from agents.options import TrainArgs
 from hauq_env.evaluation.options import EvaluateArgs
 from hauq_env.options import OptionError
 from sweeps.options import COMMANDS, ReportArgs, RunArgs, StatusArgs
+from tuning.options import TuneArgs
 
 #: Each program's options, its parser, and a set of arguments that differ from every default.
 PROGRAMS = {
     "train.py": (TrainArgs, train.build_parser, None),
+    "tune.py": (TuneArgs, tune.build_parser,
+                TuneArgs("crossq_jax", Path("s"), trials=3, budget_s=100.0, every_s=10.0,
+                         episodes=4, scenario="physical", seed=2, startup_trials=1,
+                         enqueue_best_of=Path("o"), enqueue=["width=64"], report=True)),
     "evaluate.py": (EvaluateArgs, evaluate.build_parser,
                     EvaluateArgs(["pid", "dob"], scenario="physical", episodes=5, batch_size=2,
                                  seed=3, out=Path("o"), force=True, model=Path("m"),
@@ -41,8 +47,9 @@ def test_the_command_line_parses_back_to_the_same_options(prog):
     cls, build, args = PROGRAMS[prog]
     argv = args.command_line()
     assert argv[0] == prog and cls.from_namespace(build().parse_args(argv[1:])) == args
-    default = cls.from_namespace(build().parse_args(["--policy", "pid"]))
-    assert default.command_line() == [prog, "--policy", "pid"]
+    required = {"evaluate.py": ["--policy", "pid"], "tune.py": ["--algo", "sac_jax", "--out", "s"]}
+    default = cls.from_namespace(build().parse_args(required[prog]))
+    assert default.command_line() == [prog, *required[prog]]
 
 
 def test_a_range_error_names_the_field_then_the_flag():

@@ -1,6 +1,6 @@
 # CrossQ on PyTorch (sb3-contrib), rl-baselines3-zoo format (see ppo.yml): the settings of
 # crossq_jax.yml, the best trial of the CrossQ tuning study (benchmarks/studies/crossq_jax;
-# trial 33; docs/training.md), in sb3-contrib's terms (agents.tuning.torch_twin): the batch
+# trial 33; docs/training.md), in sb3-contrib's terms (tuning.torch_twin): the batch
 # renormalisation's momentum is the new batch's weight here (PyTorch's rule; sbx weights the
 # old running average, flax's rule), so sbx's 0.99 is 0.01.
 # No target networks; [256, 256] critics beside a [64, 64] actor; Adam beta1 0.5

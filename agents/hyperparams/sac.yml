@@ -1,6 +1,6 @@
 # SAC on PyTorch (stable-baselines3), rl-baselines3-zoo format (see ppo.yml): the settings of
 # sac_jax.yml, the best trial of the SAC tuning study (benchmarks/studies/sac_jax; trial 31;
-# docs/training.md), in SB3's terms (they read the same: agents.tuning.torch_twin); the
+# docs/training.md), in SB3's terms (they read the same: tuning.torch_twin); the
 # study ran on the JAX learner (the two backends' speed: docs/performance.md).
 # train_freq and gradient_steps count vector steps: 16 envs x 4 gradient steps per vector
 # step is one gradient step per 4 transitions (update-to-data ratio 0.25). gSDE with the

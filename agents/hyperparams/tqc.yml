@@ -1,6 +1,6 @@
 # TQC on PyTorch (sb3-contrib), rl-baselines3-zoo format (see ppo.yml): the settings of
 # tqc_jax.yml, the best trial of the TQC tuning study (benchmarks/studies/tqc_jax; trial 22;
-# docs/training.md), in sb3-contrib's terms (agents.tuning.torch_twin: the quantiles to drop
+# docs/training.md), in sb3-contrib's terms (tuning.torch_twin: the quantiles to drop
 # are the algorithm's argument here, a policy option in sbx).
 # train_freq and gradient_steps count vector steps: 4 envs x 1 gradient step per vector step
 # is one gradient step per 4 transitions (update-to-data ratio 0.25). gSDE with the zoo's

@@ -1,54 +1,26 @@
 """A study folder: the Optuna study in its journal file, the sampler and pruner, the
-lock that keeps one process on it, resuming after a kill (see :mod:`agents.tuning`)."""
+lock that keeps one process on it, resuming after a kill (see :mod:`tuning`)."""
 
 from __future__ import annotations
 
 import json
-import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from agents.tuning.layout import BEST, JOURNAL, LOCK, STUDY, TRIALS_CSV
-from agents.tuning.records import write_trials_csv
-from agents.tuning.space import SPACES, shipped_params, trial_hyperparams
-from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, objective
 from hauq_env import ENV_ID
-from hauq_env.fileio import atomic_write_json, atomic_write_text
+from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
+from tuning.layout import BEST, JOURNAL, LOCK, STUDY, TRIALS_CSV
+from tuning.options import StudySettings
+from tuning.records import write_trials_csv
+from tuning.space import SPACES, shipped_params, trial_hyperparams
+from tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, objective
 
 __all__ = ["StudySettings", "run_study", "load_study", "best_hyperparams", "best_point_of"]
 
-
-
-@dataclass(frozen=True)
-class StudySettings:
-    """One study.
-
-    Attributes:
-        algo: a key of :data:`SPACES`.
-        folder: the study folder.
-        trials: trials to have finished (complete or pruned) when it stops.
-        budget_s: CPU seconds of training per trial.
-        every_s: CPU seconds between held-out evaluations.
-        episodes: held-out episodes per evaluation.
-        scenario: the training scenario.
-        seed: the sampler's seed; every trial trains with seed 0.
-        startup_trials: random trials before TPE (and before the pruner prunes).
-    """
-
-    algo: str
-    folder: Path
-    trials: int = 30
-    budget_s: float = 480.0
-    every_s: float = 60.0
-    episodes: int = 20
-    scenario: str = "randomized"
-    seed: int = 0
-    startup_trials: int = 8
 
 
 def best_hyperparams(study: Any, algo: str) -> dict[str, Any]:
@@ -194,7 +166,10 @@ def run_study(settings: StudySettings, argv: list[str],
     else:
         old = None
         atomic_write_json(folder / STUDY, described)
-    take_lock(folder)
+    try:
+        lock = FolderLock(folder, name=LOCK).acquire()
+    except LockedError as exc:
+        raise ValueError(f"{folder}: {exc}") from None
     try:
         if old is not None and old.get("trials") != settings.trials:  # a resume moves it
             old["trials"] = settings.trials
@@ -244,7 +219,7 @@ def run_study(settings: StudySettings, argv: list[str],
                     {ENV_ID: best_hyperparams(study, settings.algo)}, sort_keys=False))
         return study
     finally:
-        (folder / LOCK).unlink(missing_ok=True)
+        lock.release()
 
 
 def requeue(study: Any, params: dict[str, Any]) -> bool:
@@ -273,27 +248,9 @@ def _ran(study: Any, before: set[int]) -> Any:
     return trial
 
 
-def take_lock(folder: Path) -> None:
-    """Write this process's id into the folder's lock file.
-
-    Raises:
-        ValueError: another live process holds it (a lock whose process is gone is taken).
-    """
-    lock = folder / LOCK
-    if lock.exists():
-        pid = int(lock.read_text().strip() or "0")
-        try:
-            os.kill(pid, 0)
-        except (ProcessLookupError, PermissionError, ValueError):
-            pass  # a stale lock: its process is gone
-        else:
-            if pid != os.getpid():
-                raise ValueError(f"{folder} is being run by process {pid}")
-    atomic_write_text(lock, f"{os.getpid()}\n")
-
-
 def describe(settings: StudySettings, argv: list[str]) -> dict[str, Any]:
     """``study.json``: what the study is (a resume must match it) and its provenance."""
+    from agents.algorithms import backend_of
     from hauq_env.provenance import manifest
 
     return {"algo": settings.algo, "budget_s": settings.budget_s,
@@ -308,4 +265,5 @@ def describe(settings: StudySettings, argv: list[str]) -> dict[str, Any]:
                          "training of: held-out success + precision_weight * (1 - crash "
                          "rate) * exp(-steady-state error / precision_scale_m)",
             "precision_weight": PRECISION_WEIGHT, "precision_scale_m": PRECISION_SCALE_M,
-            "manifest": manifest(argv, algo=settings.algo, scenario=settings.scenario)}
+            "manifest": manifest(argv, backend_of(settings.algo).versions(), algo=settings.algo,
+                                 scenario=settings.scenario)}

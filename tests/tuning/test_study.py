@@ -1,4 +1,4 @@
-"""The hyperparameter study (agents.tuning): the search space's mapping onto the learners'
+"""The hyperparameter studies (tuning/, tune.py): the search space's mapping onto the learners'
 arguments, and a real two-trial study under a tiny CPU budget that is stopped, resumed and
 recorded."""
 
@@ -11,11 +11,11 @@ import optuna
 import pytest
 import yaml
 
-from agents import tuning
+import tuning
 from agents.config import check_hyperparams, load_hyperparams
-from agents.tuning.cli import main
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
+from tune import main
 
 pytestmark = pytest.mark.jax  # JAX in this process: run last (tests/conftest.py)
 
@@ -153,8 +153,8 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
     assert (folder / tuning.TRIALS_CSV).read_text().count("\n") == 6
     png = (folder / tuning.FIGURE).read_bytes()
     assert png.startswith(b"\x89PNG") and len(png) > 10_000
-    from agents.tuning.cli import _title  # the figure counts the trials that finished
-    from agents.tuning.study import finished
+    from tuning.records import figure_title as _title  # counts the trials that finished
+    from tuning.study import finished
     assert _title("sac_jax", folder, finished(study)).startswith(
         "sac_jax tuning study: 3 trials of 4 CPU s on randomized")
     # the same folder with other settings is refused, before any work
@@ -164,10 +164,11 @@ def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
 
 
 def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
-    for argv, fragment in [(["--trials", "0"], "--trials 0: must be >= 1"),
-                           (["--every-s", "900"], "--every-s 900.0: must be in (0, --budget-s]"),
-                           (["--budget-s", "nan"], "--budget-s nan: must be a finite number"),
-                           (["--scenario", "moon"], "--scenario 'moon': must be"),
+    for argv, fragment in [(["--trials", "0"], "--trials=0 is outside the allowed range [1,"),
+                           (["--every-s", "900"], "--every-s=900.0 must be at most --budget-s"),
+                           (["--budget-s", "nan"], "--budget-s=nan is outside the allowed"),
+                           (["--budget-s", "inf"], "--budget-s=inf is outside the allowed"),
+                           (["--scenario", "moon"], "invalid choice: 'moon'"),
                            (["--enqueue-best-of", str(tmp_path / "nowhere")],
                             "--enqueue-best-of " + str(tmp_path / "nowhere") + ": holds no"),
                            (["--enqueue", "width=100"],
@@ -187,21 +188,22 @@ def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
 
 def test_the_study_records_the_command_as_typed(tmp_path, monkeypatch):
     """study.json's manifest names the command a user typed, once ``python``."""
-    import agents.tuning.cli as cli
+    import tune as cli
+    import tuning.study
     from hauq_env.provenance import manifest
 
     seen: list[list[str]] = []
-    monkeypatch.setattr(cli, "run_study", lambda settings, argv, **kw: seen.append(argv))
+    monkeypatch.setattr(tuning.study, "run_study", lambda settings, argv, **kw: seen.append(argv))
     args = ["--algo", "sac_jax", "--out", str(tmp_path / "s"), "--trials", "2"]
     assert cli.main(args) == 0
-    assert manifest(seen[0])["command"] == "python -m agents.tuning " + " ".join(args)
+    assert manifest(seen[0])["command"] == "python tune.py " + " ".join(args)
 
 
 
 def test_a_resumed_study_draws_new_points(tmp_path, monkeypatch):
     """A seeded sampler started again would replay its first start's random draws: each
     start is seeded after the trials the journal holds."""
-    import agents.tuning.study as study_module
+    import tuning.study as study_module
 
     def objective(settings):
         return lambda trial: float(tuning.sample(trial, settings.algo)["learning_rate"])
@@ -220,7 +222,7 @@ def test_a_resumed_study_draws_new_points(tmp_path, monkeypatch):
 def _finished_study(folder, algo: str, params: dict, value: float | None) -> None:
     """A study folder of ``algo`` holding one trial (no training): complete with ``value``,
     or, without one, pruned."""
-    from agents.tuning.study import _journal
+    from tuning.study import _journal
 
     folder.mkdir(parents=True)
     (folder / tuning.STUDY).write_text(json.dumps({"algo": algo}))
@@ -238,7 +240,7 @@ def _finished_study(folder, algo: str, params: dict, value: float | None) -> Non
 def _record_trials(monkeypatch) -> list[tuple[dict, dict]]:
     """Trials train nothing: each appends (its parameters, its user attributes) to the list
     returned and scores 0."""
-    import agents.tuning.study as study_module
+    import tuning.study as study_module
 
     ran: list[tuple[dict, dict]] = []
 
@@ -350,3 +352,31 @@ def test_a_point_given_on_the_command_line_runs_next(tmp_path, monkeypatch):
                      ["test"], log=lambda _: None, enqueue={"critic_width": 512})
     assert ran[-1][0]["critic_width"] == 512
     assert ran[-1][1]["enqueued_from"] == "the command line: critic_width=512"
+
+
+def test_a_study_another_process_runs_is_refused_and_a_dead_ones_lock_is_free(tmp_path):
+    """One lock (hauq_env.fileio.FolderLock, as the sweep's): a live holder refuses a second
+    start in one line, before any trial; a lock file left by a killed process holds
+    nothing."""
+    import subprocess
+    import sys
+
+    from tuning.layout import LOCK
+
+    folder = tmp_path / "s"
+    folder.mkdir()
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time; from hauq_env.fileio import FolderLock; "
+         f"FolderLock({str(folder)!r}, name={LOCK!r}).acquire(); print('held', flush=True); "
+         "time.sleep(60)"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(ValueError, match="is being written by process"):
+            tuning.run_study(_settings(folder, 1), ["test"], log=lambda _: None)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert (folder / LOCK).exists()  # left behind by the killed holder: no longer held
+    from hauq_env.fileio import FolderLock
+
+    FolderLock(folder, name=LOCK).acquire().release()

@@ -6,7 +6,6 @@ from __future__ import annotations
 from typing import Any
 
 from agents.algorithms import torch_twin
-from agents.config import apply_overrides, load_hyperparams
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
 
@@ -112,6 +111,8 @@ def trial_hyperparams(algo: str, params: dict[str, Any],
     the critics, but for CrossQ's ``critic_width``); gSDE takes the zoo's
     ``log_std_init: -3``.
     """
+    from agents.config import apply_overrides, load_hyperparams
+
     base = load_hyperparams(algo, ENV_ID) if base is None else base
     p = dict(params)
     n_envs = int(p.pop("n_envs"))
@@ -137,6 +138,8 @@ def trial_hyperparams(algo: str, params: dict[str, Any],
 def shipped_params(algo: str) -> dict[str, Any]:
     """The shipped file's settings in the search space's terms (those inside the space;
     the sampler draws the others)."""
+    from agents.config import load_hyperparams
+
     h = load_hyperparams(algo, ENV_ID)
     pk = policy_kwargs_of(h)
     arch = pk.get("net_arch", [256, 256])

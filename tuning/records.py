@@ -11,7 +11,7 @@ from typing import Any
 
 from hauq_env.fileio import atomic_save, atomic_write_text
 
-__all__ = ["CSV_COLUMNS", "write_trials_csv", "plot_study"]
+__all__ = ["CSV_COLUMNS", "write_trials_csv", "plot_study", "figure_title", "report_study"]
 
 #: trials.csv's columns before the parameters.
 CSV_COLUMNS = ("number", "state", "value", "success_auc", "cpu_s_to_90", "timesteps_to_90",
@@ -100,3 +100,42 @@ def plot_study(study: Any, path: Path | str, title: str = "") -> Path:
     atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
     plt.close(fig)
     return Path(path)
+
+
+def figure_title(algo: str, folder: Path, n_finished: int) -> str:
+    """The figure's title: the learner, the ``n_finished`` trials and the study's budget
+    (from ``study.json``; the folder's name where that is missing)."""
+    import json
+
+    from tuning.layout import STUDY
+
+    try:
+        s = json.loads((folder / STUDY).read_text())
+        return (f"{algo} tuning study: {n_finished} trials of {s['budget_s']:.0f} CPU s "
+                f"on {s['scenario']}, held-out success every {s['every_s']:.0f} CPU s")
+    except (OSError, ValueError, KeyError, TypeError):
+        return f"{algo}: {folder.name}"
+
+
+def report_study(algo: str, folder: Path) -> list[str]:
+    """Write ``trials.csv`` and the figure of the study in ``folder`` from its journal;
+    returns lines for people: the trials by state, then the best five complete ones."""
+    import optuna
+
+    from tuning.layout import FIGURE, TRIALS_CSV
+    from tuning.study import finished, load_study
+
+    study = load_study(folder, algo)
+    write_trials_csv(study, folder / TRIALS_CSV)
+    plot_study(study, folder / FIGURE, title=figure_title(algo, folder, finished(study)))
+    states = [t.state for t in study.trials]
+    counts = ", ".join(f"{states.count(s)} {s.name.lower()}" for s in optuna.trial.TrialState
+                       if states.count(s))
+    lines = [f"{folder}: {len(states)} trials ({counts}); wrote {TRIALS_CSV} and {FIGURE}"]
+    done = sorted((t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE),
+                  key=lambda t: t.value, reverse=True)
+    for t in done[:5]:
+        cpu = t.user_attrs.get("cpu_s_to_90")
+        lines.append(f"trial {t.number}: {t.value:.3f}; 90 % at "
+                     f"{'-' if cpu is None else f'{cpu:.0f} CPU s'}; {t.params}")
+    return lines

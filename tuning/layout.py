@@ -1,4 +1,4 @@
-"""The file names of a study folder, in one place (see :mod:`agents.tuning`)."""
+"""The file names of a study folder, in one place (see :mod:`tuning`)."""
 
 from __future__ import annotations
 
@@ -9,5 +9,5 @@ JOURNAL = "journal.log"  # Optuna's journal: every trial's parameters, reports a
 TRIALS_CSV = "trials.csv"  # one row a trial
 BEST = "best.yml"  # the best trial's hyperparameters, zoo format
 TRIALS = "trials"  # the trials' run folders and hyperparameter files
-FIGURE = "value_vs_trial.png"  # agents.tuning.records.plot_study
-LOCK = "study.lock"  # the pid of the process running the study
+FIGURE = "value_vs_trial.png"  # tuning.records.plot_study
+LOCK = "study.lock"  # held by the process running the study (hauq_env.fileio.FolderLock)

@@ -1,5 +1,5 @@
 """One trial of a study: a ``train()`` run under a CPU-time budget, its held-out
-evaluations and its score (see :mod:`agents.tuning`)."""
+evaluations and its score (see :mod:`tuning`)."""
 
 from __future__ import annotations
 
@@ -10,18 +10,18 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from agents.tuning.layout import TRIALS
-from agents.tuning.space import sample, trial_hyperparams
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_text
+from tuning.layout import TRIALS
+from tuning.space import sample, trial_hyperparams
 
 if TYPE_CHECKING:
-    from agents.tuning.study import StudySettings
+    from tuning.options import StudySettings
 
 __all__ = ["PRECISION_WEIGHT", "PRECISION_SCALE_M", "PRUNE_AFTER", "evaluation_score",
            "budget_callback", "objective"]
 
-#: The evaluation score's tie-breaker (see :mod:`agents.tuning`): its weight and the
+#: The evaluation score's tie-breaker (see :mod:`tuning`): its weight and the
 #: steady-state error at which it has fallen to 1/e of it [m].
 PRECISION_WEIGHT, PRECISION_SCALE_M = 0.1, 0.1
 #: The pruner compares a trial with the others from its evaluation PRUNE_AFTER + 1 on.

@@ -2,14 +2,16 @@
 here, each trial a real ``train.py`` run under a fixed compute budget, scored on held-out
 take-off success.
 
-    python -m agents.tuning --algo sac_jax --out results/tuning/sac_jax     # run or resume
-    python -m agents.tuning --algo sac_jax --out results/tuning/sac_jax --report
+    python tune.py --algo sac_jax --out results/tuning/sac_jax     # run or resume
+    python tune.py --algo sac_jax --out results/tuning/sac_jax --report
 
-The modules: :mod:`~agents.tuning.space` (what is searched and how a point becomes a
-hyperparameter file), :mod:`~agents.tuning.trial` (one trial: its budget, evaluations and
-score), :mod:`~agents.tuning.study` (the study folder, the sampler and pruner, resuming),
-:mod:`~agents.tuning.records` (``trials.csv`` and the figure), :mod:`~agents.tuning.layout`
-(the folder's file names), :mod:`~agents.tuning.cli`.
+An experiment driver beside :mod:`sweeps` (neither imports the other), over the learners
+of :mod:`agents`. The modules: :mod:`~tuning.options` (what a study is, and ``tune.py``'s
+command line), :mod:`~tuning.space` (what is searched and how a point becomes a
+hyperparameter file), :mod:`~tuning.trial` (one trial: its budget, evaluations and
+score), :mod:`~tuning.study` (the study folder, the sampler and pruner, the lock,
+resuming), :mod:`~tuning.records` (``trials.csv``, the figure and the report),
+:mod:`~tuning.layout` (the folder's file names). The program is ``tune.py``.
 
 A *study folder* holds::
 
@@ -41,28 +43,27 @@ journal at each later one, so that a resumed study draws new points rather than 
 start's random ones again.
 """
 
-from agents.tuning.layout import BEST, FIGURE, JOURNAL, STUDY, TRIALS, TRIALS_CSV
-from agents.tuning.records import CSV_COLUMNS, plot_study, write_trials_csv
-from agents.tuning.space import (
-    SPACES,
-    parse_point,
-    sample,
-    shipped_params,
-    torch_twin,
-    trial_hyperparams,
-)
-from agents.tuning.study import (
-    StudySettings,
-    best_hyperparams,
-    best_point_of,
-    load_study,
-    run_study,
-)
-from agents.tuning.trial import PRECISION_SCALE_M, PRECISION_WEIGHT, PRUNE_AFTER, evaluation_score
+from typing import Any
 
-__all__ = ["SPACES", "parse_point", "sample", "shipped_params", "trial_hyperparams", "torch_twin",
-           "StudySettings",
-           "run_study", "load_study", "best_hyperparams", "best_point_of", "write_trials_csv",
-           "plot_study",
-           "CSV_COLUMNS", "evaluation_score", "PRECISION_WEIGHT", "PRECISION_SCALE_M",
-           "PRUNE_AFTER", "STUDY", "JOURNAL", "TRIALS_CSV", "BEST", "TRIALS", "FIGURE"]
+from tuning.layout import BEST, FIGURE, JOURNAL, STUDY, TRIALS, TRIALS_CSV
+
+#: Where each name the package exports lives; imported when first asked for (PEP 562), so
+#: that ``tune.py --help`` needs none of the learners' libraries.
+_HOMES = {
+    "StudySettings": "options", "CSV_COLUMNS": "records", "plot_study": "records",
+    "write_trials_csv": "records", "SPACES": "space", "parse_point": "space",
+    "sample": "space", "shipped_params": "space", "torch_twin": "space",
+    "trial_hyperparams": "space", "best_hyperparams": "study", "best_point_of": "study",
+    "load_study": "study", "run_study": "study", "PRECISION_SCALE_M": "trial",
+    "PRECISION_WEIGHT": "trial", "PRUNE_AFTER": "trial", "evaluation_score": "trial",
+}
+
+__all__ = [*_HOMES, "STUDY", "JOURNAL", "TRIALS_CSV", "BEST", "TRIALS", "FIGURE"]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOMES:
+        raise AttributeError(f"module 'tuning' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f"tuning.{_HOMES[name]}"), name)
