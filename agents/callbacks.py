@@ -73,14 +73,18 @@ class SuccessEvalCallback(BaseCallback):
             evaluation whose success rate is at least this (None: never).
         env_kwargs: scenario overrides of the training envs (the evaluation flies the
             same scenario; every scenario of a mixture, in equal shares).
+        eval_at: evaluate at the first step at or after each of these timesteps instead of
+            every ``eval_freq`` (a tuning trial's evaluations, replayed).
     """
 
     def __init__(self, run_dir: Path, scenario: str, algo: str, eval_freq: int,
                  n_episodes: int, start_time: float | None = None,
                  bundle_info: dict[str, Any] | None = None, verbose: int = 0,
                  stop_at_success: float | None = None,
-                 env_kwargs: dict[str, Any] | None = None) -> None:
+                 env_kwargs: dict[str, Any] | None = None,
+                 eval_at: list[int] | None = None) -> None:
         super().__init__(verbose)
+        self.eval_at = sorted(eval_at or [])
         configs = make_scenarios(scenario, **dict(env_kwargs or {}))
         self.config = configs[0] if len(configs) == 1 else configs
         self.run_dir = Path(run_dir)
@@ -124,12 +128,19 @@ class SuccessEvalCallback(BaseCallback):
         statistics before the env's first reset moves them). An exact resume needs none:
         the evaluation at a timestep is written before the checkpoint of that timestep."""
         self.load_history(model.num_timesteps)
-        if model.num_timesteps > 0 and model.num_timesteps - self._last >= self.eval_freq:
+        if model.num_timesteps > 0 and self.due(model.num_timesteps):
             self._last = model.num_timesteps
             self.evaluate(model)
 
+    def due(self, timesteps: int) -> bool:
+        """Whether an evaluation is due at ``timesteps`` (the last one was at
+        ``self._last``)."""
+        if self.eval_at:
+            return any(self._last < t <= timesteps for t in self.eval_at)
+        return timesteps - self._last >= self.eval_freq
+
     def _on_step(self) -> bool:
-        if self.num_timesteps - self._last >= self.eval_freq:
+        if self.due(self.num_timesteps):
             self._last = self.num_timesteps
             row = self.evaluate()
             if self.stop_at_success is not None and row["success_rate"] >= self.stop_at_success:

@@ -78,6 +78,10 @@ class TrainArgs(Options):
                            "CPU affinity)", default=1, low=1)
     eval_freq: int | None = option(
         "timesteps between success-rate evaluations (default 100000)", low=1)
+    eval_at: list[int] = option(
+        "evaluate at these timesteps (the first step at or after each) instead of every "
+        "--eval-freq; a tuning trial's recorded command replays its evaluations with it",
+        default=[], nargs="*", metavar="TIMESTEPS", type=int)
     eval_episodes: int | None = option("held-out episodes per evaluation (default 20)", low=1)
     checkpoint_freq: int | None = option("timesteps between checkpoints (default 200000)",
                                           low=1)
@@ -93,6 +97,11 @@ class TrainArgs(Options):
                             "{run_dir}")
         if self.resume and self.force:
             raise self.fail("resume", "continues a run; {force} would delete it")
+        self.eval_at = list(self.eval_at or [])  # a run from before the setting: none
+        if any(isinstance(t, bool) or not isinstance(t, int) or t < 1 for t in self.eval_at) \
+                or list(self.eval_at) != sorted(set(self.eval_at)):
+            raise self.fail("eval_at", "must be increasing whole numbers >= 1",
+                            value=" ".join(map(str, self.eval_at)))
 
     @classmethod
     def values_of(cls, ns: argparse.Namespace) -> dict[str, Any]:
@@ -117,6 +126,7 @@ class TrainArgs(Options):
                     raise OptionError("scenario_set", "the value is not valid YAML",
                                       value=repr(item)) from None
         values["set"] = list(values["set"])
+        values["eval_at"] = list(values["eval_at"] or [])
         return values
 
     def flag_words(self, f: Any, value: Any) -> list[str]:
@@ -136,7 +146,7 @@ DEFAULTS: dict[str, Any] = {"seed": 0, "scenario": "randomized", "eval_freq": 10
                             "scenario_set": {}}
 #: Settings a resumed run keeps from its folder; giving another value is an error.
 RESUME_FIXED = ("seed", "scenario", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq",
-                "hyperparams", "scenario_set")
+                "hyperparams", "scenario_set", "eval_at")
 
 
 def flag(name: str) -> str:

@@ -211,7 +211,8 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     evaluation = SuccessEvalCallback(run_dir, args.scenario, args.algo, args.eval_freq,
                                      args.eval_episodes, start, bundle_info=info,
                                      stop_at_success=args.stop_at_success,
-                                     env_kwargs=overrides_from_data(args.scenario_set))
+                                     env_kwargs=overrides_from_data(args.scenario_set),
+                                     eval_at=args.eval_at)
     if resume and not exact:
         evaluation.catch_up(model)  # an exact resume redoes every evaluation after it
     with _stop_on_signals(flag):
@@ -302,7 +303,7 @@ def _run_folder_and_params(args: TrainArgs
                           value=resume)
     for name in RESUME_FIXED:
         given = getattr(args, name)
-        if given is not None and given != saved_args.get(name):
+        if given not in (None, []) and given != saved_args.get(name):
             raise OptionError("resume", f"the run has {name}={saved_args.get(name)!r}; "
                               f"{{{name}}} {given!r} contradicts it (omit it)", value=resume)
     if args.set:
@@ -316,7 +317,7 @@ def _resolved(args: TrainArgs, saved: dict[str, Any] | None) -> TrainArgs:
     from :data:`DEFAULTS`."""
     values = asdict(args)
     for f in fields(TrainArgs):
-        if values[f.name] is None:
+        if values[f.name] is None or (values[f.name] == [] and f.name in RESUME_FIXED):
             if saved is not None and f.name in RESUME_FIXED:
                 values[f.name] = saved.get(f.name)
             elif f.name in DEFAULTS:

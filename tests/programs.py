@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 __all__ = ["Completed", "run_cli"]
 
-_SCRIPTS = {"train.py": "train", "evaluate.py": "evaluate", "sweep.py": "sweep"}
+_SCRIPTS = {"train.py": "train", "evaluate.py": "evaluate", "sweep.py": "sweep", "tune.py": "tune"}
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ def run_cli(script: str, *args: str) -> Completed:
     """``python SCRIPT ARGS`` as ``SCRIPT``'s ``main(ARGS)`` in this process.
 
     Args:
-        script: ``"train.py"``, ``"evaluate.py"`` or ``"sweep.py"``.
+        script: ``"train.py"``, ``"evaluate.py"``, ``"sweep.py"`` or ``"tune.py"``.
         args: its command-line arguments.
 
     Returns:

@@ -111,28 +111,31 @@ def trial_hyperparams(algo: str, params: dict[str, Any],
     the critics, but for CrossQ's ``critic_width``); gSDE takes the zoo's
     ``log_std_init: -3``.
     """
-    from agents.config import apply_overrides, load_hyperparams
+    import copy
 
-    base = load_hyperparams(algo, ENV_ID) if base is None else base
+    from agents.config import load_hyperparams
+
+    out = copy.deepcopy(load_hyperparams(algo, ENV_ID) if base is None else base)
     p = dict(params)
     n_envs = int(p.pop("n_envs"))
-    utd = float(p.pop("utd"))
-    sets = [f"n_envs={n_envs}", "train_freq=1",
-            f"gradient_steps={max(1, round(utd * n_envs))}"]
-    width = p.pop("width", None)
-    critic = p.pop("critic_width", None)
+    out.update(n_envs=n_envs, train_freq=1,
+               gradient_steps=max(1, round(float(p.pop("utd")) * n_envs)))
+    pk = policy_kwargs_of(out)  # a zoo dict(...) string as a mapping
+    width, critic = p.pop("width", None), p.pop("critic_width", None)
     if critic is not None:
-        sets.append(f"policy_kwargs.net_arch={{pi: [{width}, {width}], "
-                    f"qf: [{critic}, {critic}]}}")
+        pk["net_arch"] = {"pi": [width, width], "qf": [critic, critic]}
     elif width is not None:
-        sets.append(f"policy_kwargs.net_arch=[{width}, {width}]")
+        pk["net_arch"] = [width, width]
     for key in POLICY_KEYS:
         if key in p:
-            sets.append(f"policy_kwargs.{key}={p.pop(key)}")
+            pk[key] = p.pop(key)
     if p.pop("use_sde", False):
-        sets += ["use_sde=true", "policy_kwargs.log_std_init=-3"]
-    sets += [f"{k}={v!r}" if isinstance(v, float) else f"{k}={v}" for k, v in p.items()]
-    return apply_overrides(base, sets)
+        out["use_sde"] = True
+        pk["log_std_init"] = -3
+    out.update(p)
+    if pk or "policy_kwargs" in out:
+        out["policy_kwargs"] = pk
+    return out
 
 
 def shipped_params(algo: str) -> dict[str, Any]:

@@ -12,7 +12,7 @@ import yaml
 
 from hauq_env import ENV_ID
 from hauq_env.fileio import atomic_write_text
-from tuning.layout import TRIALS
+from tuning.layout import REPLAY_SUFFIX, TRIALS
 from tuning.space import sample, trial_hyperparams
 
 if TYPE_CHECKING:
@@ -26,6 +26,8 @@ __all__ = ["PRECISION_WEIGHT", "PRECISION_SCALE_M", "PRUNE_AFTER", "evaluation_s
 PRECISION_WEIGHT, PRECISION_SCALE_M = 0.1, 0.1
 #: The pruner compares a trial with the others from its evaluation PRUNE_AFTER + 1 on.
 PRUNE_AFTER = 3
+#: Every trial trains this seed.
+TRIAL_SEED = 0
 
 
 def evaluation_score(result: dict[str, float]) -> float:
@@ -88,12 +90,27 @@ def budget_callback(trial: Any, settings: StudySettings,
     return Budget()
 
 
+def replay_command(args: Any, curve: list[dict[str, Any]], timesteps: int) -> str:
+    """The ``train.py`` command that trains a trial again, deterministically, and flies
+    its held-out evaluations at the timesteps the CPU-time budget put them at (``eval_at``),
+    up to where it stopped: the same validation curve, into a new run folder."""
+    import shlex
+    from dataclasses import replace
+
+    from agents.options import command_line
+
+    again = replace(args, total_timesteps=int(timesteps), run_dir=None, force=False,
+                    eval_at=[int(r["timesteps"]) for r in curve])
+    return "python " + shlex.join(command_line(again))
+
+
 def objective(settings: StudySettings) -> Callable[[Any], float]:
     """Optuna's objective for the study ``settings`` describe: one trial (module
     docstring); raises ``optuna.TrialPruned`` when the pruner stops it."""
     import optuna
 
-    from agents.training import TrainArgs, train
+    from agents.options import TrainArgs, command_line
+    from agents.training import train
 
     def run_trial(trial: Any) -> float:
         params = sample(trial, settings.algo)
@@ -103,14 +120,16 @@ def objective(settings: StudySettings) -> Callable[[Any], float]:
         hfile = run.parent / f"trial-{trial.number:04d}.yml"
         atomic_write_text(hfile, yaml.safe_dump({ENV_ID: hyper}, sort_keys=False))
         budget = budget_callback(trial, settings)
-        args = TrainArgs(settings.algo, total_timesteps=10**8, seed=0,
+        args = TrainArgs(settings.algo, total_timesteps=10**8, seed=TRIAL_SEED,
                          scenario=settings.scenario, run_dir=str(run), force=True,
                          hyperparams=str(hfile), progress=False, eval_freq=10**9,
                          eval_episodes=settings.episodes, checkpoint_freq=10**9)
-        train(args, argv=["train.py", "--algo", settings.algo, "--hyperparams", str(hfile),
-                          "--run-dir", str(run)], callbacks=[budget])
+        train(args, argv=command_line(args), callbacks=[budget])
         curve = budget.curve
         trial.set_user_attr("curve", curve)
+        replay = replay_command(args, curve, budget.model.num_timesteps)
+        trial.set_user_attr("command", replay)
+        atomic_write_text(run.parent / f"trial-{trial.number:04d}{REPLAY_SUFFIX}", replay + "\n")
         reached = next((r for r in curve if r["success"] >= 0.9), None)
         trial.set_user_attr("cpu_s_to_90", None if reached is None else reached["cpu_s"])
         trial.set_user_attr("timesteps_to_90",

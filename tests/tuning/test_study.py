@@ -380,3 +380,31 @@ def test_a_study_another_process_runs_is_refused_and_a_dead_ones_lock_is_free(tm
     from hauq_env.fileio import FolderLock
 
     FolderLock(folder, name=LOCK).acquire().release()
+
+
+def test_a_trials_recorded_command_trains_it_again_to_the_same_curve(tmp_path, monkeypatch):
+    """The trial's train.py command (its hyperparameter file, seed, settings and the
+    timesteps its CPU-time budget evaluated at) re-runs to the same validation curve."""
+    import shlex
+
+    from tests.programs import run_cli
+
+    monkeypatch.setitem(tuning.SPACES, "sac_jax", {**tuning.SPACES["sac_jax"],
+                                                   "learning_starts": ("categorical", [200]),
+                                                   "n_envs": ("categorical", [4])})
+    folder = tmp_path / "study"
+    study = tuning.run_study(_settings(folder, 1), ["test"], log=lambda _: None)
+    (trial,) = study.trials
+    command = trial.user_attrs["command"]
+    assert (folder / "trials" / "trial-0000.command.txt").read_text().strip() == command
+    argv = shlex.split(command)
+    assert argv[:2] == ["python", "train.py"] and "--eval-at" in argv
+    monkeypatch.chdir(tmp_path)  # the replay's run folder: runs/ here
+    res = run_cli("train.py", *argv[2:], "--run-dir", str(tmp_path / "replay"))
+    assert res.returncode == 0, res.stderr
+    rows = list(csv.DictReader((tmp_path / "replay" / "evaluations.csv").open()))
+    curve = trial.user_attrs["curve"]
+    assert [int(float(r["timesteps"])) for r in rows] == [r["timesteps"] for r in curve]
+    assert [float(r["success_rate"]) for r in rows] == [r["success"] for r in curve]
+    assert [float(r["steady_state_error_m"]) for r in rows] == pytest.approx(
+        [r["steady_state_error_m"] for r in curve], rel=0, abs=0, nan_ok=True)
