@@ -154,6 +154,7 @@ def trial_args(trial: dict[str, Any], folder: Path) -> Any:
 
     return TrainArgs(trial["algo"], total_timesteps=trial["timesteps"], seed=trial["seed"],
                      scenario=trial["scenario"], run_dir=str(folder),
+                     hyperparams=trial.get("hyperparams_file"),
                      set=list(trial["overrides"]), scenario_set=dict(trial["scenario_set"]),
                      eval_freq=trial["eval_freq"], eval_episodes=trial["eval_episodes"],
                      checkpoint_freq=trial["checkpoint_freq"], progress=False, force=True)

@@ -25,6 +25,9 @@ A suite (YAML) looks like ``suites/smoke.yml``::
           scenarios: [all-scenarios]
           timesteps: 8000000
           set: [frame_stack=4]
+        studied:                    # a variant may train from its own hyperparameter file
+          algorithms: [crossq_jax]  # (per algorithm, relative to the suite file), e.g. a
+          hyperparams: {crossq_jax: ../benchmarks/studies/crossq_jax/best.yml}  # study's best
     test:
       scenarios: [randomized]
       episodes: 4
@@ -91,6 +94,9 @@ class Trial:
         timesteps: training budget.
         eval_freq, eval_episodes, checkpoint_freq: train.py's settings.
         overrides: ``--set`` overrides (suite-wide for the algorithm, then the variant's).
+        hyperparams_file: the variant's own hyperparameter file (``train.py
+            --hyperparams``), or ``None`` for the shipped one; its content is in
+            ``hyperparams``, so the path is not part of the hash.
         scenario_set: the variant's scenario field overrides (plain data,
             ``train.py --scenario-set``), e.g. random force pulses in training.
         hyperparams: the resolved hyperparameters (file + overrides), for the hash.
@@ -108,10 +114,13 @@ class Trial:
     overrides: tuple[str, ...]
     scenario_set: dict[str, Any]
     hyperparams: dict[str, Any] = field(compare=False)
+    hyperparams_file: str | None = None
 
     @property
     def hash(self) -> str:
-        return config_hash(asdict(self))
+        spec = asdict(self)
+        del spec["hyperparams_file"]  # what it holds is in spec["hyperparams"]
+        return config_hash(spec)
 
 
 @dataclass(frozen=True)
@@ -221,11 +230,12 @@ def load_suite(path: Path | str) -> Suite:
                          ) from None
     except yaml.YAMLError as exc:
         raise SuiteError(f"suite file {str(path)!r}: {yaml_problem(exc)}") from None
-    return parse_suite(raw)
+    return parse_suite(raw, path.parent)
 
 
-def parse_suite(raw: Any) -> Suite:
-    """Check a suite's parsed YAML and resolve it (:func:`load_suite` without the file)."""
+def parse_suite(raw: Any, base: Path | str = ".") -> Suite:
+    """Check a suite's parsed YAML and resolve it (:func:`load_suite` without the file;
+    ``base``: the folder the suite's relative paths start from)."""
     from hauq_env.evaluation.disturbances import GUST_PROTOCOLS, gust_refusal
     from hauq_env.scenarios import SCENARIOS
 
@@ -256,7 +266,8 @@ def parse_suite(raw: Any) -> Suite:
     controllers = (_controllers(top["controllers"], test_scenarios[0], seed)
                    if top.get("controllers") is not None else ())
     retries = _int(top.get("retries", 2), "retries", 0, 10)
-    trials = (_trials(top["training"], scenarios, len(controllers), len(test_scenarios))
+    trials = (_trials(top["training"], scenarios, len(controllers), len(test_scenarios),
+                      Path(base))
               if top.get("training") is not None else ())
     if not trials and not controllers:
         raise SuiteError("suite: nothing to run (no training grid and no controllers)")
@@ -299,8 +310,8 @@ def _controllers(raw: Any, scenario: str, seed: int) -> tuple[str, ...]:
     return names
 
 
-def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
-            ) -> tuple[Trial, ...]:
+def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int,
+            base: Path = Path(".")) -> tuple[Trial, ...]:
     keys = {"algorithms", "seeds", "scenarios", "timesteps", "eval_freq", "eval_episodes",
             "checkpoint_freq", "set", "variants"}
     tr = _mapping(raw, "training", keys, {"algorithms", "seeds", "scenarios", "timesteps"})
@@ -342,9 +353,11 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
         if not isinstance(vname, str) or not vname.replace("_", "").isalnum():
             raise _fail("training.variants", vname, "variant names are letters, digits, _")
         v = _mapping(vraw or {}, where, {"algorithms", "set", "scenario", "scenarios",
-                                         "timesteps"})
+                                         "timesteps", "hyperparams"})
         v_algos = _names(v["algorithms"], f"{where}.algorithms", list(algos)) \
             if "algorithms" in v else algos
+        files = _hyperparams_files(v.get("hyperparams"), f"{where}.hyperparams", v_algos,
+                                   base)
         v_set = _overrides(v.get("set"), f"{where}.set")
         scenario_set = v.get("scenario") or {}
         v_scenarios = (_names(v["scenarios"], f"{where}.scenarios",
@@ -368,7 +381,8 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
         for algo in v_algos:
             overrides = _overrides(per_algo.get(algo), f"training.set.{algo}") + v_set
             try:
-                params = apply_overrides(load_hyperparams(algo, ENV_ID), list(overrides))
+                params = apply_overrides(load_hyperparams(algo, ENV_ID, files.get(algo)),
+                                         list(overrides))
                 check_hyperparams(algo, params)
             except ValueError as exc:
                 raise SuiteError(f"{where} ({algo}): {exc}") from None
@@ -377,13 +391,33 @@ def _trials(raw: Any, scenarios: list[str], n_controllers: int, n_test: int
                     out.append(Trial(f"{algo}-{vname}-{scenario}-s{seed}", algo, vname,
                                      scenario, seed, v_budgets[algo], eval_freq,
                                      eval_episodes, checkpoint_freq, overrides,
-                                     dict(scenario_set), params))
+                                     dict(scenario_set), params,
+                                     None if algo not in files else str(files[algo])))
         n_evaluations = (len(out) + n_controllers) * n_test  # variants' own scenarios
         if len(out) > MAX_TRIALS or n_evaluations > MAX_EVALUATIONS:
             raise SuiteError(f"training: the grid means {len(out)} trials or more and "
                              f"{n_evaluations} evaluations; at most {MAX_TRIALS} trials and "
                              f"{MAX_EVALUATIONS} evaluations a suite (split it)")
     return tuple(out)
+
+
+def _hyperparams_files(raw: Any, where: str, algos: tuple[str, ...], base: Path
+                       ) -> dict[str, Path]:
+    """A variant's own hyperparameter files: algorithm -> the file (absolute), each an
+    existing file."""
+    if raw is None:
+        return {}
+    _mapping(raw, where, set(algos))
+    out = {}
+    for algo, value in raw.items():
+        if not isinstance(value, str) or not value.strip():
+            raise _fail(f"{where}.{algo}", value, "expected the path of a hyperparameter "
+                        "file (relative to the suite file)")
+        path = (base / value).resolve()
+        if not path.is_file():
+            raise _fail(f"{where}.{algo}", value, f"no such file ({path})")
+        out[algo] = path
+    return out
 
 
 def resolve(suite: Suite) -> dict[str, Any]:

@@ -280,3 +280,42 @@ def test_a_variant_trains_on_its_own_scenarios_with_its_own_budget():
     bad["training"]["variants"]["generalist"] = {"timesteps": 0}
     with pytest.raises(SuiteError, match=r"training\.variants\.generalist\.timesteps"):
         parse_suite(bad)
+
+
+def test_a_variant_trains_from_its_own_hyperparameter_file(tmp_path):
+    """A study's result enters a sweep without overwriting the shipped file: the variant
+    names the file (relative to the suite file), the trial trains from it (train.py
+    --hyperparams), and the hash stands on the file's content, not its path."""
+    import yaml
+
+    from agents.config import load_hyperparams
+    from agents.options import command_line
+    from hauq_env import ENV_ID
+    from sweeps.jobs import trial_args
+
+    shipped = load_hyperparams("ppo", ENV_ID)
+    (tmp_path / "files").mkdir()
+    for name, lr in (("a.yml", 1e-4), ("same.yml", shipped["learning_rate"])):
+        (tmp_path / "files" / name).write_text(yaml.safe_dump(
+            {ENV_ID: {**shipped, "learning_rate": lr}}))
+    suite = tmp_path / "suite.yml"
+
+    def trials(file) -> dict:
+        variant = {"hyperparams": {"ppo": file}} if file is not None else {}
+        suite.write_text(yaml.safe_dump(_with("training.variants", {"v": variant})))
+        return resolve(load_suite(suite))["trials"]
+
+    studied = trials("files/a.yml")["ppo-v-randomized-s0"]
+    assert studied["hyperparams"]["learning_rate"] == 1e-4
+    assert studied["hyperparams_file"] == str(tmp_path / "files" / "a.yml")
+    argv = command_line(trial_args(studied, tmp_path / "t"))
+    assert argv[argv.index("--hyperparams") + 1] == str(tmp_path / "files" / "a.yml")
+    # the same content as the shipped file: the same trial, whatever the path
+    assert trials("files/same.yml")["ppo-v-randomized-s0"]["hash"] == \
+        trials(None)["ppo-v-randomized-s0"]["hash"] != studied["hash"]
+    for value, words in (("files/none.yml", "no such file"), ("", "expected the path"),
+                         (3, "expected the path")):
+        with pytest.raises(SuiteError, match=words):
+            trials(value)
+    with pytest.raises(SuiteError, match="unknown key 'sac'"):
+        parse_suite(_with("training.variants", {"v": {"hyperparams": {"sac": "x.yml"}}}))
