@@ -13,6 +13,7 @@ signal), the trial it stopped queued to run again. See docs/training.md.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 
 if __name__ == "__main__":  # a signal during the imports below (seconds) is one line
@@ -21,6 +22,7 @@ if __name__ == "__main__":  # a signal during the imports below (seconds) is one
     quiet_start("tune.py")
 
 from hauq_env.extras import MissingExtraError, require
+from hauq_env.interrupts import is_interrupt
 from hauq_env.options import OptionError
 from programs.cli import exit_code, fail, started
 from tuning.options import TuneArgs
@@ -39,6 +41,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = TuneArgs.from_namespace(parser.parse_args(argv))
         require("jax", "tune.py")
+        if args.workers > 1 or args.address is not None:
+            require("sweep", "tune.py --workers")  # Ray
         import optuna  # noqa: F401
     except (OptionError, MissingExtraError, ImportError) as exc:
         fail(parser, exc)
@@ -53,10 +57,17 @@ def main(argv: list[str] | None = None) -> int:
             print("\n".join(report_study(args.algo, args.folder)))
             return 0
         run_study(args.settings(), ["tune.py", *(sys.argv[1:] if argv is None else argv)],
-                  enqueue_best_of=args.enqueue_best_of, enqueue=point or None)
+                  enqueue_best_of=args.enqueue_best_of, enqueue=point or None,
+                  workers=args.workers, address=args.address)
     except TrainingInterrupted as exc:
         print(f"tune.py: {exc}", file=sys.stderr)
         return exit_code(exc.signum)
+    except (KeyboardInterrupt, SystemError) as exc:  # on Ray: the driver's Ctrl-C
+        if not is_interrupt(exc):
+            raise
+        print("tune.py: interrupted; the trials that were running are queued again at the "
+              "next start", file=sys.stderr)
+        return exit_code(signal.SIGINT)
     except ValueError as exc:
         fail(parser, exc)
     return 0

@@ -27,7 +27,6 @@ import functools
 import json
 import os
 import shutil
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -121,6 +120,7 @@ def _check_hyperparams(trial: dict[str, Any]) -> None:
 def _provenance() -> dict[str, Any]:
     """Where and when a task ran: host, processor, the Ray cluster's CPUs, the git commit
     of the code, the UTC time it finished."""
+    from cluster.instance import cluster_cpus
     from hauq_env.provenance import machine
 
     here = machine()
@@ -136,15 +136,6 @@ def code_commit() -> str | None:
     from hauq_env.provenance import git_commit
 
     return git_commit()
-
-
-def cluster_cpus() -> int | None:
-    """CPUs of the Ray cluster this task runs in (how many one-CPU tasks run at once), or
-    ``None`` outside Ray."""
-    ray = sys.modules.get("ray")  # a task on Ray has imported it; nothing else needs to
-    if ray is None or not ray.is_initialized():
-        return None
-    return int(ray.cluster_resources().get("CPU", 0))
 
 
 def trial_args(trial: dict[str, Any], folder: Path) -> Any:

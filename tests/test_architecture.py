@@ -17,20 +17,24 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Package -> the top-level modules it must not import (nor name in an entry point).
 FORBIDDEN = {
-    "hauq_env": {"baselines", "agents", "sweeps", "tuning", "programs", "torch",
+    "hauq_env": {"baselines", "agents", "sweeps", "tuning", "cluster", "programs", "torch",
                  "stable_baselines3", "sb3_contrib", "sbx", "jax", "flax", "optax", "optuna",
                  "ray", "rliable", "pandas", "evaluate", "train", "sweep", "tune"},
-    "baselines": {"agents", "sweeps", "tuning", "programs", "torch", "stable_baselines3",
+    "baselines": {"agents", "sweeps", "tuning", "cluster", "programs", "torch",
+                  "stable_baselines3",
                   "sb3_contrib", "sbx", "jax", "flax", "optax", "optuna", "ray", "evaluate",
                   "train", "sweep", "tune"},
-    "agents": {"sweeps", "tuning", "programs", "ray", "rliable", "optuna", "evaluate", "train",
-               "sweep", "tune"},
+    "agents": {"sweeps", "tuning", "cluster", "programs", "ray", "rliable", "optuna",
+               "evaluate", "train", "sweep", "tune"},
+    # Ray for both experiment drivers: nothing of the project's above the benchmark
+    "cluster": {"baselines", "agents", "sweeps", "tuning", "programs", "torch", "sbx", "jax",
+                "optuna", "evaluate", "train", "sweep", "tune"},
     # the two experiment drivers stand side by side: neither imports the other
     "sweeps": {"tuning", "programs", "evaluate", "train", "sweep", "tune"},
     "tuning": {"sweeps", "programs", "rliable", "evaluate", "train", "sweep", "tune"},
     # what the programs share is imported before anything else: the standard library only
-    "programs": {"hauq_env", "baselines", "agents", "sweeps", "tuning", "numpy", "gymnasium",
-                 "rich", "torch", "evaluate", "train", "sweep", "tune"},
+    "programs": {"hauq_env", "baselines", "agents", "sweeps", "tuning", "cluster", "numpy",
+                 "gymnasium", "rich", "torch", "evaluate", "train", "sweep", "tune"},
 }
 #: A string that names a module of the project as an entry point ("pkg.mod:attr").
 ENTRY_POINT = re.compile(r"^([A-Za-z_]\w*)(\.\w+)*:\w+")

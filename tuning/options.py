@@ -70,6 +70,11 @@ class TuneArgs(StudySettings):
         default=[], nargs="+", metavar="NAME=VALUE")
     report: bool = option("train nothing: write the study's trials.csv and figure from its "
                           "journal and print its best trials", default=False)
+    workers: int = option("trials run at once, each a Ray task of one CPU (default 1: in "
+                          "this process, without Ray)", default=1, low=1)
+    address: str | None = option("Ray cluster to join ('auto' or host:port) instead of a "
+                                 "local instance; the study folder must be on a file system "
+                                 "its nodes share")
 
     def settings(self) -> StudySettings:
         """The study these arguments name."""

@@ -28,9 +28,10 @@ def best_hyperparams(study: Any, algo: str) -> dict[str, Any]:
     return trial_hyperparams(algo, study.best_trial.params)
 
 
-def open_study(settings: StudySettings) -> Any:
+def open_study(settings: StudySettings, offset: int | None = None) -> Any:
     """The Optuna study of ``settings`` in its folder's journal (created or resumed), with
-    the sampler and pruner of the module docstring."""
+    the sampler and pruner of the module docstring, the sampler seeded ``settings.seed +
+    offset`` (default: the number of trials the journal holds)."""
     import optuna
 
     storage = _journal(settings.folder / JOURNAL)
@@ -39,10 +40,10 @@ def open_study(settings: StudySettings) -> Any:
     study = optuna.create_study(study_name=settings.algo, storage=storage,
                                 sampler=_sampler(settings, 0), pruner=pruner,
                                 direction="maximize", load_if_exists=True)
-    started = len(study.trials)
-    if started:  # a resume: seeded as at the first start, the sampler would draw that start's
+    offset = len(study.trials) if offset is None else offset
+    if offset:  # a resume: seeded as at the first start, the sampler would draw that start's
         # random points again, one per trial (the startup phase's); offset by the journal's
-        study.sampler = _sampler(settings, started)
+        study.sampler = _sampler(settings, offset)
     return study
 
 
@@ -131,7 +132,8 @@ def queued_point(algo: str, best_of: Path | str | None, given: dict[str, Any] | 
 def run_study(settings: StudySettings, argv: list[str],
               log: Callable[[str], None] = print,
               enqueue_best_of: Path | str | None = None,
-              enqueue: dict[str, Any] | None = None) -> Any:
+              enqueue: dict[str, Any] | None = None, workers: int = 1,
+              address: str | None = None) -> Any:
     """Run (or resume) a study until ``settings.trials`` trials have finished.
 
     Args:
@@ -143,6 +145,10 @@ def run_study(settings: StudySettings, argv: list[str],
         enqueue: a (partial) point of the space that runs next (:func:`parse_point`; with
             ``enqueue_best_of``, its values replace that trial's); the sampler draws the
             parameters it lacks.
+        workers: trials run at once, each a Ray task of one CPU (:mod:`tuning.workers`);
+            1 without an ``address``: in this process, without Ray.
+        address: a Ray cluster to join (``auto`` or ``host:port``); the folder must be on
+            a file system its nodes share.
 
     Raises:
         ValueError: the folder holds a study of other settings, another process runs it,
@@ -196,6 +202,22 @@ def run_study(settings: StudySettings, argv: list[str],
             else:
                 study.enqueue_trial(seeded[0], user_attrs={"enqueued_from": seeded[1]})
                 log(f"queued next: {label}")
+
+        def record(number: int, started: float) -> None:
+            write_trials_csv(study, folder / TRIALS_CSV)
+            last = study.trials[number]
+            value = "pruned" if last.value is None else f"{last.value:.3f}"
+            log(f"trial {last.number}: {last.state.name.lower()} {value} "
+                f"({time.time() - started:.0f} s; {finished(study)}/{settings.trials})")
+            if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+                atomic_write_text(folder / BEST, yaml.safe_dump(
+                    {ENV_ID: best_hyperparams(study, settings.algo)}, sort_keys=False))
+
+        if workers > 1 or address is not None:
+            from tuning.workers import run_on_ray
+
+            run_on_ray(study, settings, workers, address, record)
+            return study
         while finished(study) < settings.trials:
             t0 = time.time()
             before = {t.number for t in study.trials
@@ -209,14 +231,7 @@ def run_study(settings: StudySettings, argv: list[str],
                 log(f"trial {last.number} interrupted: its parameters are queued for the "
                     "next start")
                 raise
-            last = _ran(study, before)
-            write_trials_csv(study, folder / TRIALS_CSV)
-            value = "pruned" if last.value is None else f"{last.value:.3f}"
-            log(f"trial {last.number}: {last.state.name.lower()} {value} "
-                f"({time.time() - t0:.0f} s; {finished(study)}/{settings.trials})")
-            if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
-                atomic_write_text(folder / BEST, yaml.safe_dump(
-                    {ENV_ID: best_hyperparams(study, settings.algo)}, sort_keys=False))
+            record(_ran(study, before).number, t0)
         return study
     finally:
         lock.release()

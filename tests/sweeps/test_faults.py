@@ -31,7 +31,7 @@ def cluster():
     import ray
     from ray.cluster_utils import Cluster
 
-    from sweeps.runner import LOOPBACK, WORKER_ENV, _loopback_only
+    from cluster.instance import LOOPBACK, WORKER_ENV, _loopback_only
 
     _loopback_only()
     c = Cluster(initialize_head=True, head_node_args={"num_cpus": 1,

@@ -18,7 +18,7 @@ def test_local_ray_listens_on_loopback_only_and_reports_nothing():
     import psutil
     import ray
 
-    from sweeps.runner import LOOPBACK, start_ray, stop_ray
+    from cluster.instance import LOOPBACK, start_ray, stop_ray
 
     start_ray(num_cpus=1)
     try:

@@ -169,6 +169,7 @@ def test_the_cli_refuses_bad_input_in_one_line(tmp_path, capsys):
                            (["--budget-s", "nan"], "--budget-s=nan is outside the allowed"),
                            (["--budget-s", "inf"], "--budget-s=inf is outside the allowed"),
                            (["--scenario", "moon"], "invalid choice: 'moon'"),
+                           (["--workers", "0"], "--workers=0 is outside the allowed range"),
                            (["--enqueue-best-of", str(tmp_path / "nowhere")],
                             "--enqueue-best-of " + str(tmp_path / "nowhere") + ": holds no"),
                            (["--enqueue", "width=100"],
@@ -408,3 +409,28 @@ def test_a_trials_recorded_command_trains_it_again_to_the_same_curve(tmp_path, m
     assert [float(r["success_rate"]) for r in rows] == [r["success"] for r in curve]
     assert [float(r["steady_state_error_m"]) for r in rows] == pytest.approx(
         [r["steady_state_error_m"] for r in curve], rel=0, abs=0, nan_ok=True)
+
+
+def test_a_study_runs_its_trials_on_ray_two_at_a_time(tmp_path):
+    """--workers 2: two trials at once, each a one-CPU Ray task sharing the journal (a
+    real local instance); the record is the one a study in one process writes, and the
+    two tasks' samplers drew different points (the workers sample the real space: a
+    monkeypatch here would not reach them)."""
+    folder = tmp_path / "study"
+    lines: list[str] = []
+    study = tuning.run_study(_settings(folder, 3), ["test"], log=lines.append, workers=2)
+    states = [t.state for t in study.trials]
+    assert states.count(optuna.trial.TrialState.COMPLETE) + states.count(
+        optuna.trial.TrialState.PRUNED) == 3, states
+    assert len(study.trials) == 3 and len(lines) == 3
+    assert study.trials[0].params["learning_rate"] == pytest.approx(
+        load_hyperparams("sac_jax", ENV_ID)["learning_rate"])  # the shipped file first
+    drawn = [t.params for t in study.trials[1:]]
+    assert drawn[0] != drawn[1]
+    starts = sorted(t.datetime_start for t in study.trials)
+    ends = sorted(t.datetime_complete for t in study.trials)
+    assert starts[1] < ends[0]  # two ran at once
+    rows = list(csv.DictReader((folder / tuning.TRIALS_CSV).open()))
+    assert len(rows) == 3 and (folder / tuning.BEST).is_file()
+    for t in study.trials:
+        assert (folder / "trials" / f"trial-{t.number:04d}.command.txt").is_file()
