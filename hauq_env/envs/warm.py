@@ -1,10 +1,10 @@
 """Compiling the env's numba kernels before the processes that use them start.
 
 numba keeps every compiled kernel in its on-disk cache (``cache=True``), but processes that
-start together on an empty cache each compile their own copy: about 50 CPU seconds for the
-physical mode's kernels and 85 for the paper model's (serial and threaded; 2-core AMD EPYC,
-2026-12-23), against about 4 s to load both from the cache. A sweep's driver and the test
-suite's controller compile them once, before their workers start.
+start together on an empty cache each compile their own copy, a minute or more of CPU time
+each, against seconds to load both from the cache (docs/performance.md has the figures). A
+sweep's driver, a study run on Ray and the test suite's controller compile them once,
+before their workers start.
 """
 
 from __future__ import annotations

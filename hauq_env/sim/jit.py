@@ -40,8 +40,8 @@ __all__ = ["JIT_OPTIONS", "INLINE_OPTIONS", "rebind", "kernel_sources", "SOURCE_
 
 JIT_OPTIONS = {"cache": True, "error_model": "numpy"}
 #: For the small per-env helpers called inside the hot loops: inlining them at
-#: numba-IR level made the RK4 loop about 3x faster than leaving it to LLVM
-#: (measured: 9.2 -> 2.8 us per env-step at 10 sub-steps).
+#: numba-IR level makes the RK4 loop about 3x faster than leaving it to LLVM
+#: (docs/performance.md).
 INLINE_OPTIONS = {**JIT_OPTIONS, "inline": "always"}
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
