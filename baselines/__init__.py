@@ -8,6 +8,8 @@ Every policy follows stable-baselines3's protocol
   parsing, reference, command filter, allocation);
 - :mod:`baselines.dob`: the paper's disturbance-observer controller (``dob``, its
   ablations, ``dob-physical``); :mod:`baselines.pid`: the cascaded PID;
+  :mod:`baselines.l1`: the PID with L1-adaptive augmentation (``l1-pid``,
+  ``l1-pid-physical``);
 - :mod:`baselines.floors`: ``zero`` and ``random``, the sanity floors;
 - :mod:`baselines.loop_analysis`: attitude-loop decay rate on a pitch rig;
 - :mod:`baselines.registry`: :data:`POLICIES`, every policy by name, and plug-ins.

@@ -10,6 +10,14 @@ env)::
     env = gym.make("HAUQTakeoff-v0", scenario="paper")
     env = gym.make("HAUQTakeoff-v0", scenario="physical")   # first-principles water exit
     envs = gym.make_vec("HAUQTakeoff-v0", num_envs=64, vectorization_mode="vector_entry_point")
+
+Subpackages: :mod:`~hauq_env.sim` (physics), :mod:`~hauq_env.scenarios` (what is drawn
+per episode), :mod:`~hauq_env.envs` (the envs), :mod:`~hauq_env.evaluation` (the protocol,
+metrics and results). Beside them, what every layer above uses: :mod:`~hauq_env.params`
+(parameter sets), :mod:`~hauq_env.options` (program options defined once),
+:mod:`~hauq_env.fileio` (atomic files, the folder lock), :mod:`~hauq_env.provenance`
+(manifests), :mod:`~hauq_env.extras` (the missing-extra error) and
+:mod:`~hauq_env.interrupts` (Ctrl-C told apart from an error).
 """
 
 from gymnasium.envs.registration import register, registry

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hauq_env.fileio import atomic_write_json, atomic_write_text
+from hauq_env.options import OptionError
 from sweeps.layout import (
     LOCK,
     MANIFEST,
@@ -27,6 +28,7 @@ from sweeps.layout import (
     task_records,
     worker_path,
 )
+from sweeps.options import RunArgs
 
 __all__ = ["is_sweep_folder", "summary_refusal", "prepare_run", "discard_stale",
            "earlier_runs", "record_run"]
@@ -78,12 +80,13 @@ def prepare_run(out: Path, suite_text: str, resolved: dict[str, Any], force: boo
             old = read_resolved(out)
         except ValueError as exc:
             if not force:
-                raise ValueError(f"--out: {exc}; --force writes it anew from the suite"
-                                 ) from None
+                raise OptionError("out", f"{exc}; {{force}} writes it anew from the suite",
+                                  owner=RunArgs) from None
             old = resolved
         if old.get("name") != resolved["name"] and not force:
-            raise ValueError(f"--out {out} holds the sweep {old.get('name')!r}, not "
-                             f"{resolved['name']!r}; use another --out or --force")
+            raise OptionError("out", f"holds the sweep {old.get('name')!r}, not "
+                              f"{resolved['name']!r}; use another {{out}} or {{force}}",
+                              value=out, owner=RunArgs)
     try:
         check_fresh(resolved, out)
     except StaleResultError:

@@ -8,6 +8,7 @@ from typing import Any
 from agents.algorithms import torch_twin
 from agents.zoo_syntax import policy_kwargs_of
 from hauq_env import ENV_ID
+from hauq_env.options import OptionError
 
 __all__ = ["SPACES", "sample", "trial_hyperparams", "shipped_params", "torch_twin",
            "parse_point"]
@@ -53,8 +54,9 @@ def parse_point(algo: str, items: list[str]) -> dict[str, Any]:
     ``--enqueue`` takes them.
 
     Raises:
-        ValueError: an item without ``=``, a name the space does not have, or a value it
-            does not allow; the message names the item and what is allowed.
+        hauq_env.options.OptionError: an item without ``=``, a name the space does not
+            have, or a value it does not allow, naming the ``enqueue`` option, the item and
+            what is allowed.
     """
     import yaml
 
@@ -63,20 +65,20 @@ def parse_point(algo: str, items: list[str]) -> dict[str, Any]:
     for item in items:
         name, sep, raw = item.partition("=")
         if not sep:
-            raise ValueError(f"--enqueue {item!r}: must look like name=value")
+            raise OptionError("enqueue", "must look like name=value", value=repr(item))
         if name not in space:
-            raise ValueError(f"--enqueue {item!r}: {algo}'s space has no {name!r} "
-                             f"(it has {', '.join(space)})")
+            raise OptionError("enqueue", f"{algo}'s space has no {name!r} "
+                              f"(it has {', '.join(space)})", value=repr(item))
         try:
             value, spec = yaml.safe_load(raw), space[name]
         except yaml.YAMLError:
-            raise ValueError(f"--enqueue {item!r}: the value is not valid YAML") from None
+            raise OptionError("enqueue", "the value is not valid YAML", value=repr(item)) from None
         if spec[0] == "categorical":  # True == 1 in Python: a flag is no count
             same = [c for c in spec[1]
                     if isinstance(c, bool) == isinstance(value, bool) and c == value]
             if not same:
-                raise ValueError(f"--enqueue {item!r}: {name} must be one of "
-                                 + ", ".join(map(str, spec[1])))
+                raise OptionError("enqueue", f"{name} must be one of "
+                                  + ", ".join(map(str, spec[1])), value=repr(item))
             value = same[0]
         else:
             try:
@@ -84,8 +86,8 @@ def parse_point(algo: str, items: list[str]) -> dict[str, Any]:
             except (TypeError, ValueError):
                 value = None
             if value is None or not spec[1] <= value <= spec[2]:
-                raise ValueError(f"--enqueue {item!r}: {name} must be a number in "
-                                 f"[{spec[1]}, {spec[2]}]")
+                raise OptionError("enqueue", f"{name} must be a number in "
+                                  f"[{spec[1]}, {spec[2]}]", value=repr(item))
         point[name] = value
     return point
 

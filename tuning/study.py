@@ -13,6 +13,7 @@ import yaml
 
 from hauq_env import ENV_ID
 from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
+from hauq_env.options import OptionError
 from tuning.layout import BEST, JOURNAL, LOCK, STUDY, TRIALS_CSV
 from tuning.options import StudySettings
 from tuning.records import write_trials_csv
@@ -96,13 +97,14 @@ def best_point_of(folder: Path | str, algo: str) -> tuple[dict[str, Any], str]:
     """
     folder = Path(folder)
     if not (folder / STUDY).is_file():
-        raise ValueError(f"--enqueue-best-of {folder}: holds no study ({STUDY} is missing)")
+        raise OptionError("enqueue_best_of", f"holds no study ({STUDY} is missing)",
+                          value=folder)
     other = json.loads((folder / STUDY).read_text())["algo"]
     study = load_study(folder, other)
     try:
         best = study.best_trial
     except ValueError:
-        raise ValueError(f"--enqueue-best-of {folder}: no trial is complete") from None
+        raise OptionError("enqueue_best_of", "no trial is complete", value=folder) from None
     space = SPACES[algo]
     point = {k: v for k, v in best.params.items() if k in space and (
         v in space[k][1] if space[k][0] == "categorical" else space[k][1] <= v <= space[k][2])}

@@ -6,8 +6,13 @@ summaries and figures.
 - :mod:`~hauq_env.evaluation.disturbances`: the gust protocols and the wind-gust grid;
 - :mod:`~hauq_env.evaluation.protocol`: the evaluation protocol (base, gust and quiet runs;
   the wind-gust grid runs);
+- :mod:`~hauq_env.evaluation.seeds`: the training, test and held-out seed ranges;
 - :mod:`~hauq_env.evaluation.summary`: summaries with bootstrap intervals;
-- :mod:`~hauq_env.evaluation.plots`: the figures (matplotlib, imported on demand).
+- :mod:`~hauq_env.evaluation.results`: flying a policy's episodes in batches and the
+  files of an evaluation (``episodes.csv``, a results folder);
+- :mod:`~hauq_env.evaluation.plots`, :mod:`~hauq_env.evaluation.video`: the figures and
+  videos (matplotlib and imageio, imported on demand);
+- :mod:`~hauq_env.evaluation.options`: ``evaluate.py``'s options.
 """
 
 from hauq_env.evaluation.disturbances import (

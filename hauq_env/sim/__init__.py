@@ -7,6 +7,7 @@
   and the action <-> rotor force map;
 - :mod:`~hauq_env.sim.integrator`: the one RK4 integrator, compiled per model;
 - :mod:`~hauq_env.sim.model`: the interface both models implement;
+  :mod:`~hauq_env.sim.termination`: the reasons an episode ends;
 - :mod:`~hauq_env.sim.paper`: the paper's lumped model;
 - :mod:`~hauq_env.sim.physical`: the first-principles physical mode.
 """
