@@ -108,17 +108,17 @@ class HAUQTakeoffEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Arguments
 
-    | Parameter   | Type                      | Default        | Description                                 |
-    |-------------|---------------------------|----------------|---------------------------------------------|
-    | scenario    | str or DistributionConfig | "randomized"   | a name of `hauq_env.SCENARIOS`, or a config |
-    | vehicle     | VehicleParams or dict     | the scenario's | nominal vehicle                             |
-    | control_dt  | float                     | 0.01           | control period [s]                          |
-    | physics_dt  | float                     | 0.002          | RK4 sub-step [s]                            |
-    | reward      | RewardParams or dict      | defaults       | reward weights                              |
-    | termination | TerminationParams or dict | defaults       | crash limits                                |
-    | history     | int                       | 1              | observation frames                          |
-    | render_mode | str or None               | None           | "rgb_array"                                 |
-    | **overrides | float, (low, high), ...   |                | any field of the scenario's config          |
+    | Parameter   | Type                      | Default      | Description                       |
+    |-------------|---------------------------|--------------|-----------------------------------|
+    | scenario    | str or DistributionConfig | "randomized" | `hauq_env.SCENARIOS` name, config |
+    | vehicle     | VehicleParams or dict     | scenario's   | nominal vehicle                   |
+    | control_dt  | float                     | 0.01         | control period [s]                |
+    | physics_dt  | float                     | 0.002        | RK4 sub-step [s]                  |
+    | reward      | RewardParams or dict      | defaults     | reward weights                    |
+    | termination | TerminationParams or dict | defaults     | crash limits                      |
+    | history     | int                       | 1            | observation frames                |
+    | render_mode | str or None               | None         | "rgb_array"                       |
+    | **overrides | float, (low, high), ...   |              | a scenario field                  |
 
     ```python
     import gymnasium as gym, hauq_env
