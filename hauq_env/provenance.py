@@ -1,10 +1,15 @@
 """Where a result came from: the command, the package versions, the git commit, the
-machine and the time, for the manifest every results folder and run folder carries."""
+machine and the time, for the manifest every results folder and run folder carries; and
+whether a finished result still means what its settings say (the one staleness rule of
+the sweep's tasks and the tuning studies: a record keeps the hash of the settings that
+made it, and a record of another hash is stale)."""
 
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import importlib.metadata
+import json
 import os
 import platform
 import subprocess
@@ -12,7 +17,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-__all__ = ["manifest", "git_commit", "versions", "machine"]
+__all__ = ["manifest", "git_commit", "versions", "machine", "config_hash", "StaleResultError",
+           "check_fresh_record"]
 
 _PACKAGES = ("hauq", "numpy", "numba", "gymnasium", "scipy", "stable_baselines3", "torch")
 
@@ -77,3 +83,26 @@ def _cpu_model() -> str | None:
         pass
     return None
 
+
+
+class StaleResultError(RuntimeError):
+    """A finished result whose settings' hash is not the one it is asked to have."""
+
+
+def config_hash(obj: Any) -> str:
+    """SHA-256 of ``obj`` as canonical JSON (sorted keys): the hash of a result's
+    settings."""
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=list)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def check_fresh_record(where: Path | str, found: Any, expected: str, remedy: str) -> None:
+    """Refuse a result at ``where`` whose recorded hash ``found`` is not ``expected``.
+
+    Raises:
+        StaleResultError: naming both hashes and ``remedy`` (what the user can do).
+    """
+    if found != expected:
+        raise StaleResultError(f"{where} was made by a different configuration (hash "
+                               f"{str(found)[:12]}, the settings' is {expected[:12]}); "
+                               f"{remedy}")

@@ -26,6 +26,7 @@ from typing import Any
 from agents.bundle import MANIFEST as BUNDLE_MANIFEST
 from hauq_env.evaluation.results import EPISODES
 from hauq_env.fileio import LOCK_NAME
+from hauq_env.provenance import StaleResultError, check_fresh_record
 
 #: An evaluation's recorded flight (``hauq_env.evaluation.results.flight_csv_text``).
 FLIGHT = "flight.csv"
@@ -70,10 +71,6 @@ def read_resolved(out: Path) -> dict[str, Any]:
         raise ValueError(f"{out} holds no readable sweep ({RESOLVED} is not a resolved "
                          "suite: a name and mappings of trials and evaluations)")
     return data
-
-
-class StaleResultError(RuntimeError):
-    """A finished result whose configuration hash is not the suite's."""
 
 
 #: The record each kind of task writes last (its folder is ``<out>/<kind>/<id>``).
@@ -131,11 +128,8 @@ def read_done(path: Path, expected_hash: str) -> dict[str, Any] | None:
         return None
     if not isinstance(record, dict):
         return None
-    if record.get("hash") != expected_hash:
-        raise StaleResultError(
-            f"{path.parent} was made by a different configuration (hash "
-            f"{str(record.get('hash'))[:12]}, the suite's is {expected_hash[:12]}); "
-            "use another --out, or --force to discard it")
+    check_fresh_record(path.parent, record.get("hash"), expected_hash,
+                       "use another --out, or --force to discard it")
     return record
 
 

@@ -47,8 +47,6 @@ resolved hyperparameters too).
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -65,6 +63,7 @@ from agents.config import (
 )
 from hauq_env import ENV_ID
 from hauq_env.evaluation.seeds import EVAL_SEED_END, EVAL_SEED_OFFSET, MAX_EPISODES, TEST_SEED_MIN
+from hauq_env.provenance import config_hash
 from hauq_env.scenarios import (
     SCENARIO_MIXES,
     make_scenario,
@@ -161,12 +160,6 @@ class Suite:
     test_scenarios: tuple[str, ...]
     retries: int
     source: dict[str, Any]
-
-
-def config_hash(obj: Any) -> str:
-    """SHA-256 of ``obj`` as canonical JSON (sorted keys)."""
-    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=list)
-    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _fail(where: str, value: Any, allowed: str) -> SuiteError:

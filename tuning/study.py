@@ -14,6 +14,7 @@ import yaml
 from hauq_env import ENV_ID
 from hauq_env.fileio import FolderLock, LockedError, atomic_write_json, atomic_write_text
 from hauq_env.options import OptionError
+from hauq_env.provenance import StaleResultError, check_fresh_record, config_hash
 from tuning.layout import BEST, JOURNAL, LOCK, STUDY, TRIALS_CSV
 from tuning.options import StudySettings
 from tuning.records import write_trials_csv
@@ -166,11 +167,13 @@ def run_study(settings: StudySettings, argv: list[str],
     described = describe(settings, argv)
     if (folder / STUDY).is_file():
         old = json.loads((folder / STUDY).read_text())
-        for key in ("algo", "budget_s", "every_s", "episodes", "scenario", "space",
-                    "objective", "precision_weight", "precision_scale_m", "sampler", "pruner"):
-            if old.get(key) != described[key]:
-                raise ValueError(f"{folder} holds a study with {key}={old.get(key)!r}, not "
-                                 f"{described[key]!r}; give another folder")
+        differ = next((k for k in DEFINING if old.get(k) != described[k]), None)
+        try:  # the sweep's rule: a record made by other settings is stale
+            check_fresh_record(folder, config_hash({k: old.get(k) for k in DEFINING}),
+                               described["hash"], "give another folder")
+        except StaleResultError as exc:
+            raise ValueError(f"{folder} holds a study with {differ}={old.get(differ)!r}, "
+                             f"not {described[differ]!r}: {exc}") from None
     else:
         old = None
         atomic_write_json(folder / STUDY, described)
@@ -265,22 +268,29 @@ def _ran(study: Any, before: set[int]) -> Any:
     return trial
 
 
+#: What makes a study what it is: a resume must have the same (the hash of these is
+#: ``study.json``'s ``hash``).
+DEFINING = ("algo", "budget_s", "every_s", "episodes", "scenario", "space", "objective",
+            "precision_weight", "precision_scale_m", "sampler", "pruner")
+
+
 def describe(settings: StudySettings, argv: list[str]) -> dict[str, Any]:
     """``study.json``: what the study is (a resume must match it) and its provenance."""
     from agents.algorithms import backend_of
     from hauq_env.provenance import manifest
 
-    return {"algo": settings.algo, "budget_s": settings.budget_s,
-            "every_s": settings.every_s, "episodes": settings.episodes,
-            "scenario": settings.scenario, "trials": settings.trials,
-            "space": {k: list(v) for k, v in SPACES[settings.algo].items()},
-            "sampler": {"name": "TPESampler", "seed": settings.seed, "multivariate": True,
-                        "n_startup_trials": settings.startup_trials},
-            "pruner": {"name": "MedianPruner", "n_startup_trials": settings.startup_trials,
-                       "n_warmup_steps": PRUNE_AFTER},
-            "objective": "mean over the evaluations every every_s CPU seconds of a budget_s "
-                         "training of: held-out success + precision_weight * (1 - crash "
-                         "rate) * exp(-steady-state error / precision_scale_m)",
-            "precision_weight": PRECISION_WEIGHT, "precision_scale_m": PRECISION_SCALE_M,
-            "manifest": manifest(argv, backend_of(settings.algo).versions(), algo=settings.algo,
-                                 scenario=settings.scenario)}
+    out = {"algo": settings.algo, "budget_s": settings.budget_s,
+           "every_s": settings.every_s, "episodes": settings.episodes,
+           "scenario": settings.scenario, "trials": settings.trials,
+           "space": {k: list(v) for k, v in SPACES[settings.algo].items()},
+           "sampler": {"name": "TPESampler", "seed": settings.seed, "multivariate": True,
+                       "n_startup_trials": settings.startup_trials},
+           "pruner": {"name": "MedianPruner", "n_startup_trials": settings.startup_trials,
+                      "n_warmup_steps": PRUNE_AFTER},
+           "objective": "mean over the evaluations every every_s CPU seconds of a budget_s "
+                        "training of: held-out success + precision_weight * (1 - crash "
+                        "rate) * exp(-steady-state error / precision_scale_m)",
+           "precision_weight": PRECISION_WEIGHT, "precision_scale_m": PRECISION_SCALE_M,
+           "manifest": manifest(argv, backend_of(settings.algo).versions(), algo=settings.algo,
+                                scenario=settings.scenario)}
+    return {**out, "hash": config_hash({k: out[k] for k in DEFINING})}
