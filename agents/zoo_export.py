@@ -30,11 +30,13 @@ import argparse
 import re
 import shutil
 import sys
+from dataclasses import MISSING, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import yaml
 
+from agents.algorithms import ALGORITHMS
 from agents.bundle import Normalization
 from agents.policy import resolve_model
 
@@ -42,8 +44,9 @@ from agents.policy import resolve_model
 from agents.run_folder import ARGS, CONFIG, ZOO_BEST_MODEL, ZOO_STATS
 from hauq_env import ENV_ID
 from hauq_env.fileio import staged_folder
+from hauq_env.options import Options, option
 
-__all__ = ["export_zoo", "next_exp_id", "main"]
+__all__ = ["export_zoo", "next_exp_id", "ZooExportArgs", "build_parser", "main"]
 
 
 def next_exp_id(algo_dir: Path, env_id: str = ENV_ID) -> int:
@@ -79,14 +82,19 @@ def export_zoo(source: Path | str, out: Path | str, *, exp_id: int | None = None
         raise ValueError(f"{source} is a bare model: export its model folder, which holds "
                          "the normalisation statistics")
     algo, scenario = files.algo, files.scenario or "randomized"
+    if not isinstance(algo, str) or algo not in ALGORITHMS:  # the folder's name comes from it
+        raise ValueError(f"{source}: its manifest names no algorithm of "
+                         f"{', '.join(ALGORITHMS)} (algo={str(algo)[:60]!r})")
     algo_dir = Path(out) / algo
     if exp_id is None:
         exp_id = next_exp_id(algo_dir)
     elif exp_id < 1:
-        raise ValueError(f"--exp-id {exp_id} must be >= 1 (the zoo numbers runs from 1)")
+        raise ZooExportArgs.error("exp_id", "must be >= 1 (the zoo numbers runs from 1)",
+                                  value=exp_id, owner=ZooExportArgs)
     final = algo_dir / f"{ENV_ID}_{exp_id}"
     if final.exists() and not force:
-        raise ValueError(f"{final} exists; pass --force to replace it (or another --exp-id)")
+        raise ZooExportArgs.error("out", f"{final} exists; pass {{force}} to replace it (or "
+                                  "another {exp_id})", owner=ZooExportArgs)
     hyper: dict[str, Any] = dict(files.manifest.get("hyperparams") or {})
     hyper["normalize"] = hyper.get("normalize", False) if files.stats else False
     # The history is the env's own option, not the zoo's VecFrameStack: same frames, but
@@ -110,29 +118,39 @@ def export_zoo(source: Path | str, out: Path | str, *, exp_id: int | None = None
     return final
 
 
+@dataclass
+class ZooExportArgs(Options):
+    """``python -m agents.zoo_export``'s options (:mod:`hauq_env.options`)."""
+
+    prog: ClassVar[str] = "python -m agents.zoo_export"
+
+    model: Path = option("a model folder (models/ppo) or a train.py run folder",
+                         default=MISSING, positional=True, type=Path)
+    out: Path = option("the zoo log folder (the zoo's -f)", default=MISSING, required=True,
+                       type=Path)
+    exp_id: int | None = option("experiment id (default: the next free one)", low=1)
+    which: str = option("for a run folder: its best (default) or final model",
+                        default="best", choices=("best", "final"))
+    force: bool = option("replace an existing experiment", default=False)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m agents.zoo_export",
-                                description=__doc__.splitlines()[0])
-    p.add_argument("model", help="a model folder (models/ppo) or a train.py run folder")
-    p.add_argument("--out", required=True, help="the zoo log folder (the zoo's -f)")
-    p.add_argument("--exp-id", type=int, default=None,
-                   help="experiment id (default: the next free one)")
-    p.add_argument("--which", choices=("best", "final"), default="best",
-                   help="for a run folder: its best (default) or final model")
-    p.add_argument("--force", action="store_true", help="replace an existing experiment")
+    p = argparse.ArgumentParser(prog=ZooExportArgs.prog, description=__doc__.splitlines()[0])
+    ZooExportArgs.add_arguments(p)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The program: its options checked (one line, exit 2), then :func:`export_zoo`."""
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        args = ZooExportArgs.from_namespace(parser.parse_args(argv))
         folder = export_zoo(args.model, args.out, exp_id=args.exp_id, which=args.which,
                             force=args.force)
-    except ValueError as exc:
-        parser.error(str(exc))
+    except ValueError as exc:  # an OptionError among them, with the flags named
+        render = getattr(exc, "render", None)
+        parser.error(render() if callable(render) else str(exc))
     algo, exp = folder.parent.name, folder.name.rsplit("_", 1)[1]
-    from agents.algorithms import ALGORITHMS
 
     # the zoo's own table has no JAX learners: the launcher adds them (agents.zoo)
     enjoy = "rl_zoo3.enjoy" if ALGORITHMS[algo].backend.zoo_native else "agents.zoo enjoy"

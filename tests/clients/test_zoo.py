@@ -7,6 +7,7 @@ import os
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -141,7 +142,7 @@ def test_export_refuses_to_overwrite_and_names_the_folder(workdir, capsys, monke
     assert zoo_export.main(out) == 0
     first = (workdir / "zoo-models/ppo/HAUQTakeoff-v0_3/HAUQTakeoff-v0/config.yml").read_text()
     for argv, fragment in [(out, "HAUQTakeoff-v0_3 exists; pass --force"),
-                           ([*out[:3], "--exp-id", "0"], "--exp-id 0 must be >= 1"),
+                           ([*out[:3], "--exp-id", "0"], "--exp-id=0 is outside the allowed"),
                            (["models/none", "--out", "z"], "models/none does not exist")]:
         with pytest.raises(SystemExit) as exit_:
             zoo_export.main(argv)
@@ -159,3 +160,24 @@ def test_zoo_launcher_refuses_an_unknown_script(capsys):
 
     assert zoo.main(["plot_everything"]) == 2
     assert "script 'plot_everything' is not one of train, enjoy" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("algo", ["../../escaped", "/tmp/abs", 3, None])
+def test_export_refuses_a_manifest_algo_that_is_not_an_algorithm(tmp_path, capsys, algo):
+    """The exported folder is named after the manifest's algo: a path there, or anything
+    but an algorithm's name, is refused before anything is written."""
+    import json
+
+    from agents import zoo_export
+
+    model = tmp_path / "model"
+    shutil.copytree(Path(__file__).resolve().parents[2] / "models" / "ppo", model)
+    manifest = json.loads((model / "manifest.json").read_text())
+    (model / "manifest.json").write_text(json.dumps({**manifest, "algo": algo}))
+    out = tmp_path / "deep" / "er" / "zoo"
+    with pytest.raises(SystemExit) as exit_:
+        zoo_export.main([str(model), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "Traceback" not in err
+    assert "names no algorithm" in err or "manifest" in err, err
+    assert not (tmp_path / "deep").exists() and not Path("/tmp/abs").exists()
