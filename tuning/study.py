@@ -4,6 +4,7 @@ lock that keeps one process on it, resuming after a kill (see :mod:`tuning`)."""
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -69,7 +70,52 @@ def load_study(folder: Path | str, algo: str) -> Any:
     path = Path(folder) / JOURNAL
     if not path.is_file():
         raise ValueError(f"{folder} holds no study ({JOURNAL} is missing)")
-    return optuna.load_study(study_name=algo, storage=_journal(path))
+    check_journal(path)
+    try:
+        return optuna.load_study(study_name=algo, storage=_journal(path))
+    except KeyError:
+        raise ValueError(f"{path} holds no study of {algo}") from None
+
+
+def check_journal(path: Path) -> int:
+    """Check that ``path`` is an Optuna journal: every line a JSON record with an
+    ``op_code``, but maybe the last, which a kill can cut short (it has no line end: that
+    record was never written whole).
+
+    Returns:
+        The bytes of a torn last record (0: none).
+
+    Raises:
+        ValueError: a line that is not a journal record, naming it.
+    """
+    data = path.read_bytes()
+    end = data.rfind(b"\n") + 1
+    for number, line in enumerate(data[:end].splitlines(), start=1):
+        try:
+            record = json.loads(line)
+        except ValueError:
+            record = None
+        if not isinstance(record, dict) or not isinstance(record.get("op_code"), int):
+            raise ValueError(f"{path} is not an Optuna journal (line {number} is not a "
+                             "record of one); restore it or give another folder")
+    return len(data) - end
+
+
+def repair_journal(path: Path) -> int:
+    """Drop a torn last record of the journal ``path`` (a write a kill cut short), so that
+    the next record starts a line of its own; returns the bytes dropped. Run only by the
+    process that holds the study's lock.
+
+    Raises:
+        ValueError: as :func:`check_journal`.
+    """
+    torn = check_journal(path) if path.is_file() else 0
+    if torn:
+        with path.open("r+b") as fh:
+            fh.truncate(path.stat().st_size - torn)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return torn
 
 
 def _journal(path: Path) -> Any:
@@ -163,10 +209,13 @@ def run_study(settings: StudySettings, argv: list[str],
 
     seeded, label = queued_point(settings.algo, enqueue_best_of, enqueue)
     folder = settings.folder
+    refusal = folder_refusal(folder)
+    if refusal:
+        raise OptionError("out", refusal, value=folder)
     folder.mkdir(parents=True, exist_ok=True)
     described = describe(settings, argv)
     if (folder / STUDY).is_file():
-        old = json.loads((folder / STUDY).read_text())
+        old = read_study(folder)
         differ = next((k for k in DEFINING if old.get(k) != described[k]), None)
         try:  # the sweep's rule: a record made by other settings is stale
             check_fresh_record(folder, config_hash({k: old.get(k) for k in DEFINING}),
@@ -188,6 +237,9 @@ def run_study(settings: StudySettings, argv: list[str],
                 {"trials": settings.trials, "command": described["manifest"]["command"],
                  "created_utc": described["manifest"]["created_utc"]})
             atomic_write_json(folder / STUDY, old)
+        torn = repair_journal(folder / JOURNAL)
+        if torn:
+            log(f"{JOURNAL} ended in a record a kill cut short ({torn} bytes): dropped")
         optuna.logging.set_verbosity(optuna.logging.WARNING)
         study = open_study(settings)
         if not study.trials:  # the shipped file's own settings first, as a reference
@@ -240,6 +292,39 @@ def run_study(settings: StudySettings, argv: list[str],
         return study
     finally:
         lock.release()
+
+
+def folder_refusal(folder: Path) -> str | None:
+    """Why a study cannot be run in ``folder`` (``None``: it can): a file, a folder with
+    files of its own and no study (nothing of a user's is overwritten), or a place that
+    cannot be written."""
+    from hauq_env.fileio import unwritable_reason
+
+    if folder.exists() and not folder.is_dir():
+        return "is a file, not a folder"
+    if folder.is_dir() and not (folder / STUDY).is_file() and not (folder / JOURNAL).is_file() \
+            and any(p.name != LOCK for p in folder.iterdir()):
+        return (f"is a folder with files of its own and no {STUDY}: not a study's; give a "
+                "new or empty folder")
+    reason = unwritable_reason(folder)
+    return None if reason is None else f"is not writable: {reason}"
+
+
+def read_study(folder: Path) -> dict[str, Any]:
+    """A study folder's ``study.json``.
+
+    Raises:
+        ValueError: it cannot be read, or is not a study's record (one line).
+    """
+    try:
+        data = json.loads((folder / STUDY).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{folder / STUDY} cannot be read ({str(exc).splitlines()[0][:120]}); "
+                         "restore it or give another folder") from None
+    if not isinstance(data, dict) or not isinstance(data.get("algo"), str):
+        raise ValueError(f"{folder / STUDY} is not a study's record (a mapping with its "
+                         "algo); restore it or give another folder")
+    return data
 
 
 def requeue(study: Any, params: dict[str, Any]) -> bool:

@@ -434,3 +434,60 @@ def test_a_study_runs_its_trials_on_ray_two_at_a_time(tmp_path):
     assert len(rows) == 3 and (folder / tuning.BEST).is_file()
     for t in study.trials:
         assert (folder / "trials" / f"trial-{t.number:04d}.command.txt").is_file()
+
+
+def test_tune_refuses_a_folder_that_is_not_a_studys_and_damaged_records(tmp_path, capsys):
+    """What the sweep refuses, the studies refuse, in one line and before anything is
+    written: a folder of someone else's files, an empty --out, a study.json or journal
+    that is not a study's."""
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "trials.csv").write_text("precious")
+    (mine / "best.yml").write_text("precious")
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    (damaged / tuning.STUDY).write_text("{not json")
+    listed = tmp_path / "listed"
+    listed.mkdir()
+    (listed / tuning.STUDY).write_text("[1, 2]")
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / tuning.JOURNAL).write_text("1 2 3\n")
+    for out, fragment in [(mine, "files of its own and no study.json"),
+                          ("", "is empty; give a folder"),
+                          (damaged, "study.json cannot be read"),
+                          (listed, "study.json is not a study's record"),
+                          (foreign, "is not an Optuna journal (line 1")]:
+        with pytest.raises(SystemExit) as exit_:
+            main(["--algo", "sac_jax", "--out", str(out), "--trials", "1"])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert exit_.value.code == 2 and fragment in err[-1] and len(err[-1]) < 400, err
+    assert sorted(p.name for p in mine.iterdir()) == ["best.yml", "trials.csv"]
+    assert (mine / "trials.csv").read_text() == "precious"
+    with pytest.raises(SystemExit):
+        main(["--algo", "sac_jax", "--out", str(foreign), "--report"])
+    assert "not an Optuna journal" in capsys.readouterr().err
+
+
+def test_a_torn_journal_record_is_dropped_before_anything_is_appended(tmp_path, monkeypatch):
+    """A kill in the middle of a journal write leaves a last line without its end: the
+    next start drops it (saying so) and the study reads whole after more trials; a lock
+    file with any content blocks nothing once its process is gone."""
+    _record_trials(monkeypatch)
+    folder = tmp_path / "s"
+    settings = tuning.StudySettings("sac_jax", folder, trials=1, budget_s=4.0, every_s=2.0,
+                                    episodes=2, startup_trials=8)
+    tuning.run_study(settings, ["test"], log=lambda _: None)
+    with (folder / tuning.JOURNAL).open("ab") as fh:
+        fh.write(b'{"op_code": 5, "worker_id": "x", "trial_id": 0, "st')  # cut by a kill
+    from tuning.layout import LOCK
+
+    (folder / LOCK).write_text("0")  # a lock file a killed process left, any content
+    lines: list[str] = []
+    more = tuning.StudySettings("sac_jax", folder, trials=3, budget_s=4.0, every_s=2.0,
+                                episodes=2, startup_trials=8)
+    tuning.run_study(more, ["test"], log=lines.append)
+    assert any("cut short" in line for line in lines), lines
+    study = tuning.load_study(folder, "sac_jax")
+    assert [t.state for t in study.trials] == [optuna.trial.TrialState.COMPLETE] * 3
+    assert (folder / tuning.JOURNAL).read_bytes().endswith(b"\n")
