@@ -168,13 +168,13 @@ def _run(parser: argparse.ArgumentParser, args: RunArgs, argv: list[str]) -> int
     reason = unwritable_reason(args.out)
     if reason is not None:
         parser.error(f"--out {args.out} is not writable: {reason}")
-    if not is_sweep_folder(args.out):
-        parser.error(f"--out {args.out} is a folder with files of its own and no {RESOLVED}: "
-                     "not a sweep's; give a new or empty folder")
     try:
         suite = load_suite(args.suite)
     except SuiteError as exc:
         fail(parser, exc)
+    if not is_sweep_folder(args.out, args.suite.read_text()):
+        parser.error(f"--out {args.out} is a folder with files of its own and no {RESOLVED}: "
+                     "not a sweep's; give a new or empty folder")
     resolved = resolve(suite)
     try:
         lock = FolderLock(args.out).acquire()

@@ -146,7 +146,7 @@ DEFAULTS: dict[str, Any] = {"seed": 0, "scenario": "randomized", "eval_freq": 10
                             "scenario_set": {}}
 #: Settings a resumed run keeps from its folder; giving another value is an error.
 RESUME_FIXED = ("seed", "scenario", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq",
-                "hyperparams", "scenario_set", "eval_at")
+                "hyperparams", "scenario_set", "eval_at", "stop_at_success")
 
 
 def flag(name: str) -> str:

@@ -138,9 +138,33 @@ def _check_backend(files: ModelFiles, algo: str) -> None:
 
 
 def _bundle_files(folder: Path) -> ModelFiles:
+    """A model folder's files; refused where its manifest says it has no statistics but
+    the hyperparameters it records say it was trained normalised (flown raw, such a model
+    would see observations it never saw in training)."""
     manifest = verify_bundle(folder)
     stats = folder / STATS if manifest.get("normalize") else None
+    hyper = manifest.get("hyperparams")
+    trained = hyper.get("normalize") if isinstance(hyper, dict) else None
+    if stats is None and _normalised_observations(trained):
+        raise ValueError(f"{folder}: its hyperparameters say it was trained with normalised "
+                         f"observations (normalize: {str(trained)[:60]!r}) but its manifest "
+                         f"lists no {STATS}: the folder is damaged")
     return ModelFiles(folder / MODEL, stats, manifest)
+
+
+def _normalised_observations(normalize: Any) -> bool:
+    """Whether a hyperparameter file's ``normalize`` (a bool, a mapping of
+    ``VecNormalize``'s arguments, or the zoo's string of one) normalises observations."""
+    from agents.zoo_syntax import parse_kwargs
+
+    if isinstance(normalize, str):
+        try:
+            normalize = parse_kwargs(normalize, "normalize")
+        except ValueError:
+            return normalize.strip().lower() == "true"
+    if isinstance(normalize, dict):
+        return bool(normalize) and bool(normalize.get("norm_obs", True))
+    return normalize is True
 
 
 def check_shipped(folder: Path | str) -> None:

@@ -33,13 +33,20 @@ from sweeps.options import RunArgs
 __all__ = ["is_sweep_folder", "summary_refusal", "prepare_run", "discard_stale",
            "earlier_runs", "record_run"]
 
-def is_sweep_folder(out: Path) -> bool:
-    """Whether ``sweep.py run`` may write into ``out``: absent, empty (but its lock), or a
-    sweep's own (its suite file or resolved suite, the first files a run writes)."""
+def is_sweep_folder(out: Path, suite_text: str | None = None) -> bool:
+    """Whether ``sweep.py run`` may write into ``out``: absent, empty (but its lock), a
+    sweep's own (its resolved suite), or one a run was killed in before it wrote its
+    resolved suite: its suite file is the one being run (``suite_text``), byte for byte. A
+    folder with some other ``suite.yml`` is a user's, not a sweep's."""
     if not out.is_dir():
         return True
-    if (out / RESOLVED).is_file() or (out / SUITE).is_file():
+    if (out / RESOLVED).is_file():
         return True
+    if (out / SUITE).is_file():
+        try:
+            return suite_text is not None and (out / SUITE).read_text() == suite_text
+        except (OSError, UnicodeDecodeError):
+            return False
     return all(p.name == LOCK for p in out.iterdir())
 
 

@@ -302,3 +302,38 @@ def test_training_across_both_models_and_evaluating_on_one(tmp_path, capsys):
     both = evaluate_success(policy, make_scenarios("both-models"), 4)
     one = [evaluate_success(policy, c, 2) for c in make_scenarios("both-models")]
     assert both["crash_rate"] == pytest.approx(np.mean([r["crash_rate"] for r in one]))
+
+
+def test_a_resume_keeps_every_setting_of_the_run_stop_at_success_among_them(tmp_path):
+    from agents.options import OptionError, TrainArgs
+    from agents.training import _resolved, _run_folder_and_params
+
+    run = tmp_path / "stop"
+    res = _run("train.py", "--algo", "ppo", "--total-timesteps", "256", "--n-envs", "2",
+               "--set", "n_steps=128", "batch_size=128", "n_epochs=1", "--run-dir", str(run),
+               "--stop-at-success", "0.99", *TINY)
+    assert res.returncode == 0, res.stderr
+    args = TrainArgs("ppo", resume=str(run), total_timesteps=512)
+    _, _, saved = _run_folder_and_params(args)
+    assert _resolved(args, saved).stop_at_success == 0.99
+    with pytest.raises(OptionError, match=r"stop_at_success=0\.99"):
+        _run_folder_and_params(TrainArgs("ppo", resume=str(run), stop_at_success=0.5))
+
+
+def test_a_model_trained_normalised_is_never_flown_without_its_statistics(tmp_path):
+    """Its statistics file deleted and the manifest edited to say normalize: false, while
+    the hyperparameters it records say it was trained normalised: refused by name."""
+    import json
+    import shutil
+
+    from agents.policy import LearnedPolicy
+
+    folder = tmp_path / "ppo"
+    shutil.copytree(ROOT / "models" / "ppo", folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    (folder / "vecnormalize.npz").unlink()
+    manifest["normalize"] = False
+    manifest["files"].pop("vecnormalize.npz", None)
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match="trained with normalised observations"):
+        LearnedPolicy.load(folder)

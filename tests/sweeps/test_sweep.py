@@ -154,7 +154,10 @@ def test_a_sweep_killed_before_its_resolved_suite_is_still_its_own(tmp_path):
     (tmp_path / ".lock").write_text("")
     assert is_sweep_folder(tmp_path)
     (tmp_path / "suite.yml").write_text("name: smoke\n")
-    assert is_sweep_folder(tmp_path)
+    assert is_sweep_folder(tmp_path, "name: smoke\n")
+    # a suite.yml of the user's own, not the one being run: not a sweep's folder
+    assert not is_sweep_folder(tmp_path, "name: standard\n")
+    assert not is_sweep_folder(tmp_path)
     (tmp_path / "suite.yml").unlink()
     (tmp_path / "report.md").write_text("precious")
     assert not is_sweep_folder(tmp_path)
