@@ -267,9 +267,19 @@ def progress_note(results: dict, groups: list[str]) -> str:
             + ". Every figure covers the finished runs only.")
 
 
+def md_text(text: str) -> str:
+    """``text`` as literal Markdown: HTML's special characters as entities (report.md is
+    read as HTML too, as report.html escapes them) and CommonMark's punctuation escaped."""
+    import html
+    import re
+
+    return re.sub(r"([\\`*_{}\[\]()#+\-.!|$~])", r"\\\1", html.escape(text, quote=False))
+
+
 def markdown(results: dict, groups: list[str], summary: bool) -> str:
-    """``report.md`` without its figures: the notes and every section's table."""
-    parts = [f"# Sweep {results['suite']!r}\n"]
+    """``report.md`` without its figures: the notes and every section's table; the sweep's
+    name (a user's text) quoted literally (:func:`md_text`)."""
+    parts = [f"# Sweep '{md_text(results['suite'])}'\n"]
     if note := progress_note(results, groups):
         parts.append(f"**{note}**\n")
     parts += [NOTE + "\n", provenance_note(results["provenance"]) + "\n"]

@@ -52,7 +52,8 @@ def save_figure(fig, path: Path, dpi: int = 110, note: str | None = None) -> Pat
     else:
         foot = NOTE_HEIGHT / fig.get_figheight()
         fig.tight_layout(rect=(0.0, foot, 1.0, 1.0))
-        fig.text(0.005, foot / 2, note, fontsize=7, color="0.35", ha="left", va="center")
+        fig.text(0.005, foot / 2, note, fontsize=7, color="0.35", ha="left", va="center",
+                 parse_math=False)  # a "$" in a name is text
         metadata = {"Description": note}
     atomic_save(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png", metadata=metadata))
     plt.close(fig)

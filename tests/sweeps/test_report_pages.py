@@ -175,3 +175,25 @@ def test_every_figure_of_the_report_names_its_sweep_days_and_machines(smoke):
     for p in figures:
         with Image.open(p) as im:
             assert im.text.get("Description") == note, p.name
+
+
+def test_a_sweeps_name_is_text_in_every_page_and_figure(smoke, tmp_path):
+    """A suite's name is a user's text: report.md quotes it escaped (HTML and Markdown), as
+    report.html does, and a "$" in it is no mathtext in the figures' notes."""
+    import shutil
+
+    from sweeps.report import build_report
+
+    out, first = smoke
+    assert first.returncode == 0
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy, ignore=shutil.ignore_patterns(".lock"))
+    name = "<b>bold</b> $x^{2$ *star*"
+    resolved = json.loads((copy / "suite.resolved.json").read_text())
+    (copy / "suite.resolved.json").write_text(json.dumps({**resolved, "name": name}))
+    build_report(copy)
+    md = (copy / "report.md").read_text()
+    assert "<b>" not in md and "&lt;b&gt;bold&lt;/b&gt; \\$x^\\{2\\$ \\*star\\*" in md
+    assert "<b>bold" not in (copy / "report.html").read_text()
+    pngs = sorted((copy / "figures").glob("*.png"))
+    assert pngs and all(p.stat().st_size > 1000 for p in pngs)
