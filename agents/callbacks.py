@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, ProgressBarCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.algorithms import backend_of
@@ -24,7 +24,7 @@ from hauq_env.evaluation.seeds import EVAL_SEED_OFFSET
 from hauq_env.fileio import atomic_write_text
 from hauq_env.scenarios import DistributionConfig, make_scenarios
 
-__all__ = ["SuccessEvalCallback", "BundleCheckpointCallback",
+__all__ = ["SuccessEvalCallback", "BundleCheckpointCallback", "RunProgressBar",
            "evaluate_success", "score", "normalization_of"]
 
 
@@ -227,6 +227,17 @@ class BundleCheckpointCallback(BaseCallback):
                         resume_state=capture(self.model, backend_of(self.algo)),
                         extra=self.bundle_info)
         return folder
+
+
+class RunProgressBar(ProgressBarCallback):
+    """stable-baselines3's progress bar over the run's timesteps: a resumed run's bar starts
+    where the run stopped (8,192 / 3,000,000), not at zero of the timesteps left."""
+
+    def _on_training_start(self) -> None:
+        from stable_baselines3.common.callbacks import tqdm
+
+        self.pbar = tqdm(total=self.locals["total_timesteps"],
+                         initial=self.model.num_timesteps)
 
 
 def normalization_of(model: Any) -> Normalization | None:

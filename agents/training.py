@@ -44,6 +44,7 @@ from agents.bundle import (
 )
 from agents.callbacks import (
     BundleCheckpointCallback,
+    RunProgressBar,
     SuccessEvalCallback,
     normalization_of,
 )
@@ -216,10 +217,10 @@ def train(args: TrainArgs, argv: list[str] | None = None,
     if resume and not exact:
         evaluation.catch_up(model)  # an exact resume redoes every evaluation after it
     with _stop_on_signals(flag):
-        model.learn(remaining, callback=CallbackList([checkpoints, evaluation,
+        bar = [RunProgressBar()] if args.progress else []
+        model.learn(remaining, callback=CallbackList([checkpoints, evaluation, *bar,
                                                       *(callbacks or [])]),
-                    progress_bar=args.progress, reset_num_timesteps=not resume,
-                    tb_log_name=args.algo)
+                    reset_num_timesteps=not resume, tb_log_name=args.algo)
     if "checkpoint" in flag:
         raise TrainingInterrupted(run_dir, flag["checkpoint"], flag["signum"])
     if not evaluation.reached:  # the budget reached after an update: a rollout's start

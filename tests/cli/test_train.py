@@ -337,3 +337,27 @@ def test_a_model_trained_normalised_is_never_flown_without_its_statistics(tmp_pa
     (folder / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(ValueError, match="trained with normalised observations"):
         LearnedPolicy.load(folder)
+
+
+def test_a_resumed_runs_progress_bar_counts_the_runs_timesteps(ppo_run, tmp_path,
+                                                                monkeypatch):
+    """The bar of a resume that goes on from 512 to 768 timesteps shows 768 in all and
+    starts at 512 (stable-baselines3's own bar would count 256 from zero)."""
+    import shutil
+
+    import agents.callbacks as callbacks
+    from agents.options import TrainArgs
+    from agents.training import train
+
+    bars = []
+
+    class Seen(callbacks.RunProgressBar):
+        def _on_training_start(self) -> None:
+            super()._on_training_start()
+            bars.append((self.pbar.total, self.pbar.n))
+
+    monkeypatch.setattr("agents.training.RunProgressBar", Seen)
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    train(TrainArgs("ppo", resume=str(run), total_timesteps=768, progress=True))
+    assert bars == [(768, 512)]
