@@ -339,12 +339,9 @@ def test_a_model_trained_normalised_is_never_flown_without_its_statistics(tmp_pa
         LearnedPolicy.load(folder)
 
 
-def test_a_resumed_runs_progress_bar_counts_the_runs_timesteps(ppo_run, tmp_path,
-                                                                monkeypatch):
-    """The bar of a resume that goes on from 512 to 768 timesteps shows 768 in all and
-    starts at 512 (stable-baselines3's own bar would count 256 from zero)."""
-    import shutil
-
+def test_a_resumed_runs_progress_bar_counts_the_runs_timesteps(tmp_path, monkeypatch):
+    """The bar of a resume that goes on from 256 to 512 timesteps shows 512 in all and
+    starts at 256 (stable-baselines3's own bar would count 256 from zero)."""
     import agents.callbacks as callbacks
     from agents.options import TrainArgs
     from agents.training import train
@@ -356,8 +353,11 @@ def test_a_resumed_runs_progress_bar_counts_the_runs_timesteps(ppo_run, tmp_path
             super()._on_training_start()
             bars.append((self.pbar.total, self.pbar.n))
 
-    monkeypatch.setattr("agents.training.RunProgressBar", Seen)
     run = tmp_path / "run"
-    shutil.copytree(ppo_run, run)
-    train(TrainArgs("ppo", resume=str(run), total_timesteps=768, progress=True))
-    assert bars == [(768, 512)]
+    res = _run("train.py", "--algo", "ppo", "--total-timesteps", "256", "--n-envs", "2",
+               "--set", "n_steps=128", "batch_size=128", "n_epochs=1", "--run-dir", str(run),
+               *TINY)
+    assert res.returncode == 0, res.stderr
+    monkeypatch.setattr("agents.training.RunProgressBar", Seen)
+    train(TrainArgs("ppo", resume=str(run), total_timesteps=512, progress=True))
+    assert bars == [(512, 256)]
