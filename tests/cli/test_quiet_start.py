@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("argv", [
     ["train.py", "--algo", "ppo", "--run-dir", "OUT"],
     ["evaluate.py", "--policy", "pid", "--out", "OUT"],
+    ["sweep.py", "run", "suites/smoke.yml", "--out", "OUT"],
 ])
 def test_a_signal_before_the_program_started_is_one_line(tmp_path, argv, signum):
     out = tmp_path / "out"

@@ -515,30 +515,6 @@ def test_force_discards_only_the_results_the_suite_now_means_otherwise(smoke, tm
         out / "evaluations" / "pid--randomized" / "episodes.csv").read_bytes()
 
 
-@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
-def test_a_signal_before_the_program_started_is_one_line(tmp_path, signum):
-    """During the seconds of imports (before main()): one line, 128 + the signal, and
-    nothing written."""
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    from tests.sweeps.conftest import ROOT
-
-    out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "sweep.py", "run", str(SMOKE), "--out", str(out)],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.15)
-    sig = getattr(signal, signum)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 128 + sig, err
-    assert err.strip().splitlines() == [f"sweep.py: {signum} before it started; nothing was "
-                                        "written"]
-    assert not out.exists()
-
-
 def test_sigterm_while_ray_starts_is_the_same_one_line(tmp_path, monkeypatch, capsys):
     """Ray's start puts in its own SIGTERM handler (``sys.exit(15)``: status 15, nothing
     said); while it starts, SIGTERM ends the run as at any other moment."""
