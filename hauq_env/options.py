@@ -19,9 +19,10 @@ import argparse
 import math
 import re
 from dataclasses import MISSING, Field, field, fields
+from pathlib import Path
 from typing import Any, ClassVar
 
-__all__ = ["option", "Options", "OptionError", "flag_of"]
+__all__ = ["option", "Options", "OptionError", "flag_of", "folder_argument"]
 
 
 def option(help: str, *, default: Any = None, low: float | None = None,
@@ -35,6 +36,13 @@ def option(help: str, *, default: Any = None, low: float | None = None,
     if isinstance(default, list):
         return field(default_factory=list, metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def folder_argument(text: str) -> Path:
+    """An argparse ``type`` for an output folder: a path that is not empty."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is empty; give a folder")
+    return Path(text)
 
 
 def _field_default(f: Field) -> Any:

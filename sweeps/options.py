@@ -7,9 +7,8 @@ from dataclasses import MISSING, dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from hauq_env.evaluation.options import folder_argument
 from hauq_env.evaluation.summary import BOOTSTRAP_REPS
-from hauq_env.options import Options, option
+from hauq_env.options import Options, folder_argument, option
 
 __all__ = ["RunArgs", "StatusArgs", "ReportArgs", "MAX_REPS", "COMMANDS"]
 

@@ -8,8 +8,7 @@ from dataclasses import MISSING, dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from hauq_env.evaluation.options import folder_argument
-from hauq_env.options import Options, option
+from hauq_env.options import Options, folder_argument, option
 from hauq_env.scenarios import SCENARIOS
 from tuning.space import SPACES
 

@@ -146,7 +146,7 @@ def best_point_of(folder: Path | str, algo: str) -> tuple[dict[str, Any], str]:
     if not (folder / STUDY).is_file():
         raise OptionError("enqueue_best_of", f"holds no study ({STUDY} is missing)",
                           value=folder)
-    other = json.loads((folder / STUDY).read_text())["algo"]
+    other = read_study(folder)["algo"]
     study = load_study(folder, other)
     try:
         best = study.best_trial

@@ -4,7 +4,6 @@ fields)."""
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import MISSING, dataclass
 from pathlib import Path
 from typing import ClassVar
@@ -12,17 +11,10 @@ from typing import ClassVar
 from hauq_env.evaluation.disturbances import GUST_GRID, GUST_PROTOCOLS
 from hauq_env.evaluation.protocol import ENGINES
 from hauq_env.evaluation.seeds import MAX_EPISODES
-from hauq_env.options import Options, option
+from hauq_env.options import Options, folder_argument, option
 from hauq_env.scenarios import SCENARIOS
 
-__all__ = ["EvaluateArgs", "folder_argument"]
-
-
-def folder_argument(text: str) -> Path:
-    """An argparse ``type`` for an output folder: a path that is not empty."""
-    if not text.strip():
-        raise argparse.ArgumentTypeError(f"{text!r} is empty; give a folder")
-    return Path(text)
+__all__ = ["EvaluateArgs"]
 
 
 @dataclass

@@ -96,10 +96,16 @@ def _settings(folder, trials):
                                 episodes=2, startup_trials=1)
 
 
-def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
+def _small_space(monkeypatch) -> None:
+    """sac_jax's space with learning from step 200 on 4 envs: trials of a few CPU seconds
+    learn something (in this process only: Ray workers sample the real space)."""
     monkeypatch.setitem(tuning.SPACES, "sac_jax", {**tuning.SPACES["sac_jax"],
                                                    "learning_starts": ("categorical", [200]),
                                                    "n_envs": ("categorical", [4])})
+
+
+def test_a_study_records_every_trial_and_resumes(tmp_path, monkeypatch):
+    _small_space(monkeypatch)
     folder = tmp_path / "study"
     study = tuning.run_study(_settings(folder, 1), ["test"], log=lambda _: None)
     (first,) = study.trials
@@ -390,9 +396,7 @@ def test_a_trials_recorded_command_trains_it_again_to_the_same_curve(tmp_path, m
 
     from tests.programs import run_cli
 
-    monkeypatch.setitem(tuning.SPACES, "sac_jax", {**tuning.SPACES["sac_jax"],
-                                                   "learning_starts": ("categorical", [200]),
-                                                   "n_envs": ("categorical", [4])})
+    _small_space(monkeypatch)
     folder = tmp_path / "study"
     study = tuning.run_study(_settings(folder, 1), ["test"], log=lambda _: None)
     (trial,) = study.trials
